@@ -1,1 +1,65 @@
-//! placeholder
+//! # shoal-hydro
+//!
+//! Vehicle models for formation control (SPEC §4), as a library that knows
+//! nothing about graphs, control laws or the simulation engine:
+//!
+//! * [`point`]: single and double integrator point masses (planar), the
+//!   models the consensus theorems are stated for;
+//! * [`kinematics`]: the rotation `R(ψ)` of eq. 8 and `S(r)`;
+//! * [`fossen`]: the generic Fossen 3-DOF model `Mν̇ + C(ν)ν + D(ν)ν = τ`
+//!   (eqs. 1–8) and its earth-frame form (eqs. 4–6);
+//! * [`infante`]: the INFANTE AUV of the paper's Table 1;
+//! * [`control`]: actuator limits and saturation, the controller side's
+//!   inverse dynamics (computed torque) with its own — possibly mismatched —
+//!   model, and the velocity loop for first-order commands.
+//!
+//! Every model implements [`Vehicle`]: a state layout, an input, and the
+//! state derivative given that input and a constant earth-frame ocean
+//! current. Integration (RK4 at `dt`) belongs to the engine.
+//!
+//! Units are SI throughout: m, s, rad, kg, N, N·m.
+
+pub mod control;
+pub mod fossen;
+pub mod infante;
+pub mod kinematics;
+pub mod point;
+
+pub use control::{ActuatorLimits, ComputedTorque};
+pub use fossen::{FossenParams, Hydrodynamics, Vessel};
+pub use infante::InfanteParams;
+pub use point::{DoubleIntegrator, SingleIntegrator};
+
+/// A vehicle model: state layout and dynamics (one required method).
+pub trait Vehicle: Send + Sync {
+    /// Plant state, e.g. `[x, y, vx, vy]` or `[x, y, ψ, u, v, r]`.
+    type State: Copy + Default + core::fmt::Debug + Send + Sync;
+    /// Input: a velocity, an acceleration or body-frame forces `τ`.
+    type Input: Copy + Default + core::fmt::Debug + Send + Sync;
+    /// `ẋ = f(x, u)` under a constant earth-frame current `[c_x, c_y]` (m/s).
+    fn derivative(&self, x: &Self::State, u: &Self::Input, current: [f64; 2]) -> Self::State;
+}
+
+/// Why a vehicle parameter set is unusable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HydroError {
+    /// A parameter is NaN or infinite.
+    #[error("parameter `{name}` = {value} is not finite")]
+    NotFinite {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The mass matrix is not symmetric positive definite.
+    #[error("mass matrix M = M_RB + M_A is not positive definite ({0})")]
+    MassNotPositive(String),
+    /// A limit or gain is not positive.
+    #[error("`{name}` = {value} must be > 0")]
+    NotPositive {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}

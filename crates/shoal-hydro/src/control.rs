@@ -1,0 +1,235 @@
+//! The controller side: actuator limits and saturation, inverse dynamics
+//! (computed torque) and the velocity loop (SPEC §4).
+//!
+//! A second-order consensus law yields an earth-frame acceleration command
+//! `a = [ẍ, ÿ, ψ̈]`. Since `η̈ = R(ψ)(S(r)ν + ν̇)`, the body acceleration that
+//! realises it is `ν̇_d = R(ψ)ᵀa − S(r)ν`, and the forces are
+//! `τ = M̂ ν̇_r,d − f̂(ν_r)` computed with the controller's **own** model
+//! (`M̂`, `f̂`, possibly mismatched to the plant) and its own current
+//! estimate (`ν_r = ν − R(ψ)ᵀV̂_c`, `ν̇_r,d = ν̇_d + S(r)ν̂_c`), then clipped
+//! to the actuator limits. With `M̂ = M`, `f̂ = f`, `V̂_c = V_c` and no
+//! saturation, the plant's earth-frame acceleration equals `a` exactly.
+//!
+//! A first-order law's velocity command `u` is tracked by the velocity loop
+//! `a = k_v (u − η̇)` before the same step.
+
+use crate::fossen::{Hydrodynamics, Vessel};
+use crate::kinematics::{rotation, skew, to_body};
+use crate::HydroError;
+use nalgebra::Vector3;
+
+/// Symmetric force limits `|τ_k| ≤ τ_max,k` (N, N, N·m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ActuatorLimits {
+    tau_max: [f64; 3],
+}
+
+impl ActuatorLimits {
+    /// Limits on `[τ_u, τ_v, τ_r]`; each must be `> 0` (may be infinite).
+    pub fn new(tau_max: [f64; 3]) -> Result<Self, HydroError> {
+        for (k, &v) in tau_max.iter().enumerate() {
+            if v.is_nan() || v <= 0.0 {
+                return Err(HydroError::NotPositive {
+                    name: ["tau_u_max", "tau_v_max", "tau_r_max"][k],
+                    value: v,
+                });
+            }
+        }
+        Ok(Self { tau_max })
+    }
+
+    /// No limits.
+    pub fn unlimited() -> Self {
+        Self {
+            tau_max: [f64::INFINITY; 3],
+        }
+    }
+
+    /// The limits.
+    pub fn tau_max(&self) -> [f64; 3] {
+        self.tau_max
+    }
+
+    /// Clips `τ` component-wise; returns the clipped forces and whether any
+    /// component was clipped. A non-finite component becomes 0 and counts
+    /// as saturated (never propagates NaN into the plant).
+    #[inline]
+    pub fn saturate(&self, tau: [f64; 3]) -> ([f64; 3], bool) {
+        let mut sat = false;
+        let out = std::array::from_fn(|k| {
+            let t = tau[k];
+            if !t.is_finite() {
+                sat = true;
+                return if t.is_nan() {
+                    0.0
+                } else {
+                    t.signum() * self.tau_max[k].min(f64::MAX)
+                };
+            }
+            if t.abs() > self.tau_max[k] {
+                sat = true;
+                t.signum() * self.tau_max[k]
+            } else {
+                t
+            }
+        });
+        (out, sat)
+    }
+}
+
+/// Computed-torque inverse dynamics with the controller's own model.
+#[derive(Debug, Clone)]
+pub struct ComputedTorque<H: Hydrodynamics> {
+    model: Vessel<H>,
+    limits: ActuatorLimits,
+    current_estimate: [f64; 2],
+}
+
+/// Forces produced by one inverse-dynamics evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceCommand {
+    /// Forces applied after saturation.
+    pub tau: [f64; 3],
+    /// Forces before saturation.
+    pub tau_unsaturated: [f64; 3],
+    /// Whether any component was clipped.
+    pub saturated: bool,
+}
+
+impl<H: Hydrodynamics> ComputedTorque<H> {
+    /// A controller using `model` (its own, possibly mismatched), `limits`,
+    /// and an estimate of the ocean current (zero if unknown).
+    pub fn new(
+        model: H,
+        limits: ActuatorLimits,
+        current_estimate: [f64; 2],
+    ) -> Result<Self, HydroError> {
+        Ok(Self {
+            model: Vessel::new(model)?,
+            limits,
+            current_estimate,
+        })
+    }
+
+    /// The actuator limits.
+    pub fn limits(&self) -> &ActuatorLimits {
+        &self.limits
+    }
+
+    /// Forces for state `[x, y, ψ, u, v, r]` and earth-frame acceleration
+    /// command `a = [ẍ, ÿ, ψ̈]`.
+    #[inline]
+    pub fn forces(&self, state: &[f64; 6], a: [f64; 3]) -> ForceCommand {
+        let psi = state[2];
+        let nu = Vector3::new(state[3], state[4], state[5]);
+        let nu_c = to_body(psi, self.current_estimate);
+        let s = skew(nu[2]);
+        let nu_dot_d = rotation(psi).transpose() * Vector3::from(a) - s * nu;
+        let nu_r_dot_d = nu_dot_d + s * nu_c;
+        let tau = self.model.mass() * nu_r_dot_d - self.model.model().forces(&(nu - nu_c));
+        let tau_unsaturated = [tau[0], tau[1], tau[2]];
+        let (tau, saturated) = self.limits.saturate(tau_unsaturated);
+        ForceCommand {
+            tau,
+            tau_unsaturated,
+            saturated,
+        }
+    }
+}
+
+/// The velocity loop `a = k_v (u − η̇)` (1/s) for first-order commands.
+#[inline]
+pub fn velocity_loop<const P: usize>(k_v: f64, u: [f64; P], eta_dot: [f64; P]) -> [f64; P] {
+    std::array::from_fn(|k| k_v * (u[k] - eta_dot[k]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::infante::InfanteParams;
+    use crate::Vehicle;
+    use proptest::prelude::*;
+
+    fn earth_accel(
+        v: &Vessel<InfanteParams>,
+        x: &[f64; 6],
+        tau: [f64; 3],
+        current: [f64; 2],
+    ) -> Vector3<f64> {
+        let d = v.derivative(x, &tau, current);
+        let nu = Vector3::new(x[3], x[4], x[5]);
+        let nu_dot = Vector3::new(d[3], d[4], d[5]);
+        rotation(x[2]) * (skew(x[5]) * nu + nu_dot)
+    }
+
+    proptest! {
+        #[test]
+        fn round_trip_with_matched_model(psi in -4.0f64..4.0, u in -2.5f64..2.5, v in -1.0f64..1.0, r in -0.5f64..0.5,
+                ax in -0.05f64..0.05, ay in -0.05f64..0.05, ar in -0.05f64..0.05,
+                cx in -0.3f64..0.3, cy in -0.3f64..0.3) {
+            let p = InfanteParams::default();
+            let plant = Vessel::new(p).unwrap();
+            let ctl = ComputedTorque::new(p, ActuatorLimits::unlimited(), [cx, cy]).unwrap();
+            let x = [3.0, -4.0, psi, u, v, r];
+            let cmd = ctl.forces(&x, [ax, ay, ar]);
+            prop_assert!(!cmd.saturated);
+            let got = earth_accel(&plant, &x, cmd.tau, [cx, cy]);
+            prop_assert!((got - Vector3::new(ax, ay, ar)).abs().max() < 1e-9, "{:?}", got);
+        }
+
+        #[test]
+        fn saturated_forces_are_clipped_never_nan(psi in -4.0f64..4.0, u in -2.5f64..2.5,
+                ax in -50.0f64..50.0, ay in -50.0f64..50.0) {
+            let p = InfanteParams::default();
+            let lim = InfanteParams::default_limits();
+            let ctl = ComputedTorque::new(p, lim, [0.0, 0.0]).unwrap();
+            let cmd = ctl.forces(&[0.0, 0.0, psi, u, 0.1, 0.05], [ax, ay, 0.0]);
+            for k in 0..3 {
+                prop_assert!(cmd.tau[k].is_finite());
+                prop_assert!(cmd.tau[k].abs() <= lim.tau_max()[k]);
+                if cmd.tau_unsaturated[k].abs() > lim.tau_max()[k] {
+                    prop_assert!(cmd.saturated);
+                    prop_assert_eq!(cmd.tau[k], cmd.tau_unsaturated[k].signum() * lim.tau_max()[k]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn nan_command_is_zeroed_and_flagged() {
+        let lim = ActuatorLimits::new([1.0, 2.0, 3.0]).unwrap();
+        let (t, s) = lim.saturate([f64::NAN, 5.0, -1.0]);
+        assert_eq!(t, [0.0, 2.0, -1.0]);
+        assert!(s);
+        assert!(ActuatorLimits::new([1.0, 0.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn mismatched_model_misses_the_command() {
+        let p = InfanteParams::default();
+        let plant = Vessel::new(p).unwrap();
+        let ctl =
+            ComputedTorque::new(p.scaled(1.2), ActuatorLimits::unlimited(), [0.0, 0.0]).unwrap();
+        // At rest f(0) = 0, so a model 20 % too heavy gives 20 % too much
+        // acceleration, in every direction.
+        let x = [0.0, 0.0, 0.4, 0.0, 0.0, 0.0];
+        let cmd = ctl.forces(&x, [0.02, -0.01, 0.005]);
+        let got = earth_accel(&plant, &x, cmd.tau, [0.0, 0.0]);
+        assert!(
+            (got - Vector3::new(0.024, -0.012, 0.006)).abs().max() < 1e-12,
+            "{got:?}"
+        );
+        // Under way the drag is over-compensated too: more than 1.2 x.
+        let x = [0.0, 0.0, 0.0, 1.5, 0.0, 0.0];
+        let cmd = ctl.forces(&x, [0.02, 0.0, 0.0]);
+        let got = earth_accel(&plant, &x, cmd.tau, [0.0, 0.0]);
+        let drag = 35.4 * 1.5 * 1.5 / (2234.5 + 141.9);
+        assert!((got[0] - (0.024 + 0.2 * drag)).abs() < 1e-12, "{got:?}");
+    }
+
+    #[test]
+    fn velocity_loop_is_proportional() {
+        assert_eq!(velocity_loop(2.0, [1.0, 0.0], [0.5, 1.0]), [1.0, -2.0]);
+    }
+}

@@ -1,0 +1,387 @@
+//! Fossen 3-DOF marine vehicles in the horizontal plane (paper eqs. 1–8,
+//! SPEC §4).
+//!
+//! Body velocity `ν = [u, v, r]` (surge m/s, sway m/s, yaw rate rad/s),
+//! pose `η = [x, y, ψ]`, `η̇ = R(ψ)ν` (eq. 3), and
+//! `M ν̇ + C(ν)ν + D(ν)ν = τ` with `g = 0` (horizontal plane).
+//!
+//! Every model is described by a [`Hydrodynamics`]: its mass matrix `M` and
+//! the force `f(ν) = −C(ν)ν − D(ν)ν` (everything but `τ`), so that
+//! `M ν̇ = f(ν) + τ`. [`Vessel`] caches `M⁻¹` and implements
+//! [`Vehicle`](crate::Vehicle) with state `[x, y, ψ, u, v, r]`.
+//!
+//! **Generic model** ([`FossenParams`]):
+//! `M = M_RB + M_A`, `M_RB = [[m, 0, 0], [0, m, m x_g], [0, m x_g, I_z]]`,
+//! `M_A = −[[X_u̇, 0, 0], [0, Y_v̇, Y_ṙ], [0, Y_ṙ, N_ṙ]]`; `C(ν)` from `M` by
+//! Fossen's 3-DOF formula `C = [[0, 0, −m22 v − m23 r], [0, 0, m11 u],
+//! [m22 v + m23 r, −m11 u, 0]]` (skew-symmetric, so `νᵀCν = 0`);
+//! `D(ν) = D_lin + diag(−X_|u|u |u|, −Y_|v|v |v|, −N_|r|r |r|)`.
+//!
+//! **Ocean current.** A constant irrotational earth-frame current `V_c`
+//! enters through the relative velocity `ν_r = ν − R(ψ)ᵀV_c`: the whole model
+//! is applied to `ν_r` (`M ν̇_r = f(ν_r) + τ`) and `ν̇ = ν̇_r − S(r)ν_c`. This
+//! is exact when the rigid-body Coriolis term is independent of the linear
+//! velocity parametrisation (Fossen's Property 8.1, `x_g = 0`), an
+//! approximation otherwise.
+//!
+//! **Earth frame** (eqs. 4–7), written consistently with `η̇ = R(ψ)ν` and
+//! `τ̄ = R(ψ)τ`: `M_η = R M Rᵀ`, `C_η = R (C(ν) − M S(r)) Rᵀ`,
+//! `D_η = R D(ν) Rᵀ`, so `M_η η̈ + C_η η̇ + D_η η̇ = τ̄`. (The paper prints
+//! `RᵀMR` and omits the leading `R` in eqs. 5–6; with its own eq. 3 the
+//! forms above are the ones that reproduce the body-frame dynamics, which is
+//! tested.)
+
+use crate::kinematics::{rotation, skew, to_body};
+use crate::{HydroError, Vehicle};
+use nalgebra::{Matrix3, Vector3};
+
+/// A 3-DOF hydrodynamic model: mass matrix and non-input forces.
+pub trait Hydrodynamics: Send + Sync + Clone + core::fmt::Debug {
+    /// `M = M_RB + M_A` (body frame, symmetric positive definite).
+    fn mass(&self) -> Matrix3<f64>;
+    /// `f(ν) = −C(ν)ν − D(ν)ν`: Coriolis, centripetal and damping forces
+    /// (N, N, N·m) at body velocity `ν` (relative to the water).
+    fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64>;
+}
+
+/// A vessel: a hydrodynamic model with its mass matrix inverted once.
+#[derive(Debug, Clone)]
+pub struct Vessel<H: Hydrodynamics> {
+    model: H,
+    mass: Matrix3<f64>,
+    mass_inv: Matrix3<f64>,
+}
+
+impl<H: Hydrodynamics> Vessel<H> {
+    /// Wraps a model; fails if `M` is not symmetric positive definite.
+    pub fn new(model: H) -> Result<Self, HydroError> {
+        let mass = model.mass();
+        if mass.iter().any(|v| !v.is_finite()) {
+            return Err(HydroError::MassNotPositive("non-finite entry".into()));
+        }
+        if (mass - mass.transpose()).abs().max() > 1e-9 * mass.abs().max() {
+            return Err(HydroError::MassNotPositive("not symmetric".into()));
+        }
+        let chol = mass
+            .cholesky()
+            .ok_or_else(|| HydroError::MassNotPositive(format!("M = {mass:?}")))?;
+        Ok(Self {
+            model,
+            mass,
+            mass_inv: chol.inverse(),
+        })
+    }
+
+    /// The hydrodynamic model.
+    pub fn model(&self) -> &H {
+        &self.model
+    }
+
+    /// `M`.
+    pub fn mass(&self) -> &Matrix3<f64> {
+        &self.mass
+    }
+
+    /// `ν̇` for body velocity `ν`, forces `τ`, heading `ψ` and current `V_c`.
+    #[inline]
+    pub fn nu_dot(
+        &self,
+        psi: f64,
+        nu: &Vector3<f64>,
+        tau: &Vector3<f64>,
+        current: [f64; 2],
+    ) -> Vector3<f64> {
+        let nu_c = to_body(psi, current);
+        let nu_r = nu - nu_c;
+        let nu_r_dot = self.mass_inv * (self.model.forces(&nu_r) + tau);
+        nu_r_dot - skew(nu[2]) * nu_c
+    }
+
+    /// Kinetic energy `½ νᵀ M ν` (J) of body velocity `ν`.
+    pub fn kinetic_energy(&self, nu: &Vector3<f64>) -> f64 {
+        0.5 * nu.dot(&(self.mass * nu))
+    }
+}
+
+impl<H: Hydrodynamics> Vehicle for Vessel<H> {
+    type State = [f64; 6];
+    type Input = [f64; 3];
+    #[inline]
+    fn derivative(&self, x: &[f64; 6], tau: &[f64; 3], current: [f64; 2]) -> [f64; 6] {
+        let psi = x[2];
+        let nu = Vector3::new(x[3], x[4], x[5]);
+        let eta_dot = rotation(psi) * nu;
+        let nd = self.nu_dot(psi, &nu, &Vector3::from(*tau), current);
+        [eta_dot[0], eta_dot[1], eta_dot[2], nd[0], nd[1], nd[2]]
+    }
+}
+
+/// Parameters of the generic Fossen 3-DOF model (SI units; hydrodynamic
+/// derivatives in SNAME notation, normally negative).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct FossenParams {
+    /// Mass `m` (kg).
+    pub m: f64,
+    /// Yaw moment of inertia about the body origin `I_z` (kg·m²).
+    pub iz: f64,
+    /// Longitudinal centre-of-gravity offset `x_g` (m); makes `M_RB` couple
+    /// sway and yaw.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub xg: f64,
+    /// Added mass `X_u̇` (kg).
+    pub x_udot: f64,
+    /// Added mass `Y_v̇` (kg).
+    pub y_vdot: f64,
+    /// Added mass cross term `Y_ṙ = N_v̇` (kg·m).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub y_rdot: f64,
+    /// Added inertia `N_ṙ` (kg·m²).
+    pub n_rdot: f64,
+    /// Linear damping `X_u` (kg/s).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub x_u: f64,
+    /// Linear damping `Y_v` (kg/s).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub y_v: f64,
+    /// Linear damping `N_r` (kg·m²/s).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub n_r: f64,
+    /// Quadratic damping `X_|u|u` (kg/m).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub x_uu: f64,
+    /// Quadratic damping `Y_|v|v` (kg/m).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub y_vv: f64,
+    /// Quadratic damping `N_|r|r` (kg·m²).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub n_rr: f64,
+}
+
+impl FossenParams {
+    /// Every coefficient (masses, inertias, hydrodynamic derivatives)
+    /// multiplied by `k`: a controller-side model error.
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            m: self.m * k,
+            iz: self.iz * k,
+            xg: self.xg,
+            x_udot: self.x_udot * k,
+            y_vdot: self.y_vdot * k,
+            y_rdot: self.y_rdot * k,
+            n_rdot: self.n_rdot * k,
+            x_u: self.x_u * k,
+            y_v: self.y_v * k,
+            n_r: self.n_r * k,
+            x_uu: self.x_uu * k,
+            y_vv: self.y_vv * k,
+            n_rr: self.n_rr * k,
+        }
+    }
+
+    /// `M_RB + M_A`.
+    pub fn mass_matrix(&self) -> Matrix3<f64> {
+        let m_rb = Matrix3::new(
+            self.m,
+            0.0,
+            0.0,
+            0.0,
+            self.m,
+            self.m * self.xg,
+            0.0,
+            self.m * self.xg,
+            self.iz,
+        );
+        let m_a = -Matrix3::new(
+            self.x_udot,
+            0.0,
+            0.0,
+            0.0,
+            self.y_vdot,
+            self.y_rdot,
+            0.0,
+            self.y_rdot,
+            self.n_rdot,
+        );
+        m_rb + m_a
+    }
+
+    /// `C(ν)` from `M` by Fossen's 3-DOF formula (skew-symmetric).
+    pub fn coriolis(&self, nu: &Vector3<f64>) -> Matrix3<f64> {
+        let m = self.mass_matrix();
+        let (u, v, r) = (nu[0], nu[1], nu[2]);
+        let c13 = -m[(1, 1)] * v - m[(1, 2)] * r;
+        let c23 = m[(0, 0)] * u;
+        Matrix3::new(0.0, 0.0, c13, 0.0, 0.0, c23, -c13, -c23, 0.0)
+    }
+
+    /// `D(ν) = D_lin + diag(−X_|u|u|u|, −Y_|v|v|v|, −N_|r|r|r|)`.
+    pub fn damping(&self, nu: &Vector3<f64>) -> Matrix3<f64> {
+        Matrix3::from_diagonal(&Vector3::new(
+            -self.x_u - self.x_uu * nu[0].abs(),
+            -self.y_v - self.y_vv * nu[1].abs(),
+            -self.n_r - self.n_rr * nu[2].abs(),
+        ))
+    }
+
+    /// Earth-frame `(M_η, C_η, D_η)` at heading `ψ` and body velocity `ν`
+    /// (eqs. 4–6, see the module docs for the rotation convention).
+    pub fn earth_frame(
+        &self,
+        psi: f64,
+        nu: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
+        let r = rotation(psi);
+        let m = self.mass_matrix();
+        let m_eta = r * m * r.transpose();
+        let c_eta = r * (self.coriolis(nu) - m * skew(nu[2])) * r.transpose();
+        let d_eta = r * self.damping(nu) * r.transpose();
+        (m_eta, c_eta, d_eta)
+    }
+
+    /// Checks that every parameter is finite.
+    pub fn validate(&self) -> Result<(), HydroError> {
+        let named = [
+            ("m", self.m),
+            ("iz", self.iz),
+            ("xg", self.xg),
+            ("x_udot", self.x_udot),
+            ("y_vdot", self.y_vdot),
+            ("y_rdot", self.y_rdot),
+            ("n_rdot", self.n_rdot),
+            ("x_u", self.x_u),
+            ("y_v", self.y_v),
+            ("n_r", self.n_r),
+            ("x_uu", self.x_uu),
+            ("y_vv", self.y_vv),
+            ("n_rr", self.n_rr),
+        ];
+        for (name, value) in named {
+            if !value.is_finite() {
+                return Err(HydroError::NotFinite { name, value });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Hydrodynamics for FossenParams {
+    fn mass(&self) -> Matrix3<f64> {
+        self.mass_matrix()
+    }
+    #[inline]
+    fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64> {
+        -(self.coriolis(nu) + self.damping(nu)) * nu
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn sample() -> FossenParams {
+        FossenParams {
+            m: 100.0,
+            iz: 50.0,
+            xg: 0.3,
+            x_udot: -10.0,
+            y_vdot: -60.0,
+            y_rdot: -5.0,
+            n_rdot: -20.0,
+            x_u: -5.0,
+            y_v: -20.0,
+            n_r: -10.0,
+            x_uu: -2.0,
+            y_vv: -30.0,
+            n_rr: -8.0,
+        }
+    }
+
+    fn vel() -> impl Strategy<Value = Vector3<f64>> {
+        (-3.0f64..3.0, -2.0f64..2.0, -1.0f64..1.0).prop_map(|(u, v, r)| Vector3::new(u, v, r))
+    }
+
+    proptest! {
+        #[test]
+        fn coriolis_is_skew(nu in vel()) {
+            let p = sample();
+            let c = p.coriolis(&nu);
+            prop_assert!(nu.dot(&(c * nu)).abs() < 1e-9);
+            prop_assert!((c + c.transpose()).abs().max() < 1e-12);
+        }
+
+        #[test]
+        fn earth_mass_matrix_is_spd(psi in -10.0f64..10.0) {
+            let (m_eta, _, _) = sample().earth_frame(psi, &Vector3::zeros());
+            prop_assert!((m_eta - m_eta.transpose()).abs().max() < 1e-9);
+            prop_assert!(m_eta.cholesky().is_some());
+        }
+
+        #[test]
+        fn earth_and_body_frames_give_same_acceleration(psi in -4.0f64..4.0, nu in vel(),
+                tau in (-500.0f64..500.0, -500.0f64..500.0, -200.0f64..200.0)) {
+            let p = sample();
+            let vessel = Vessel::new(p).unwrap();
+            let tau = Vector3::new(tau.0, tau.1, tau.2);
+            // Body frame: η̈ = R (S(r)ν + ν̇).
+            let nu_dot = vessel.nu_dot(psi, &nu, &tau, [0.0, 0.0]);
+            let body = rotation(psi) * (skew(nu[2]) * nu + nu_dot);
+            // Earth frame: M_η η̈ = τ̄ − C_η η̇ − D_η η̇.
+            let (m_eta, c_eta, d_eta) = p.earth_frame(psi, &nu);
+            let eta_dot = rotation(psi) * nu;
+            let earth = m_eta.try_inverse().unwrap() * (rotation(psi) * tau - c_eta * eta_dot - d_eta * eta_dot);
+            prop_assert!((body - earth).abs().max() < 1e-9 * (1.0 + body.abs().max()));
+        }
+    }
+
+    #[test]
+    fn kinetic_energy_never_increases_without_thrust() {
+        let vessel = Vessel::new(sample()).unwrap();
+        let mut x = [0.0, 0.0, 0.3, 2.0, -1.0, 0.5];
+        let dt = 0.01;
+        let mut e_prev = vessel.kinetic_energy(&Vector3::new(x[3], x[4], x[5]));
+        let e0 = e_prev;
+        for _ in 0..5000 {
+            // RK4
+            let f = |s: &[f64; 6]| vessel.derivative(s, &[0.0; 3], [0.0, 0.0]);
+            let add = |a: &[f64; 6], b: &[f64; 6], k: f64| -> [f64; 6] {
+                std::array::from_fn(|i| a[i] + k * b[i])
+            };
+            let k1 = f(&x);
+            let k2 = f(&add(&x, &k1, dt / 2.0));
+            let k3 = f(&add(&x, &k2, dt / 2.0));
+            let k4 = f(&add(&x, &k3, dt));
+            x = std::array::from_fn(|i| {
+                x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+            let e = vessel.kinetic_energy(&Vector3::new(x[3], x[4], x[5]));
+            assert!(
+                e <= e_prev * (1.0 + 1e-12),
+                "energy rose from {e_prev} to {e}"
+            );
+            e_prev = e;
+        }
+        assert!(
+            e_prev < 0.05 * e0,
+            "damping should have removed most energy: {e_prev} of {e0}"
+        );
+    }
+
+    #[test]
+    fn non_positive_mass_is_refused() {
+        let mut p = sample();
+        p.m = -1000.0;
+        assert!(matches!(
+            Vessel::new(p),
+            Err(HydroError::MassNotPositive(_))
+        ));
+        p = sample();
+        p.x_uu = f64::NAN;
+        assert!(matches!(
+            p.validate(),
+            Err(HydroError::NotFinite { name: "x_uu", .. })
+        ));
+    }
+}
