@@ -1,1 +1,32 @@
-//! placeholder
+//! # shoal-consensus
+//!
+//! The distributed consensus-tracking control laws of SPEC §2 — F
+//! (first-order, fixed graph), A (eq. 15), B (eq. 22), S (eqs. 31–33) and C
+//! (eqs. 35–42) — with exact `sgn` or the boundary-layer `sat(x/ε)`
+//! ([`sign`]), formation offsets ([`formation`]) and virtual-leader
+//! trajectories ([`trajectory`]).
+//!
+//! Invariants:
+//! * built on shoal-graph only; nothing here knows vehicles, the engine,
+//!   files or the terminal;
+//! * a law sees only what a follower has *received* ([`inbox::Inbox`]); it
+//!   never reads another agent's true state, so the engine can feed it
+//!   stale, lost or noisy neighbour data;
+//! * law-specific state (law C's edge set, law S's neighbour sets) is
+//!   explicit, owned by the caller ([`topology`]);
+//! * for `p = 3` (`x, y, ψ`) every heading difference is wrapped to
+//!   `(−π, π]`.
+
+pub mod formation;
+pub mod inbox;
+pub mod laws;
+pub mod sign;
+pub mod topology;
+pub mod trajectory;
+
+pub use formation::{Formation, Offset};
+pub use inbox::{Heard, Inbox, SnapshotInbox};
+pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawKind, LawS};
+pub use sign::{sgn, SignFn};
+pub use topology::{Link, MaintainedEdges, RadiusNeighbours, Topology, LEADER};
+pub use trajectory::{Bounds, LeaderState, Trajectory};

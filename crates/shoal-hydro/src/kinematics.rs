@@ -1,4 +1,4 @@
-//! Planar kinematics: `R(ψ)` (paper eq. 8), `S(r)`, angle wrapping.
+//! Planar kinematics: `R(ψ)` (paper eq. 8) and `S(r)`.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -24,24 +24,10 @@ pub fn to_body(psi: f64, c: [f64; 2]) -> Vector3<f64> {
     Vector3::new(co * c[0] + s * c[1], -s * c[0] + co * c[1], 0.0)
 }
 
-/// Wraps an angle to `(−π, π]`.
-#[inline]
-pub fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let w = a - TAU * ((a + PI) / TAU).floor();
-    // w in [−π, π); map −π to π.
-    if w <= -PI {
-        w + TAU
-    } else {
-        w
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use std::f64::consts::PI;
 
     proptest! {
         #[test]
@@ -60,18 +46,5 @@ mod tests {
             prop_assert!((num - ana).abs().max() < 1e-8);
         }
 
-        #[test]
-        fn wrap_lands_in_half_open_interval(a in -100.0f64..100.0) {
-            let w = wrap_angle(a);
-            prop_assert!(w > -PI && w <= PI);
-            prop_assert!(((a - w) / (2.0 * PI)).fract().abs() < 1e-9 || ((a - w) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9);
-        }
-    }
-
-    #[test]
-    fn wrap_edges() {
-        assert_eq!(wrap_angle(PI), PI);
-        assert_eq!(wrap_angle(-PI), PI);
-        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
     }
 }

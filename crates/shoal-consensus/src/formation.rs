@@ -1,0 +1,118 @@
+//! Formation offsets `d_i` (SPEC eq. 14): follower `i` tracks `η_0 + d_i`.
+//!
+//! The laws run on shifted coordinates `ξ_i = η_i − d_i(t)`; each follower
+//! broadcasts its `ξ_i`, so consensus on `ξ` puts it at `η_0 + d_i`.
+//!
+//! * **Earth-frame** offsets are constant: `ḋ = d̈ = 0`, nothing else needed.
+//! * **Leader-frame** offsets rotate with the leader's heading:
+//!   `d_i(t) = Rot(ψ_0) d_i^L`, `ḋ = r_0 J d`, `d̈ = ṙ_0 J d − r_0² d`
+//!   (`J` = rotation by +90°). Every follower must then know the leader's
+//!   heading, yaw rate and yaw acceleration (broadcast by the leader or
+//!   known from the mission plan), and a second-order law needs the
+//!   feed-forward `u_i ← u_i + d̈_i` (first order: `u_i ← u_i + ḋ_i`) so
+//!   that `ξ̈_i` obeys the law exactly. Without it the offset's own motion
+//!   acts as a disturbance of size `‖d̈‖`.
+//!
+//! For `P = 3` the heading coordinate has no offset.
+
+use crate::trajectory::LeaderState;
+
+/// Offsets of every follower.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Formation {
+    /// All followers on the leader (`d_i = 0`).
+    #[default]
+    None,
+    /// Constant earth-frame offsets (m).
+    Earth(Vec<[f64; 2]>),
+    /// Offsets in the leader's frame (x ahead, y to port), rotating with ψ_0.
+    LeaderFrame(Vec<[f64; 2]>),
+}
+
+/// An offset and its first two time derivatives (earth frame).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Offset {
+    /// `d_i` (m).
+    pub d: [f64; 2],
+    /// `ḋ_i` (m/s).
+    pub d_dot: [f64; 2],
+    /// `d̈_i` (m/s²).
+    pub d_ddot: [f64; 2],
+}
+
+impl Formation {
+    /// Number of offsets (0 for [`Formation::None`]).
+    pub fn len(&self) -> usize {
+        match self {
+            Formation::None => 0,
+            Formation::Earth(v) | Formation::LeaderFrame(v) => v.len(),
+        }
+    }
+
+    /// Whether there are no offsets.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether the offsets move (and need the leader's heading).
+    pub fn is_moving(&self) -> bool {
+        matches!(self, Formation::LeaderFrame(_))
+    }
+
+    /// Follower `i`'s offset given the leader's state.
+    #[inline]
+    pub fn offset(&self, i: usize, leader: &LeaderState) -> Offset {
+        match self {
+            Formation::None => Offset::default(),
+            Formation::Earth(v) => Offset {
+                d: v[i],
+                ..Offset::default()
+            },
+            Formation::LeaderFrame(v) => {
+                let (s, c) = leader.heading().sin_cos();
+                let l = v[i];
+                let d = [c * l[0] - s * l[1], s * l[0] + c * l[1]];
+                let jd = [-d[1], d[0]];
+                let r = leader.yaw_rate();
+                let rd = leader.yaw_accel();
+                Offset {
+                    d,
+                    d_dot: [r * jd[0], r * jd[1]],
+                    d_ddot: [rd * jd[0] - r * r * d[0], rd * jd[1] - r * r * d[1]],
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trajectory::{Circle, Trajectory};
+
+    #[test]
+    fn leader_frame_offset_derivatives_match_finite_differences() {
+        let traj = Circle {
+            center: [0.0, 0.0],
+            radius: 50.0,
+            speed: 2.0,
+            phase: 0.3,
+        };
+        let f = Formation::LeaderFrame(vec![[-10.0, 5.0]]);
+        let h = 1e-4;
+        for t in [0.0, 3.0, 17.0] {
+            let o = f.offset(0, &traj.state(t));
+            let op = f.offset(0, &traj.state(t + h));
+            let om = f.offset(0, &traj.state(t - h));
+            for k in 0..2 {
+                assert!(((op.d[k] - om.d[k]) / (2.0 * h) - o.d_dot[k]).abs() < 1e-6);
+                assert!(((op.d_dot[k] - om.d_dot[k]) / (2.0 * h) - o.d_ddot[k]).abs() < 1e-6);
+            }
+            // Rigid: the offset keeps its length.
+            assert!(((o.d[0].powi(2) + o.d[1].powi(2)).sqrt() - 125f64.sqrt()).abs() < 1e-12);
+        }
+        let e = Formation::Earth(vec![[1.0, 2.0]]).offset(0, &traj.state(1.0));
+        assert_eq!(e.d, [1.0, 2.0]);
+        assert_eq!(e.d_ddot, [0.0, 0.0]);
+    }
+}

@@ -1,0 +1,160 @@
+//! What a follower has *received*: the only input of every law.
+//!
+//! A law never reads another agent's true state. It sees, for follower `i`,
+//! its own (exact) state and, for each link of its [`Topology`], the last
+//! message heard from that neighbour ([`Heard`]): position, velocity and —
+//! for laws S and C — the sign term `s_j` the neighbour broadcast. The
+//! engine fills the inbox from the channel, so messages may be stale, lost
+//! or noisy; [`SnapshotInbox`] is the lossless, delay-free case.
+//!
+//! Positions and velocities in an inbox are *formation-shifted*
+//! (`ξ_i = η_i − d_i`, SPEC eq. 14): consensus on `ξ` puts follower `i` at
+//! `η_0 + d_i`. `raw` carries the unshifted planar position for range-based
+//! rules (law C's weights).
+//!
+//! For `P = 3` the third coordinate is the heading ψ, and every difference
+//! of it is wrapped to `(−π, π]` ([`rel`]).
+
+use crate::topology::{Link, Topology, LEADER};
+
+/// One received message, as follower `i` holds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heard<const P: usize> {
+    /// Sender: a 0-based follower index, or [`LEADER`].
+    pub from: u32,
+    /// Link weight (`a_ij`, `b_ij` or `b⁰_ij`).
+    pub weight: f64,
+    /// Sender's formation-shifted position `ξ_j`.
+    pub pos: [f64; P],
+    /// Sender's formation-shifted velocity `ξ̇_j`.
+    pub vel: [f64; P],
+    /// Sender's sign term `s_j` as last heard (0 for the leader, eq. 33).
+    pub sign: [f64; P],
+    /// Sender's unshifted planar position (for ranges).
+    pub raw: [f64; 2],
+}
+
+/// A follower's view of the world (one required method per question).
+pub trait Inbox<const P: usize>: Sync {
+    /// Number of followers.
+    fn n(&self) -> usize;
+    /// Own formation-shifted position and velocity `(ξ_i, ξ̇_i)`.
+    fn own(&self, i: usize) -> ([f64; P], [f64; P]);
+    /// Own unshifted planar position.
+    fn own_raw(&self, i: usize) -> [f64; 2];
+    /// Own sign term `s_i` as broadcast this sample (laws S, C).
+    fn own_sign(&self, i: usize) -> [f64; P];
+    /// Calls `f` for every message follower `i` holds (leader first if linked).
+    fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, f: F);
+}
+
+/// `a − b`, with the heading component (index 2 when `P = 3`) wrapped to
+/// `(−π, π]`.
+#[inline]
+pub fn rel<const P: usize>(a: &[f64; P], b: &[f64; P]) -> [f64; P] {
+    let mut d: [f64; P] = std::array::from_fn(|k| a[k] - b[k]);
+    if P == 3 {
+        d[2] = wrap_angle(d[2]);
+    }
+    d
+}
+
+/// Wraps an angle to `(−π, π]`.
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a > -PI && a <= PI {
+        return a;
+    }
+    let w = a - TAU * ((a + PI) / TAU).floor();
+    if w <= -PI {
+        w + TAU
+    } else {
+        w
+    }
+}
+
+/// The lossless, delay-free inbox: every follower hears every neighbour's
+/// current broadcast. Reads a broadcast snapshot (the state each agent sent
+/// this sample), never the plant.
+#[derive(Debug, Clone, Copy)]
+pub struct SnapshotInbox<'a, T: Topology, const P: usize> {
+    /// Who hears whom.
+    pub topology: &'a T,
+    /// Broadcast formation-shifted positions, one per follower.
+    pub pos: &'a [[f64; P]],
+    /// Broadcast formation-shifted velocities.
+    pub vel: &'a [[f64; P]],
+    /// Broadcast sign terms (ignored unless the law uses them).
+    pub sign: &'a [[f64; P]],
+    /// Broadcast unshifted planar positions.
+    pub raw: &'a [[f64; 2]],
+    /// Leader's position (P coordinates).
+    pub leader_pos: [f64; P],
+    /// Leader's velocity.
+    pub leader_vel: [f64; P],
+}
+
+impl<T: Topology, const P: usize> Inbox<P> for SnapshotInbox<'_, T, P> {
+    fn n(&self) -> usize {
+        self.pos.len()
+    }
+    #[inline]
+    fn own(&self, i: usize) -> ([f64; P], [f64; P]) {
+        (self.pos[i], self.vel[i])
+    }
+    #[inline]
+    fn own_raw(&self, i: usize) -> [f64; 2] {
+        self.raw[i]
+    }
+    #[inline]
+    fn own_sign(&self, i: usize) -> [f64; P] {
+        self.sign[i]
+    }
+    #[inline]
+    fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, mut f: F) {
+        self.topology.for_each_link(i, |l: Link| {
+            let h = if l.from == LEADER {
+                Heard {
+                    from: LEADER,
+                    weight: l.weight,
+                    pos: self.leader_pos,
+                    vel: self.leader_vel,
+                    sign: [0.0; P],
+                    raw: [self.leader_pos[0], self.leader_pos[1]],
+                }
+            } else {
+                let j = l.from as usize;
+                Heard {
+                    from: l.from,
+                    weight: l.weight,
+                    pos: self.pos[j],
+                    vel: self.vel[j],
+                    sign: self.sign[j],
+                    raw: self.raw[j],
+                }
+            };
+            f(&h);
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn heading_differences_take_the_short_way() {
+        let a = [0.0, 0.0, PI - 0.1];
+        let b = [0.0, 0.0, -PI + 0.1];
+        let d = rel(&a, &b);
+        assert!((d[2] + 0.2).abs() < 1e-12, "{d:?}");
+        let d = rel(&b, &a);
+        assert!((d[2] - 0.2).abs() < 1e-12, "{d:?}");
+        // P = 2: no wrapping, the second coordinate is a position.
+        assert_eq!(rel(&[10.0, 7.0], &[0.0, 0.0]), [10.0, 7.0]);
+        assert_eq!(wrap_angle(-PI), PI);
+        assert!((wrap_angle(7.0 * PI) - PI).abs() < 1e-12);
+    }
+}
