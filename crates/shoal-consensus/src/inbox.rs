@@ -74,67 +74,84 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
+/// What an agent broadcasts at a sample: its formation-shifted state, its
+/// sign term (laws S, C) and its unshifted planar position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Message<const P: usize> {
+    /// Formation-shifted position `ξ_j`.
+    pub pos: [f64; P],
+    /// Formation-shifted velocity `ξ̇_j`.
+    pub vel: [f64; P],
+    /// Sign term `s_j` (0 for the leader and for laws without one).
+    pub sign: [f64; P],
+    /// Unshifted planar position.
+    pub raw: [f64; 2],
+}
+
+impl<const P: usize> Default for Message<P> {
+    fn default() -> Self {
+        Self {
+            pos: [0.0; P],
+            vel: [0.0; P],
+            sign: [0.0; P],
+            raw: [0.0; 2],
+        }
+    }
+}
+
+impl<const P: usize> Message<P> {
+    /// The message as heard over a link.
+    #[inline]
+    pub fn heard(&self, from: u32, weight: f64) -> Heard<P> {
+        Heard {
+            from,
+            weight,
+            pos: self.pos,
+            vel: self.vel,
+            sign: self.sign,
+            raw: self.raw,
+        }
+    }
+}
+
 /// The lossless, delay-free inbox: every follower hears every neighbour's
-/// current broadcast. Reads a broadcast snapshot (the state each agent sent
+/// current broadcast. Reads a broadcast snapshot (what each agent sent
 /// this sample), never the plant.
 #[derive(Debug, Clone, Copy)]
 pub struct SnapshotInbox<'a, T: Topology, const P: usize> {
     /// Who hears whom.
     pub topology: &'a T,
-    /// Broadcast formation-shifted positions, one per follower.
-    pub pos: &'a [[f64; P]],
-    /// Broadcast formation-shifted velocities.
-    pub vel: &'a [[f64; P]],
-    /// Broadcast sign terms (ignored unless the law uses them).
-    pub sign: &'a [[f64; P]],
-    /// Broadcast unshifted planar positions.
-    pub raw: &'a [[f64; 2]],
-    /// Leader's position (P coordinates).
-    pub leader_pos: [f64; P],
-    /// Leader's velocity.
-    pub leader_vel: [f64; P],
+    /// This sample's broadcasts, one per follower.
+    pub msgs: &'a [Message<P>],
+    /// The leader's broadcast (its sign term is 0).
+    pub leader: Message<P>,
 }
 
 impl<T: Topology, const P: usize> Inbox<P> for SnapshotInbox<'_, T, P> {
     fn n(&self) -> usize {
-        self.pos.len()
+        self.msgs.len()
     }
     #[inline]
     fn own(&self, i: usize) -> ([f64; P], [f64; P]) {
-        (self.pos[i], self.vel[i])
+        (self.msgs[i].pos, self.msgs[i].vel)
     }
     #[inline]
     fn own_raw(&self, i: usize) -> [f64; 2] {
-        self.raw[i]
+        self.msgs[i].raw
     }
     #[inline]
     fn own_sign(&self, i: usize) -> [f64; P] {
-        self.sign[i]
+        self.msgs[i].sign
     }
     #[inline]
     fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, mut f: F) {
         self.topology.for_each_link(i, |l: Link| {
-            let h = if l.from == LEADER {
-                Heard {
-                    from: LEADER,
-                    weight: l.weight,
-                    pos: self.leader_pos,
-                    vel: self.leader_vel,
-                    sign: [0.0; P],
-                    raw: [self.leader_pos[0], self.leader_pos[1]],
-                }
+            let m = if l.from == LEADER {
+                &self.leader
             } else {
-                let j = l.from as usize;
-                Heard {
-                    from: l.from,
-                    weight: l.weight,
-                    pos: self.pos[j],
-                    vel: self.vel[j],
-                    sign: self.sign[j],
-                    raw: self.raw[j],
-                }
+                &self.msgs[l.from as usize]
             };
-            f(&h);
+            f(&m.heard(l.from, l.weight));
         });
     }
 }

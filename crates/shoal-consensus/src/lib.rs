@@ -25,7 +25,7 @@ pub mod topology;
 pub mod trajectory;
 
 pub use formation::{Formation, Offset};
-pub use inbox::{Heard, Inbox, SnapshotInbox};
+pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox};
 pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawKind, LawS};
 pub use sign::{sgn, SignFn};
 pub use topology::{Link, MaintainedEdges, RadiusNeighbours, Topology, LEADER};

@@ -5,7 +5,7 @@ use proptest::prelude::*;
 use shoal_consensus::{
     connectivity_weight, sgn, Law, LawB, LawC, LawF, LawS, SignFn, SnapshotInbox, Topology,
 };
-use shoal_consensus::{LawA, MaintainedEdges};
+use shoal_consensus::{LawA, MaintainedEdges, Message};
 use shoal_graph::{generators, Graph};
 
 fn case() -> impl Strategy<Value = (Graph, Vec<[f64; 2]>, Vec<[f64; 2]>, [f64; 2], [f64; 2])> {
@@ -51,24 +51,33 @@ fn commands<L: Law<2>>(
     lv: [f64; 2],
 ) -> Vec<[f64; 2]> {
     let n = g.n();
-    let zero = vec![[0.0; 2]; n];
+    let mut msgs: Vec<Message<2>> = (0..n)
+        .map(|i| Message {
+            pos: p[i],
+            vel: v[i],
+            sign: [0.0; 2],
+            raw: p[i],
+        })
+        .collect();
+    let leader = Message {
+        pos: lp,
+        vel: lv,
+        sign: [0.0; 2],
+        raw: lp,
+    };
+    if law.uses_signs() {
+        let inbox = SnapshotInbox {
+            topology: g,
+            msgs: &msgs,
+            leader,
+        };
+        let s: Vec<[f64; 2]> = (0..n).map(|i| law.sign(i, &inbox)).collect();
+        msgs.iter_mut().zip(s).for_each(|(m, s)| m.sign = s);
+    }
     let inbox = SnapshotInbox {
         topology: g,
-        pos: p,
-        vel: v,
-        sign: &zero,
-        raw: p,
-        leader_pos: lp,
-        leader_vel: lv,
-    };
-    let signs: Vec<[f64; 2]> = if law.uses_signs() {
-        (0..n).map(|i| law.sign(i, &inbox)).collect()
-    } else {
-        zero.clone()
-    };
-    let inbox = SnapshotInbox {
-        sign: &signs,
-        ..inbox
+        msgs: &msgs,
+        leader,
     };
     (0..n).map(|i| law.command(i, &inbox)).collect()
 }
@@ -152,10 +161,14 @@ proptest! {
         let law = LawC { alpha, beta, radius: r, sign: SignFn::Exact };
         let n = pts.len();
         let v = vec![[0.0; 2]; n];
-        let zero = vec![[0.0; 2]; n];
-        let inbox = SnapshotInbox { topology: &edges, pos: &pts, vel: &v, sign: &zero, raw: &pts, leader_pos: lp, leader_vel: [0.0; 2] };
-        let signs: Vec<[f64; 2]> = (0..n).map(|i| Law::<2>::sign(&law, i, &inbox)).collect();
-        let inbox = SnapshotInbox { sign: &signs, ..inbox };
+        let mut msgs: Vec<Message<2>> = (0..n).map(|i| Message { pos: pts[i], vel: v[i], sign: [0.0; 2], raw: pts[i] }).collect();
+        let leader = Message { pos: lp, vel: [0.0; 2], sign: [0.0; 2], raw: lp };
+        let s: Vec<[f64; 2]> = {
+            let inbox = SnapshotInbox { topology: &edges, msgs: &msgs, leader };
+            (0..n).map(|i| Law::<2>::sign(&law, i, &inbox)).collect()
+        };
+        msgs.iter_mut().zip(s).for_each(|(m, s)| m.sign = s);
+        let inbox = SnapshotInbox { topology: &edges, msgs: &msgs, leader };
         let got: Vec<[f64; 2]> = (0..n).map(|i| law.command(i, &inbox)).collect();
         let e = dense_m(&mhat, &tilde(&pts, lp));
         let se: Vec<[f64; 2]> = e.iter().map(|x| [sgn(x[0]), sgn(x[1])]).collect();
