@@ -1,1 +1,2 @@
+//! shoal runner (placeholder).
 fn main() {}

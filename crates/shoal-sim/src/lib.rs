@@ -1,1 +1,51 @@
-//! placeholder
+//! # shoal-sim
+//!
+//! The sampled-data simulation engine of shoal (SPEC §5, §7): it composes
+//! a follower graph or sensing rule (shoal-graph, shoal-consensus), a
+//! control law (shoal-consensus), vehicle models (shoal-hydro) and a
+//! virtual-leader trajectory, under acoustic-channel effects, and reports
+//! the metrics of SPEC §7.
+//!
+//! * [`engine`]: explicit [`World`] state, [`Engine::step`] and the run loop;
+//!   [`Observer`]s receive decimated frames (the no-op `()` records nothing);
+//! * [`plant`]: how commands reach point masses and 3-DOF vessels; RK4;
+//! * [`channel`]: packet loss, delay, noise;
+//! * [`metrics`]: online accumulators and the run [`Summary`].
+//!
+//! Invariant: no files, no TOML, no terminal — the runner owns those.
+//!
+//! Not guaranteed: the theorems are continuous-time; with `h > dt` the
+//! sampled loop can diverge where the continuous one converges (see
+//! `shoal_graph::analysis` for the ZOH check). Exact `sgn` chatters at the
+//! sampling rate; the chattering band is a property of `β`, `dt` and `h`.
+
+pub mod channel;
+pub mod engine;
+pub mod metrics;
+pub mod plant;
+
+pub use channel::{ChannelConfig, PacketStats};
+pub use engine::{
+    AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
+};
+pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary};
+pub use plant::{Actuation, Marine, Plant, PointMass1, PointMass2};
+
+/// Why a simulation cannot be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// `h` is not a whole multiple of `dt`.
+    #[error("dt = {dt} s does not divide h = {h} s (h/dt must be a whole number)")]
+    DtDoesNotDivideH {
+        /// Plant step.
+        dt: f64,
+        /// Control period.
+        h: f64,
+    },
+    /// The plant cannot take the law's commands.
+    #[error("incompatible law and vehicle: {0}")]
+    Incompatible(String),
+    /// Some other parameter is out of range.
+    #[error("{0}")]
+    Invalid(String),
+}

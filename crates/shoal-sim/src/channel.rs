@@ -1,0 +1,340 @@
+//! The acoustic channel between agents (SPEC §5): Bernoulli packet loss,
+//! propagation delay `d/c` plus a fixed latency, Gaussian measurement noise.
+//! Each effect is off by default; with all off the engine bypasses this
+//! module and reads the broadcast snapshot directly.
+//!
+//! Model, per directed link `j → i` and control sample `k` (period `h`):
+//! * the packet that arrives at sample `k` is the one `j` sent at sample
+//!   `m = k − ⌈(latency + d_ij/c)/h⌉` (distance at sample `k`; a run starts
+//!   with empty inboxes, so with a delay nothing is heard before the first
+//!   packets land);
+//! * it is lost with probability `loss`, independently (the receiver's own
+//!   seeded PCG stream, so results do not depend on thread count);
+//! * if delivered and newer than the copy held, it replaces it, with noise
+//!   `N(0, σ_pos²)` on the planar position (and the range derived from it)
+//!   and `N(0, σ_vel²)` on the planar velocity; otherwise the receiver keeps
+//!   its last copy, whose age grows;
+//! * a link the receiver has never heard from is absent from its inbox.
+//!
+//! The sign terms `s_j` of laws S and C travel in the same packet: the
+//! packet sent at sample `m` carries `s_j(m)`, computed by `j` from what it
+//! had received at `m`.
+//!
+//! Delays longer than the history ring (sized at start from the largest
+//! link length expected) are clamped to it and counted.
+
+use rand::Rng;
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
+use shoal_consensus::{Heard, Inbox, Link, Message, Topology, LEADER};
+
+/// Channel and measurement settings; everything off by default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelConfig {
+    /// Packet-loss probability per packet, in `[0, 1)`.
+    pub loss: f64,
+    /// Fixed latency added to every packet (s).
+    pub latency: f64,
+    /// Whether the propagation delay `d/c` applies.
+    pub propagation: bool,
+    /// Speed of sound `c` (m/s); 1500 m/s in sea water.
+    pub sound_speed: f64,
+    /// Standard deviation of position measurement noise (m).
+    pub noise_pos: f64,
+    /// Standard deviation of velocity measurement noise (m/s).
+    pub noise_vel: f64,
+}
+
+impl Default for ChannelConfig {
+    fn default() -> Self {
+        Self {
+            loss: 0.0,
+            latency: 0.0,
+            propagation: false,
+            sound_speed: 1500.0,
+            noise_pos: 0.0,
+            noise_vel: 0.0,
+        }
+    }
+}
+
+impl ChannelConfig {
+    /// Whether every effect is off.
+    pub fn is_perfect(&self) -> bool {
+        self.loss == 0.0
+            && self.latency == 0.0
+            && !self.propagation
+            && self.noise_pos == 0.0
+            && self.noise_vel == 0.0
+    }
+}
+
+/// Packet counters.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct PacketStats {
+    /// Packets due (one per link per sample once a packet could have landed).
+    pub sent: u64,
+    /// Packets delivered.
+    pub delivered: u64,
+    /// Packets lost.
+    pub lost: u64,
+    /// Mean age of the neighbour data used by the laws (s).
+    pub mean_age_s: f64,
+    /// Largest age used (s).
+    pub max_age_s: f64,
+    /// Packets whose delay exceeded the history ring and was clamped.
+    pub delay_clamped: u64,
+    #[cfg_attr(feature = "serde", serde(skip))]
+    age_sum: f64,
+    #[cfg_attr(feature = "serde", serde(skip))]
+    age_count: u64,
+}
+
+impl PacketStats {
+    fn merge(&mut self, o: &PacketStats) {
+        self.sent += o.sent;
+        self.delivered += o.delivered;
+        self.lost += o.lost;
+        self.delay_clamped += o.delay_clamped;
+        self.age_sum += o.age_sum;
+        self.age_count += o.age_count;
+        self.max_age_s = self.max_age_s.max(o.max_age_s);
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct LinkCopy<const P: usize> {
+    from: u32,
+    weight: f64,
+    msg: Message<P>,
+    stamp: i64,
+    sign_pending: bool,
+}
+
+/// One receiver's held copies, RNG and counters.
+#[derive(Debug, Clone)]
+pub(crate) struct Receiver<const P: usize> {
+    links: Vec<LinkCopy<P>>,
+    next: Vec<LinkCopy<P>>,
+    rng: Pcg64,
+    stats: PacketStats,
+}
+
+/// Per-run channel state: a ring of past broadcasts and every receiver.
+#[derive(Debug, Clone)]
+pub(crate) struct ChannelState<const P: usize> {
+    cfg: ChannelConfig,
+    h: f64,
+    ring: Vec<Vec<Message<P>>>,
+    leader_ring: Vec<Message<P>>,
+    pub(crate) receivers: Vec<Receiver<P>>,
+}
+
+fn key(from: u32) -> i64 {
+    if from == LEADER {
+        -1
+    } else {
+        from as i64
+    }
+}
+
+impl<const P: usize> ChannelState<P> {
+    /// `max_range`: the longest link distance expected (m), which sizes the
+    /// history ring.
+    pub(crate) fn new(cfg: ChannelConfig, n: usize, h: f64, max_range: f64, seed: u64) -> Self {
+        let max_delay = cfg.latency
+            + if cfg.propagation {
+                max_range / cfg.sound_speed
+            } else {
+                0.0
+            };
+        let len = ((max_delay / h).ceil() as usize + 1).clamp(1, 256);
+        let state = (seed as u128) << 64 | 0x5851_f42d_4c95_7f2d;
+        let receivers = (0..n)
+            .map(|i| Receiver {
+                links: Vec::new(),
+                next: Vec::new(),
+                rng: Pcg64::new(state, 2 * i as u128 + 1),
+                stats: PacketStats::default(),
+            })
+            .collect();
+        Self {
+            cfg,
+            h,
+            ring: vec![vec![Message::default(); n]; len],
+            leader_ring: vec![Message::default(); len],
+            receivers,
+        }
+    }
+
+    /// Stores sample `k`'s broadcasts (signs filled in later).
+    pub(crate) fn store(&mut self, k: u64, msgs: &[Message<P>], leader: Message<P>) {
+        let slot = (k as usize) % self.ring.len();
+        self.ring[slot].copy_from_slice(msgs);
+        self.leader_ring[slot] = leader;
+    }
+
+    /// Stores sample `k`'s sign terms and hands them to the links that
+    /// received a sample-`k` packet this sample.
+    pub(crate) fn store_signs(&mut self, k: u64, msgs: &[Message<P>], parallel: bool) {
+        let slot = (k as usize) % self.ring.len();
+        for (r, m) in self.ring[slot].iter_mut().zip(msgs) {
+            r.sign = m.sign;
+        }
+        let ring = &self.ring[slot];
+        crate::engine::each_mut(&mut self.receivers, parallel, |_, rx| {
+            for l in rx.links.iter_mut().filter(|l| l.sign_pending) {
+                l.msg.sign = if l.from == LEADER {
+                    [0.0; P]
+                } else {
+                    ring[l.from as usize].sign
+                };
+                l.sign_pending = false;
+            }
+        });
+    }
+
+    /// Delivers sample `k`'s packets over `topology`.
+    pub(crate) fn deliver<T: Topology>(
+        &mut self,
+        k: u64,
+        topology: &T,
+        msgs: &[Message<P>],
+        leader: &Message<P>,
+        parallel: bool,
+    ) {
+        let cfg = self.cfg;
+        let h = self.h;
+        let len = self.ring.len();
+        let ring = &self.ring;
+        let leader_ring = &self.leader_ring;
+        crate::engine::each_mut(&mut self.receivers, parallel, |i, rx| {
+            let Receiver {
+                links,
+                next,
+                rng,
+                stats,
+            } = rx;
+            next.clear();
+            let mut old = 0usize;
+            let me = msgs[i].raw;
+            topology.for_each_link(i, |l: Link| {
+                while old < links.len() && key(links[old].from) < key(l.from) {
+                    old += 1;
+                }
+                let held = (old < links.len() && links[old].from == l.from).then(|| links[old]);
+                let sender_now = if l.from == LEADER {
+                    leader
+                } else {
+                    &msgs[l.from as usize]
+                };
+                let d = ((me[0] - sender_now.raw[0]).powi(2) + (me[1] - sender_now.raw[1]).powi(2))
+                    .sqrt();
+                let delay = cfg.latency
+                    + if cfg.propagation {
+                        d / cfg.sound_speed
+                    } else {
+                        0.0
+                    };
+                let mut lag = (delay / h - 1e-9).ceil().max(0.0) as usize;
+                if lag >= len {
+                    lag = len - 1;
+                    stats.delay_clamped += 1;
+                }
+                let mut copy = held;
+                if (k as usize) >= lag {
+                    let m = k as i64 - lag as i64;
+                    stats.sent += 1;
+                    let lost = cfg.loss > 0.0 && rng.random::<f64>() < cfg.loss;
+                    if lost {
+                        stats.lost += 1;
+                    } else {
+                        stats.delivered += 1;
+                        if held.is_none_or(|c| c.stamp < m) {
+                            let slot = (m as usize) % len;
+                            let mut msg = if l.from == LEADER {
+                                leader_ring[slot]
+                            } else {
+                                ring[slot][l.from as usize]
+                            };
+                            if cfg.noise_pos > 0.0 {
+                                for c in 0..2 {
+                                    let e: f64 = rng.sample(StandardNormal);
+                                    msg.pos[c] += cfg.noise_pos * e;
+                                    msg.raw[c] += cfg.noise_pos * e;
+                                }
+                            }
+                            if cfg.noise_vel > 0.0 {
+                                for c in 0..2 {
+                                    let e: f64 = rng.sample(StandardNormal);
+                                    msg.vel[c] += cfg.noise_vel * e;
+                                }
+                            }
+                            copy = Some(LinkCopy {
+                                from: l.from,
+                                weight: l.weight,
+                                msg,
+                                stamp: m,
+                                sign_pending: lag == 0,
+                            });
+                        }
+                    }
+                }
+                if let Some(mut c) = copy {
+                    c.weight = l.weight;
+                    let age = (k as i64 - c.stamp) as f64 * h;
+                    stats.age_sum += age;
+                    stats.age_count += 1;
+                    stats.max_age_s = stats.max_age_s.max(age);
+                    next.push(c);
+                }
+            });
+            std::mem::swap(links, next);
+        });
+    }
+
+    /// All receivers' counters combined.
+    pub(crate) fn stats(&self) -> PacketStats {
+        let mut s = PacketStats::default();
+        for r in &self.receivers {
+            s.merge(&r.stats);
+        }
+        s.mean_age_s = if s.age_count > 0 {
+            s.age_sum / s.age_count as f64
+        } else {
+            0.0
+        };
+        s
+    }
+}
+
+/// The inbox seen through the channel.
+pub(crate) struct ChannelInbox<'a, const P: usize> {
+    pub(crate) receivers: &'a [Receiver<P>],
+    pub(crate) msgs: &'a [Message<P>],
+}
+
+impl<const P: usize> Inbox<P> for ChannelInbox<'_, P> {
+    fn n(&self) -> usize {
+        self.msgs.len()
+    }
+    #[inline]
+    fn own(&self, i: usize) -> ([f64; P], [f64; P]) {
+        (self.msgs[i].pos, self.msgs[i].vel)
+    }
+    #[inline]
+    fn own_raw(&self, i: usize) -> [f64; 2] {
+        self.msgs[i].raw
+    }
+    #[inline]
+    fn own_sign(&self, i: usize) -> [f64; P] {
+        self.msgs[i].sign
+    }
+    #[inline]
+    fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, mut f: F) {
+        for l in &self.receivers[i].links {
+            f(&l.msg.heard(l.from, l.weight));
+        }
+    }
+}

@@ -1,0 +1,972 @@
+//! The sampled-data engine (SPEC §5).
+//!
+//! All mutable state lives in a [`World`]; an [`Engine`] holds the fixed
+//! ingredients (law, plant, leader trajectory, formation, topology rule,
+//! configuration) and [`Engine::step`] advances a world by one plant step
+//! `dt`. [`Engine::run`] owns the loop and the clock.
+//!
+//! Each step that starts a control sample (every `h/dt` steps) does, in
+//! order:
+//! 1. every follower broadcasts its formation-shifted state (a [`Message`]);
+//! 2. the topology is updated from the broadcast positions (law S's radius
+//!    neighbourhoods, law C's maintained edges; fixed graphs stay);
+//! 3. the channel delivers packets (or, with no channel effects, each
+//!    follower reads the broadcast snapshot directly);
+//! 4. laws S and C: every follower computes and broadcasts its sign term;
+//! 5. every follower computes its command from its inbox, adds the
+//!    formation feed-forward, and holds it (zero-order hold) until the next
+//!    sample;
+//! 6. connectivity figures are taken.
+//!
+//! Then every plant advances by RK4 over `dt` with its held command, and
+//! the error metrics are updated. A non-finite state or a planar error above
+//! the divergence bound stops the run with [`Outcome::Diverged`].
+//!
+//! **Determinism.** Agents are processed independently (in parallel with
+//! rayon above [`PARALLEL_THRESHOLD`] followers when enabled); every
+//! reduction is either order-free (max, first index) or done sequentially,
+//! and random draws come from one PCG stream per receiver. Same inputs and
+//! seed ⇒ bit-identical results on any thread count.
+//!
+//! **Memory.** Nothing grows with the number of steps: recording goes to a
+//! caller's [`Observer`]; metrics are accumulated online. After the first
+//! sample the step loop does not allocate, except when law C admits a new
+//! edge and when connectivity eigenvalues are evaluated (at most once per
+//! `connectivity_every` samples).
+
+use crate::channel::{ChannelConfig, ChannelInbox, ChannelState};
+use crate::metrics::{self, AgentAcc, Break, Connectivity, Outcome, Summary};
+use crate::plant::{Plant, StateVec};
+use crate::SimError;
+use rayon::prelude::*;
+use shoal_consensus::{
+    rel, Formation, Inbox, Law, LeaderState, Link, MaintainedEdges, Message, RadiusNeighbours,
+    SnapshotInbox, Topology, Trajectory, LEADER,
+};
+use shoal_graph::{Graph, SpatialGrid};
+use std::time::Instant;
+
+/// Followers above which per-agent work is spread over rayon's threads
+/// (below it the fork/join overhead outweighs the work).
+pub const PARALLEL_THRESHOLD: usize = 4096;
+
+/// Runs `f(i, &mut v[i])` for every element, in parallel if asked.
+pub(crate) fn each_mut<T: Send>(
+    v: &mut [T],
+    parallel: bool,
+    f: impl Fn(usize, &mut T) + Sync + Send,
+) {
+    if parallel {
+        v.par_iter_mut().enumerate().for_each(|(i, x)| f(i, x));
+    } else {
+        v.iter_mut().enumerate().for_each(|(i, x)| f(i, x));
+    }
+}
+
+/// Run configuration. Times in seconds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// Plant integration step (s).
+    pub dt: f64,
+    /// Control and communication period (s); a whole multiple of `dt`.
+    pub h: f64,
+    /// Interval between recorded frames (s), rounded to whole steps.
+    pub record_interval: f64,
+    /// A planar error above this stops the run as diverged (m).
+    pub divergence_bound: f64,
+    /// Band for the settling time (m).
+    pub settle_band: f64,
+    /// Constant earth-frame ocean current (m/s).
+    pub current: [f64; 2],
+    /// Channel effects.
+    pub channel: ChannelConfig,
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// Whether to use rayon for large fleets.
+    pub parallel: bool,
+    /// Law S: evaluate `λ_min(M̂)` every this many samples (≥ 1).
+    pub connectivity_every: u64,
+    /// Whether to compute the minimum inter-agent distance at records.
+    pub min_distance: bool,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            duration: 100.0,
+            dt: 0.01,
+            h: 0.01,
+            record_interval: 0.1,
+            divergence_bound: 1e6,
+            settle_band: 1.0,
+            current: [0.0, 0.0],
+            channel: ChannelConfig::default(),
+            seed: 0,
+            parallel: true,
+            connectivity_every: 1,
+            min_distance: true,
+        }
+    }
+}
+
+/// Who hears whom, as a rule.
+#[derive(Debug, Clone)]
+pub enum TopologySpec {
+    /// A fixed graph with leader links.
+    Fixed(Graph),
+    /// Radius neighbourhoods `‖η_i − η_j‖ < R` (law S) with weights `b`, `b_0`.
+    Radius {
+        /// Sensing radius `R` (m).
+        radius: f64,
+        /// Follower weight `b`.
+        b: f64,
+        /// Leader weight `b_0`.
+        b0: f64,
+    },
+    /// Law C's maintained edge set.
+    Maintained {
+        /// Sensing radius `R` (m).
+        radius: f64,
+        /// Hysteresis `δ` (m).
+        hysteresis: f64,
+        /// Base follower weight `b⁰`.
+        b0: f64,
+        /// Base leader weight `b⁰_0`.
+        b0_leader: f64,
+    },
+}
+
+/// The live topology.
+#[derive(Debug, Clone)]
+pub enum TopologyState {
+    /// Fixed.
+    Fixed(Graph),
+    /// Radius neighbourhoods.
+    Radius(RadiusNeighbours),
+    /// Maintained edges.
+    Maintained(MaintainedEdges),
+}
+
+impl TopologyState {
+    /// `M̂` now, as a graph (fixed: the graph itself; allocates otherwise).
+    pub fn graph(&self, raw: &[[f64; 2]], leader: [f64; 2]) -> Option<Graph> {
+        match self {
+            TopologyState::Fixed(g) => Some(g.clone()),
+            TopologyState::Radius(r) => r.graph().ok(),
+            TopologyState::Maintained(m) => m.graph(raw, leader).ok(),
+        }
+    }
+}
+
+/// One follower's recorded values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentRecord<const P: usize> {
+    /// Earth-frame pose `η`.
+    pub pos: [f64; P],
+    /// Earth-frame velocity `η̇`.
+    pub vel: [f64; P],
+    /// Tracking error `η − η_0 − d` (heading wrapped).
+    pub err: [f64; P],
+    /// Velocity error `η̇ − η̇_0 − ḋ`.
+    pub verr: [f64; P],
+    /// Held command.
+    pub cmd: [f64; P],
+    /// Applied body forces over the last step (vessels).
+    pub force: [f64; 3],
+}
+
+impl<const P: usize> Default for AgentRecord<P> {
+    fn default() -> Self {
+        Self {
+            pos: [0.0; P],
+            vel: [0.0; P],
+            err: [0.0; P],
+            verr: [0.0; P],
+            cmd: [0.0; P],
+            force: [0.0; 3],
+        }
+    }
+}
+
+/// A recorded instant.
+#[derive(Debug)]
+pub struct Frame<'a, const P: usize> {
+    /// Time (s).
+    pub t: f64,
+    /// Leader pose in `P` coordinates.
+    pub leader_pos: [f64; P],
+    /// Leader velocity.
+    pub leader_vel: [f64; P],
+    /// Every follower.
+    pub agents: &'a [AgentRecord<P>],
+    /// `‖x‖₂ = ‖[η̃; ṽ]‖₂` over all followers and coordinates (law B's bound).
+    pub norm_x: f64,
+    /// Law S: `λ_min(M̂)` at the last evaluated sample.
+    pub lambda_min: Option<f64>,
+    /// Law C: the smallest slack `R − d` at the last sample (m).
+    pub min_slack: Option<f64>,
+}
+
+/// Receives recorded frames (the no-op `()` records nothing).
+pub trait Observer<const P: usize> {
+    /// Called at every recorded instant, including `t = 0` and the end.
+    fn record(&mut self, frame: &Frame<'_, P>);
+}
+
+impl<const P: usize> Observer<P> for () {
+    fn record(&mut self, _frame: &Frame<'_, P>) {}
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Slot<S, const P: usize> {
+    state: S,
+    held: [f64; P],
+    acc: AgentAcc,
+    force: [f64; 3],
+    bad: bool,
+}
+
+/// Everything that changes during a run.
+#[derive(Debug, Clone)]
+pub struct World<S, const P: usize> {
+    t: f64,
+    steps: u64,
+    samples: u64,
+    slots: Vec<Slot<S, P>>,
+    records: Vec<AgentRecord<P>>,
+    points: Vec<[f64; 2]>,
+    record_time: f64,
+    last_record_step: Option<u64>,
+    msgs: Vec<Message<P>>,
+    raw: Vec<[f64; 2]>,
+    signs: Vec<[f64; P]>,
+    topology: TopologyState,
+    channel: Option<ChannelState<P>>,
+    connectivity: Option<Connectivity>,
+    pd_samples: u64,
+    broken: Vec<(usize, Option<usize>)>,
+    last_lambda: Option<f64>,
+    last_slack: Option<f64>,
+    min_distance: Option<f64>,
+    grid: SpatialGrid,
+    bfs: Vec<bool>,
+    stack: Vec<usize>,
+    outcome: Outcome,
+}
+
+impl<S: Copy, const P: usize> World<S, P> {
+    /// Simulated time (s).
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+    /// Plant steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Follower plant states.
+    pub fn states(&self) -> impl Iterator<Item = &S> {
+        self.slots.iter().map(|s| &s.state)
+    }
+    /// The live topology.
+    pub fn topology(&self) -> &TopologyState {
+        &self.topology
+    }
+    /// How the run stands.
+    pub fn outcome(&self) -> &Outcome {
+        &self.outcome
+    }
+}
+
+/// The fixed ingredients of a run.
+pub struct Engine<const P: usize, L: Law<P>, Pl: Plant<P>> {
+    law: L,
+    plant: Pl,
+    trajectory: Box<dyn Trajectory>,
+    formation: Formation,
+    topology: TopologySpec,
+    config: SimConfig,
+    ratio: u64,
+    record_every: u64,
+    total_steps: u64,
+}
+
+fn pad<const P: usize>(v: [f64; 2]) -> [f64; P] {
+    std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 })
+}
+
+impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+    /// Checks the configuration and assembles an engine.
+    pub fn new(
+        law: L,
+        plant: Pl,
+        trajectory: Box<dyn Trajectory>,
+        formation: Formation,
+        topology: TopologySpec,
+        config: SimConfig,
+    ) -> Result<Self, SimError> {
+        plant.accepts(law.kind())?;
+        let c = &config;
+        for (name, v) in [
+            ("duration", c.duration),
+            ("dt", c.dt),
+            ("h", c.h),
+            ("record_interval", c.record_interval),
+            ("divergence_bound", c.divergence_bound),
+            ("settle_band", c.settle_band),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SimError::Invalid(format!(
+                    "{name} = {v} must be finite and > 0"
+                )));
+            }
+        }
+        if !(c.current[0].is_finite() && c.current[1].is_finite()) {
+            return Err(SimError::Invalid("current must be finite".into()));
+        }
+        let ratio_f = c.h / c.dt;
+        let ratio = ratio_f.round();
+        if ratio < 1.0 || (ratio_f - ratio).abs() > 1e-9 * ratio_f {
+            return Err(SimError::DtDoesNotDivideH { dt: c.dt, h: c.h });
+        }
+        let ch = &c.channel;
+        if !(0.0..1.0).contains(&ch.loss) {
+            return Err(SimError::Invalid(format!(
+                "channel loss {} must be in [0, 1)",
+                ch.loss
+            )));
+        }
+        for (name, v) in [
+            ("latency", ch.latency),
+            ("noise_pos", ch.noise_pos),
+            ("noise_vel", ch.noise_vel),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::Invalid(format!(
+                    "channel {name} = {v} must be finite and >= 0"
+                )));
+            }
+        }
+        if !(ch.sound_speed.is_finite() && ch.sound_speed > 0.0) {
+            return Err(SimError::Invalid("sound speed must be > 0".into()));
+        }
+        match &topology {
+            TopologySpec::Fixed(_) => {}
+            TopologySpec::Radius { radius, b, b0 } => {
+                if !(*radius > 0.0 && radius.is_finite() && *b > 0.0 && *b0 > 0.0) {
+                    return Err(SimError::Invalid(
+                        "radius topology needs R > 0, b > 0, b0 > 0".into(),
+                    ));
+                }
+            }
+            TopologySpec::Maintained {
+                radius,
+                hysteresis,
+                b0,
+                b0_leader,
+            } => {
+                if !(*radius > 0.0 && radius.is_finite() && *b0 > 0.0 && *b0_leader > 0.0) {
+                    return Err(SimError::Invalid(
+                        "maintained topology needs R > 0 and positive weights".into(),
+                    ));
+                }
+                if !(*hysteresis >= 0.0 && *hysteresis < *radius) {
+                    return Err(SimError::Invalid(format!(
+                        "hysteresis {hysteresis} must be in [0, R = {radius})"
+                    )));
+                }
+            }
+        }
+        let record_every = ((c.record_interval / c.dt).round() as u64).max(1);
+        let total_steps = (c.duration / c.dt).round() as u64;
+        if c.connectivity_every == 0 {
+            return Err(SimError::Invalid("connectivity_every must be >= 1".into()));
+        }
+        Ok(Self {
+            law,
+            plant,
+            trajectory,
+            formation,
+            topology,
+            config,
+            ratio: ratio as u64,
+            record_every,
+            total_steps,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Pl {
+        &self.plant
+    }
+
+    /// The leader's state at `t`.
+    pub fn leader(&self, t: f64) -> LeaderState {
+        self.trajectory.state(t)
+    }
+
+    /// Total plant steps of a full run.
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
+    }
+
+    /// A world at `t = 0` with followers at poses `η_i(0)` and velocities
+    /// `η̇_i(0)`.
+    pub fn world(&self, initial: &[([f64; P], [f64; P])]) -> Result<World<Pl::State, P>, SimError> {
+        let n = initial.len();
+        if n == 0 {
+            return Err(SimError::Invalid("no followers".into()));
+        }
+        for (i, (p, v)) in initial.iter().enumerate() {
+            if p.iter().chain(v).any(|x| !x.is_finite()) {
+                return Err(SimError::Invalid(format!(
+                    "initial state of follower {i} is not finite"
+                )));
+            }
+        }
+        if !self.formation.is_empty() && self.formation.len() != n {
+            return Err(SimError::Invalid(format!(
+                "{} formation offsets for {n} followers",
+                self.formation.len()
+            )));
+        }
+        let raw: Vec<[f64; 2]> = initial.iter().map(|(p, _)| [p[0], p[1]]).collect();
+        let l0 = self.trajectory.state(0.0).pos;
+        let (topology, max_range) = match &self.topology {
+            TopologySpec::Fixed(g) => {
+                if g.n() != n {
+                    return Err(SimError::Invalid(format!(
+                        "graph has {} followers, initial states {n}",
+                        g.n()
+                    )));
+                }
+                let mut far: f64 = 0.0;
+                for i in 0..n {
+                    g.for_each_link(i, |l: Link| {
+                        let q = if l.from == LEADER {
+                            l0
+                        } else {
+                            raw[l.from as usize]
+                        };
+                        far = far
+                            .max(((raw[i][0] - q[0]).powi(2) + (raw[i][1] - q[1]).powi(2)).sqrt());
+                    });
+                }
+                (TopologyState::Fixed(g.clone()), 4.0 * far.max(250.0))
+            }
+            TopologySpec::Radius { radius, b, b0 } => {
+                let mut r = RadiusNeighbours::new(*radius, *b, *b0);
+                r.update(&raw, l0);
+                (TopologyState::Radius(r), *radius)
+            }
+            TopologySpec::Maintained {
+                radius,
+                hysteresis,
+                b0,
+                b0_leader,
+            } => (
+                TopologyState::Maintained(MaintainedEdges::initial(
+                    &raw,
+                    l0,
+                    *radius,
+                    *hysteresis,
+                    *b0,
+                    *b0_leader,
+                )),
+                *radius,
+            ),
+        };
+        let slots = initial
+            .iter()
+            .map(|(p, v)| Slot {
+                state: self.plant.state_at(*p, *v),
+                held: [0.0; P],
+                acc: AgentAcc::default(),
+                force: [0.0; 3],
+                bad: false,
+            })
+            .collect();
+        let channel = (!self.config.channel.is_perfect()).then(|| {
+            ChannelState::new(
+                self.config.channel,
+                n,
+                self.config.h,
+                max_range,
+                self.config.seed,
+            )
+        });
+        let connectivity = matches!(
+            self.topology,
+            TopologySpec::Radius { .. } | TopologySpec::Maintained { .. }
+        )
+        .then(Connectivity::default);
+        Ok(World {
+            t: 0.0,
+            steps: 0,
+            samples: 0,
+            slots,
+            records: vec![AgentRecord::default(); n],
+            points: Vec::with_capacity(n),
+            record_time: 0.0,
+            last_record_step: None,
+            msgs: vec![Message::default(); n],
+            raw,
+            signs: vec![[0.0; P]; n],
+            topology,
+            channel,
+            connectivity,
+            pd_samples: 0,
+            broken: Vec::new(),
+            last_lambda: None,
+            last_slack: None,
+            min_distance: None,
+            grid: SpatialGrid::new(),
+            bfs: vec![false; n],
+            stack: Vec::new(),
+            outcome: Outcome::Completed,
+        })
+    }
+
+    fn parallel(&self, n: usize) -> bool {
+        self.config.parallel && n >= PARALLEL_THRESHOLD
+    }
+
+    /// The formation offset of follower `i`, padded to `P` coordinates.
+    #[inline]
+    fn offset(&self, i: usize, leader: &LeaderState) -> ([f64; P], [f64; P], [f64; P]) {
+        match self.formation {
+            Formation::None => ([0.0; P], [0.0; P], [0.0; P]),
+            _ => {
+                let o = self.formation.offset(i, leader);
+                (pad(o.d), pad(o.d_dot), pad(o.d_ddot))
+            }
+        }
+    }
+
+    fn sample(&self, w: &mut World<Pl::State, P>) {
+        let par = self.parallel(w.slots.len());
+        let k = w.samples;
+        let leader = self.trajectory.state(w.t);
+        let (lp, lv, _) = leader.coords::<P>();
+        let leader_msg = Message {
+            pos: lp,
+            vel: lv,
+            sign: [0.0; P],
+            raw: leader.pos,
+        };
+        // 1. Broadcast.
+        {
+            let slots = &w.slots;
+            let plant = &self.plant;
+            let fill = |i: usize, m: &mut Message<P>| {
+                let (pos, vel) = plant.pose(&slots[i].state);
+                let (d, dd, _) = self.offset(i, &leader);
+                *m = Message {
+                    pos: std::array::from_fn(|c| pos[c] - d[c]),
+                    vel: std::array::from_fn(|c| vel[c] - dd[c]),
+                    sign: [0.0; P],
+                    raw: [pos[0], pos[1]],
+                };
+            };
+            each_mut(&mut w.msgs, par, fill);
+        }
+        for (r, m) in w.raw.iter_mut().zip(&w.msgs) {
+            *r = m.raw;
+        }
+        // 2. Topology.
+        match &mut w.topology {
+            TopologyState::Fixed(_) => {}
+            TopologyState::Radius(r) => r.update(&w.raw, leader.pos),
+            TopologyState::Maintained(m) => {
+                m.update(&w.raw, leader.pos);
+            }
+        }
+        // 3–5. Channel, signs, commands.
+        let first_sample = k == 0;
+        let World {
+            topology,
+            slots,
+            msgs,
+            channel,
+            signs,
+            ..
+        } = w;
+        match &*topology {
+            TopologyState::Fixed(g) => self.decide(
+                g,
+                slots,
+                msgs,
+                signs,
+                channel,
+                &leader_msg,
+                &leader,
+                k,
+                first_sample,
+                par,
+            ),
+            TopologyState::Radius(r) => self.decide(
+                r,
+                slots,
+                msgs,
+                signs,
+                channel,
+                &leader_msg,
+                &leader,
+                k,
+                first_sample,
+                par,
+            ),
+            TopologyState::Maintained(m) => self.decide(
+                m,
+                slots,
+                msgs,
+                signs,
+                channel,
+                &leader_msg,
+                &leader,
+                k,
+                first_sample,
+                par,
+            ),
+        }
+        // 6. Connectivity.
+        self.connectivity(w, leader.pos);
+        w.samples += 1;
+    }
+
+    /// Steps 3–5 of a sample on a concrete topology.
+    fn decide<T: Topology>(
+        &self,
+        topo: &T,
+        slots: &mut [Slot<Pl::State, P>],
+        msgs: &mut [Message<P>],
+        signs: &mut [[f64; P]],
+        channel: &mut Option<ChannelState<P>>,
+        leader_msg: &Message<P>,
+        leader: &LeaderState,
+        k: u64,
+        first_sample: bool,
+        par: bool,
+    ) {
+        let uses_signs = self.law.uses_signs();
+        if let Some(ch) = channel.as_mut() {
+            ch.store(k, msgs, *leader_msg);
+            ch.deliver(k, topo, msgs, leader_msg, par);
+            if uses_signs {
+                {
+                    let inbox = ChannelInbox {
+                        receivers: &ch.receivers,
+                        msgs,
+                    };
+                    each_mut(signs, par, |i, s| *s = self.law.sign(i, &inbox));
+                }
+                for (m, s) in msgs.iter_mut().zip(signs.iter()) {
+                    m.sign = *s;
+                }
+                ch.store_signs(k, msgs, par);
+            }
+            let inbox = ChannelInbox {
+                receivers: &ch.receivers,
+                msgs,
+            };
+            self.commands(&inbox, slots, leader, first_sample, par);
+        } else {
+            if uses_signs {
+                {
+                    let inbox = SnapshotInbox {
+                        topology: topo,
+                        msgs,
+                        leader: *leader_msg,
+                    };
+                    each_mut(signs, par, |i, s| *s = self.law.sign(i, &inbox));
+                }
+                for (m, s) in msgs.iter_mut().zip(signs.iter()) {
+                    m.sign = *s;
+                }
+            }
+            let inbox = SnapshotInbox {
+                topology: topo,
+                msgs,
+                leader: *leader_msg,
+            };
+            self.commands(&inbox, slots, leader, first_sample, par);
+        }
+    }
+
+    fn commands<I: Inbox<P>>(
+        &self,
+        inbox: &I,
+        slots: &mut [Slot<Pl::State, P>],
+        leader: &LeaderState,
+        first_sample: bool,
+        par: bool,
+    ) {
+        let first_order = self.law.kind().is_first_order();
+        each_mut(slots, par, |i, slot| {
+            let u = self.law.command(i, inbox);
+            let (_, dd, ddd) = self.offset(i, leader);
+            let ff = if first_order { dd } else { ddd };
+            let held: [f64; P] = std::array::from_fn(|c| u[c] + ff[c]);
+            if !first_sample {
+                slot.acc.chatter += held
+                    .iter()
+                    .zip(&slot.held)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum::<f64>();
+            }
+            slot.held = held;
+        });
+    }
+
+    fn connectivity(&self, w: &mut World<Pl::State, P>, leader: [f64; 2]) {
+        let t = w.t;
+        let n = w.slots.len();
+        let Some(conn) = w.connectivity.as_mut() else {
+            return;
+        };
+        match &w.topology {
+            TopologyState::Fixed(_) => {}
+            TopologyState::Radius(r) => {
+                // M̂ > 0 ⇔ every follower is reachable from a leader-linked one.
+                w.bfs.iter_mut().for_each(|b| *b = false);
+                w.stack.clear();
+                for i in 0..n {
+                    r.for_each_link(i, |l: Link| {
+                        if l.from == LEADER {
+                            w.stack.push(i);
+                        }
+                    });
+                }
+                for &i in &w.stack {
+                    w.bfs[i] = true;
+                }
+                while let Some(i) = w.stack.pop() {
+                    let (bfs, stack) = (&mut w.bfs, &mut w.stack);
+                    r.for_each_link(i, |l: Link| {
+                        if l.from != LEADER && !bfs[l.from as usize] {
+                            bfs[l.from as usize] = true;
+                            stack.push(l.from as usize);
+                        }
+                    });
+                }
+                let pd = w.bfs.iter().all(|&b| b);
+                if pd {
+                    w.pd_samples += 1;
+                }
+                conn.fraction_positive_definite =
+                    Some(w.pd_samples as f64 / (w.samples + 1) as f64);
+                if w.samples % self.config.connectivity_every == 0 {
+                    let lmin = if !pd {
+                        0.0
+                    } else {
+                        r.graph()
+                            .ok()
+                            .and_then(|g| shoal_graph::spectrum::extremes(&g).ok())
+                            .map(|e| e.lambda_min)
+                            .unwrap_or(0.0)
+                    };
+                    conn.lambda_samples += 1;
+                    conn.min_lambda_min = Some(conn.min_lambda_min.map_or(lmin, |m| m.min(lmin)));
+                    w.last_lambda = Some(lmin);
+                }
+            }
+            TopologyState::Maintained(m) => {
+                let radius = m.radius();
+                let mut min_slack = f64::INFINITY;
+                let broken = &mut w.broken;
+                m.for_each_edge(&w.raw, leader, |i, j, d| {
+                    min_slack = min_slack.min(radius - d);
+                    let key = (i, j);
+                    let was = broken.iter().position(|&b| b == key);
+                    if d >= radius {
+                        if was.is_none() {
+                            broken.push(key);
+                            conn.breaks.push(Break {
+                                t,
+                                i,
+                                j,
+                                distance: d,
+                            });
+                        }
+                    } else if let Some(p) = was {
+                        broken.swap_remove(p);
+                    }
+                });
+                if min_slack.is_finite() {
+                    conn.min_slack = Some(conn.min_slack.map_or(min_slack, |s| s.min(min_slack)));
+                    w.last_slack = Some(min_slack);
+                }
+            }
+        }
+    }
+
+    fn record<O: Observer<P>>(&self, w: &mut World<Pl::State, P>, obs: &mut O) {
+        if w.last_record_step == Some(w.steps) {
+            return;
+        }
+        w.last_record_step = Some(w.steps);
+        let started = Instant::now();
+        let leader = self.trajectory.state(w.t);
+        let (lp, lv, _) = leader.coords::<P>();
+        let mut sq = 0.0;
+        w.points.clear();
+        for (i, (slot, rec)) in w.slots.iter().zip(w.records.iter_mut()).enumerate() {
+            let (pos, vel) = self.plant.pose(&slot.state);
+            let (d, dd, _) = self.offset(i, &leader);
+            let target: [f64; P] = std::array::from_fn(|c| lp[c] + d[c]);
+            let err = rel(&pos, &target);
+            let verr: [f64; P] = std::array::from_fn(|c| vel[c] - lv[c] - dd[c]);
+            sq += err.iter().chain(&verr).map(|x| x * x).sum::<f64>();
+            *rec = AgentRecord {
+                pos,
+                vel,
+                err,
+                verr,
+                cmd: slot.held,
+                force: slot.force,
+            };
+            w.points.push([pos[0], pos[1]]);
+        }
+        if self.config.min_distance && w.points.len() >= 2 {
+            if let Some(d) = w.grid.min_pair_distance(&w.points) {
+                w.min_distance = Some(w.min_distance.map_or(d, |m| m.min(d)));
+            }
+        }
+        obs.record(&Frame {
+            t: w.t,
+            leader_pos: lp,
+            leader_vel: lv,
+            agents: &w.records,
+            norm_x: sq.sqrt(),
+            lambda_min: w.last_lambda,
+            min_slack: w.last_slack,
+        });
+        w.record_time += started.elapsed().as_secs_f64();
+    }
+
+    /// Advances the world by one plant step `dt` (taking a control sample
+    /// first when one is due). Returns `false` once the run has ended
+    /// (completed or diverged); the outcome is in [`World::outcome`].
+    pub fn step<O: Observer<P>>(&self, w: &mut World<Pl::State, P>, obs: &mut O) -> bool {
+        if w.outcome != Outcome::Completed || w.steps >= self.total_steps {
+            return false;
+        }
+        if w.steps % self.ratio == 0 {
+            self.sample(w);
+        }
+        if w.steps % self.record_every == 0 {
+            self.record(w, obs);
+        }
+        let dt = self.config.dt;
+        let t1 = (w.steps + 1) as f64 * dt;
+        let leader = self.trajectory.state(t1);
+        let (lp, _, _) = leader.coords::<P>();
+        let first_order = self.law.kind().is_first_order();
+        let current = self.config.current;
+        let (band, bound) = (self.config.settle_band, self.config.divergence_bound);
+        let par = self.parallel(w.slots.len());
+        each_mut(&mut w.slots, par, |i, slot| {
+            let (s, act) = self
+                .plant
+                .step(&slot.state, &slot.held, first_order, dt, current);
+            slot.state = s;
+            slot.force = act.force;
+            let (pos, _) = self.plant.pose(&s);
+            let (d, _, _) = self.offset(i, &leader);
+            let e = ((pos[0] - lp[0] - d[0]).powi(2) + (pos[1] - lp[1] - d[1]).powi(2)).sqrt();
+            let a = &mut slot.acc;
+            a.sum_sq += e * e * dt;
+            a.max = a.max.max(e);
+            a.last = e;
+            if e > band {
+                a.last_outside = t1;
+            }
+            a.effort += act.effort * dt;
+            if act.saturated {
+                a.sat_time += dt;
+            }
+            slot.bad = !(s.is_finite() && e <= bound);
+        });
+        w.steps += 1;
+        w.t = t1;
+        if let Some(i) = w.slots.iter().position(|s| s.bad) {
+            let finite = w.slots[i].state.is_finite();
+            let reason = if finite {
+                format!(
+                    "tracking error {:.3e} m exceeds the divergence bound {:.3e} m",
+                    w.slots[i].acc.last, bound
+                )
+            } else {
+                "non-finite state".to_string()
+            };
+            w.outcome = Outcome::Diverged {
+                t: t1,
+                agent: i,
+                reason,
+            };
+            if finite {
+                self.record(w, obs);
+            }
+            return false;
+        }
+        if w.steps == self.total_steps {
+            self.record(w, obs);
+            return false;
+        }
+        true
+    }
+
+    /// Runs to the end (or divergence) and summarises.
+    pub fn run<O: Observer<P>>(&self, w: &mut World<Pl::State, P>, obs: &mut O) -> Summary {
+        self.run_with_progress(w, obs, u64::MAX, |_| {})
+    }
+
+    /// Like [`Engine::run`], calling `progress(steps)` every `every` steps.
+    pub fn run_with_progress<O: Observer<P>>(
+        &self,
+        w: &mut World<Pl::State, P>,
+        obs: &mut O,
+        every: u64,
+        mut progress: impl FnMut(u64),
+    ) -> Summary {
+        let started = Instant::now();
+        let record_before = w.record_time;
+        while self.step(w, obs) {
+            if w.steps % every == 0 {
+                progress(w.steps);
+            }
+        }
+        progress(w.steps);
+        let wall = (started.elapsed().as_secs_f64() - (w.record_time - record_before)).max(1e-9);
+        self.summary(w, wall)
+    }
+
+    /// The summary of a world as it stands, with `wall` seconds of loop time.
+    pub fn summary(&self, w: &World<Pl::State, P>, wall: f64) -> Summary {
+        let duration = w.t;
+        let accs: Vec<AgentAcc> = w.slots.iter().map(|s| s.acc).collect();
+        let mut connectivity = w.connectivity.clone();
+        if let (Some(c), TopologyState::Maintained(m)) = (connectivity.as_mut(), &w.topology) {
+            c.edges_added = m.added_since_start();
+        }
+        Summary {
+            outcome: w.outcome.clone(),
+            steps: w.steps,
+            samples: w.samples,
+            t_end: w.t,
+            wall_time_s: wall,
+            agent_steps_per_s: (w.slots.len() as f64 * w.steps as f64) / wall,
+            overall: metrics::overall(&accs, duration),
+            per_agent: accs.iter().map(|a| a.stats(duration)).collect(),
+            min_distance: w.min_distance,
+            connectivity,
+            packets: w.channel.as_ref().map(|c| c.stats()),
+        }
+    }
+}

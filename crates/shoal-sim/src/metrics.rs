@@ -1,0 +1,170 @@
+//! Run metrics (SPEC §7), accumulated online with bounded memory.
+//!
+//! Per follower, with `e_i(t) = ‖(η_i − η_0 − d_i)_{x,y}‖` the planar
+//! tracking error, integrated at every plant step `dt`:
+//! * `rms_error = √(∫e²dt / T)`, `max_error`, `final_error` (at the last step);
+//! * `settling_time`: the last time `e_i` was above the band ε (0 if never);
+//! * `effort = ∫‖u‖dt` (point masses) or `∫‖τ‖dt` (vessels, N·s);
+//! * `chattering`: total variation of the command per second,
+//!   `Σ_k ‖u_k − u_{k−1}‖₁ / T` over control samples;
+//! * `saturation_time`: time with any actuator clipped (s).
+//!
+//! Overall figures: RMS over all followers and time, and the max over
+//! followers of the others. Connectivity (law S: `λ_min(M̂(t))` at the
+//! evaluated samples and the fraction of samples with `M̂ > 0`; law C: the
+//! minimum slack `R − d` over maintained edges and all samples, and every
+//! break), the minimum inter-agent distance (at recorded instants), packet
+//! statistics.
+
+use crate::channel::PacketStats;
+
+/// Per-follower accumulators.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct AgentAcc {
+    pub sum_sq: f64,
+    pub max: f64,
+    pub last: f64,
+    pub last_outside: f64,
+    pub effort: f64,
+    pub chatter: f64,
+    pub sat_time: f64,
+}
+
+/// Error statistics of one follower (or overall).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct ErrorStats {
+    /// RMS planar tracking error over time (m).
+    pub rms_error: f64,
+    /// Largest planar tracking error (m).
+    pub max_error: f64,
+    /// Planar tracking error at the end (m).
+    pub final_error: f64,
+    /// Last time the error was above the settling band (s); 0 if never.
+    pub settling_time: f64,
+    /// `∫‖u‖dt` or `∫‖τ‖dt`.
+    pub effort: f64,
+    /// Total variation of the command per second.
+    pub chattering: f64,
+    /// Time with saturated actuators (s).
+    pub saturation_time: f64,
+}
+
+impl AgentAcc {
+    pub(crate) fn stats(&self, duration: f64) -> ErrorStats {
+        let t = duration.max(f64::MIN_POSITIVE);
+        ErrorStats {
+            rms_error: (self.sum_sq / t).sqrt(),
+            max_error: self.max,
+            final_error: self.last,
+            settling_time: self.last_outside,
+            effort: self.effort,
+            chattering: self.chatter / t,
+            saturation_time: self.sat_time,
+        }
+    }
+}
+
+/// Combines per-follower statistics into the overall ones.
+pub(crate) fn overall(accs: &[AgentAcc], duration: f64) -> ErrorStats {
+    let n = accs.len().max(1) as f64;
+    let t = duration.max(f64::MIN_POSITIVE);
+    let mut o = ErrorStats::default();
+    let mut sum_sq = 0.0;
+    for a in accs {
+        sum_sq += a.sum_sq;
+        o.max_error = o.max_error.max(a.max);
+        o.final_error = o.final_error.max(a.last);
+        o.settling_time = o.settling_time.max(a.last_outside);
+        o.effort += a.effort;
+        o.chattering += a.chatter / t;
+        o.saturation_time = o.saturation_time.max(a.sat_time);
+    }
+    o.rms_error = (sum_sq / (n * t)).sqrt();
+    o.chattering /= n;
+    o
+}
+
+/// A maintained edge of law C reaching `d ≥ R`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Break {
+    /// When (s).
+    pub t: f64,
+    /// Follower (0-based).
+    pub i: usize,
+    /// Other end: a follower (0-based) or `None` for the leader.
+    pub j: Option<usize>,
+    /// Distance at that sample (m).
+    pub distance: f64,
+}
+
+/// Connectivity figures for laws S and C.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Connectivity {
+    /// Law S: smallest `λ_min(M̂(t))` over the evaluated samples.
+    pub min_lambda_min: Option<f64>,
+    /// Law S: fraction of samples with `M̂(t) > 0`.
+    pub fraction_positive_definite: Option<f64>,
+    /// Samples at which `λ_min(M̂)` was evaluated.
+    pub lambda_samples: u64,
+    /// Law C: smallest slack `R − d` over maintained edges and samples (m).
+    pub min_slack: Option<f64>,
+    /// Law C: maintained edges that reached `d ≥ R`.
+    pub breaks: Vec<Break>,
+    /// Law C: edges admitted after `t = 0`.
+    pub edges_added: usize,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub enum Outcome {
+    /// Ran to the end.
+    Completed,
+    /// Stopped early.
+    Diverged {
+        /// Time of detection (s).
+        t: f64,
+        /// Follower (0-based).
+        agent: usize,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// Everything a run reports.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Summary {
+    /// How the run ended.
+    pub outcome: Outcome,
+    /// Plant steps taken.
+    pub steps: u64,
+    /// Control samples taken.
+    pub samples: u64,
+    /// Simulated time reached (s).
+    pub t_end: f64,
+    /// Wall time of the simulation loop alone (s).
+    pub wall_time_s: f64,
+    /// Followers × steps / loop wall time.
+    pub agent_steps_per_s: f64,
+    /// Overall error statistics.
+    pub overall: ErrorStats,
+    /// Per follower.
+    pub per_agent: Vec<ErrorStats>,
+    /// Smallest inter-agent distance among followers at recorded instants (m).
+    pub min_distance: Option<f64>,
+    /// Laws S and C.
+    pub connectivity: Option<Connectivity>,
+    /// With a channel model.
+    pub packets: Option<PacketStats>,
+}
+
+impl Summary {
+    /// Whether the run diverged.
+    pub fn diverged(&self) -> bool {
+        matches!(self.outcome, Outcome::Diverged { .. })
+    }
+}

@@ -1,0 +1,288 @@
+//! Plants as the engine sees them: a vehicle model plus the way a consensus
+//! command reaches it (SPEC §4), integrated by RK4 at `dt` with the command
+//! held over the step.
+//!
+//! | plant | first-order command `u` (velocity) | second-order command `a` (acceleration) |
+//! |---|---|---|
+//! | [`PointMass1`] (single integrator, p = 2) | applied directly: `η̇ = u + V_c` | refused ([`SimError::Incompatible`]) |
+//! | [`PointMass2`] (double integrator, p = 2) | velocity loop `a = k_v(u − η̇)` | applied directly: `η̈ = a` |
+//! | [`Marine`] (3-DOF vessel, p = 3) | velocity loop, then computed torque | computed torque `τ = M̂ν̇_d − f̂(ν)`, saturated |
+//!
+//! The inner loops (velocity loop, computed torque) run at `dt` from the
+//! vehicle's own state, holding the consensus command between samples.
+
+use crate::SimError;
+use shoal_consensus::LawKind;
+use shoal_hydro::control::{velocity_loop, ComputedTorque};
+use shoal_hydro::kinematics::rotation;
+use shoal_hydro::{DoubleIntegrator, Hydrodynamics, SingleIntegrator, Vehicle, Vessel};
+
+/// Arithmetic RK4 needs on a state.
+pub trait StateVec: Copy + Send + Sync + std::fmt::Debug {
+    /// `self + k · other`.
+    fn axpy(&self, k: f64, other: &Self) -> Self;
+    /// Whether every component is finite.
+    fn is_finite(&self) -> bool;
+}
+
+impl<const N: usize> StateVec for [f64; N] {
+    #[inline]
+    fn axpy(&self, k: f64, other: &Self) -> Self {
+        std::array::from_fn(|i| self[i] + k * other[i])
+    }
+    #[inline]
+    fn is_finite(&self) -> bool {
+        self.iter().all(|v| v.is_finite())
+    }
+}
+
+/// One classical RK4 step of `v` from `x` with the input held.
+#[inline]
+pub fn rk4<V: Vehicle>(v: &V, x: &V::State, u: &V::Input, dt: f64, current: [f64; 2]) -> V::State
+where
+    V::State: StateVec,
+{
+    let k1 = v.derivative(x, u, current);
+    let k2 = v.derivative(&x.axpy(0.5 * dt, &k1), u, current);
+    let k3 = v.derivative(&x.axpy(0.5 * dt, &k2), u, current);
+    let k4 = v.derivative(&x.axpy(dt, &k3), u, current);
+    let s = k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4);
+    x.axpy(dt / 6.0, &s)
+}
+
+/// What the actuators did over one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Actuation {
+    /// `‖u‖` (point masses, the applied acceleration or velocity) or `‖τ‖`
+    /// (vessels, N), for the effort integral.
+    pub effort: f64,
+    /// Whether the actuators saturated.
+    pub saturated: bool,
+    /// Applied body forces `[τ_u, τ_v, τ_r]` (vessels; zero otherwise).
+    pub force: [f64; 3],
+}
+
+/// A plant driven by `P`-dimensional consensus commands.
+pub trait Plant<const P: usize>: Sync {
+    /// Plant state.
+    type State: StateVec + Default;
+    /// Checks that the plant can take this law's commands.
+    fn accepts(&self, law: LawKind) -> Result<(), SimError>;
+    /// Plant state at earth-frame pose `η` and velocity `η̇`.
+    fn state_at(&self, pos: [f64; P], vel: [f64; P]) -> Self::State;
+    /// Earth-frame pose `η` and velocity `η̇`.
+    fn pose(&self, s: &Self::State) -> ([f64; P], [f64; P]);
+    /// Advances one step `dt` under the held command (a velocity for
+    /// first-order laws, an acceleration otherwise).
+    fn step(
+        &self,
+        s: &Self::State,
+        cmd: &[f64; P],
+        first_order: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> (Self::State, Actuation);
+}
+
+fn norm<const N: usize>(v: &[f64; N]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Single-integrator point mass (`η̇ = u`), first-order laws only.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PointMass1;
+
+impl Plant<2> for PointMass1 {
+    /// `[x, y, ẋ, ẏ]`: the velocity is the one applied over the last step
+    /// (command plus current), kept so the agent can broadcast it.
+    type State = [f64; 4];
+    fn accepts(&self, law: LawKind) -> Result<(), SimError> {
+        if law.is_first_order() {
+            Ok(())
+        } else {
+            Err(SimError::Incompatible(format!(
+                "law {} commands accelerations; a single integrator takes velocities (use a double integrator)",
+                law.name()
+            )))
+        }
+    }
+    fn state_at(&self, pos: [f64; 2], vel: [f64; 2]) -> [f64; 4] {
+        [pos[0], pos[1], vel[0], vel[1]]
+    }
+    #[inline]
+    fn pose(&self, s: &[f64; 4]) -> ([f64; 2], [f64; 2]) {
+        ([s[0], s[1]], [s[2], s[3]])
+    }
+    #[inline]
+    fn step(
+        &self,
+        s: &[f64; 4],
+        cmd: &[f64; 2],
+        _first: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> ([f64; 4], Actuation) {
+        let p = rk4(&SingleIntegrator, &[s[0], s[1]], cmd, dt, current);
+        (
+            [p[0], p[1], cmd[0] + current[0], cmd[1] + current[1]],
+            Actuation {
+                effort: norm(cmd),
+                ..Actuation::default()
+            },
+        )
+    }
+}
+
+/// Double-integrator point mass (`η̈ = u`); first-order commands go through
+/// a velocity loop of gain `k_v` (1/s).
+#[derive(Debug, Clone, Copy)]
+pub struct PointMass2 {
+    /// Velocity-loop gain `k_v` (1/s) for first-order laws.
+    pub k_v: f64,
+}
+
+impl Default for PointMass2 {
+    fn default() -> Self {
+        Self { k_v: 2.0 }
+    }
+}
+
+impl Plant<2> for PointMass2 {
+    type State = [f64; 4];
+    fn accepts(&self, _law: LawKind) -> Result<(), SimError> {
+        Ok(())
+    }
+    fn state_at(&self, pos: [f64; 2], vel: [f64; 2]) -> [f64; 4] {
+        [pos[0], pos[1], vel[0], vel[1]]
+    }
+    #[inline]
+    fn pose(&self, s: &[f64; 4]) -> ([f64; 2], [f64; 2]) {
+        ([s[0], s[1]], [s[2], s[3]])
+    }
+    #[inline]
+    fn step(
+        &self,
+        s: &[f64; 4],
+        cmd: &[f64; 2],
+        first: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> ([f64; 4], Actuation) {
+        let a = if first {
+            velocity_loop(self.k_v, *cmd, [s[2], s[3]])
+        } else {
+            *cmd
+        };
+        let next = rk4(&DoubleIntegrator, s, &a, dt, current);
+        (
+            next,
+            Actuation {
+                effort: norm(&a),
+                ..Actuation::default()
+            },
+        )
+    }
+}
+
+/// A 3-DOF vessel: the plant's true model, the controller's computed torque
+/// (own model, limits), and a velocity-loop gain for first-order laws.
+#[derive(Debug, Clone)]
+pub struct Marine<H: Hydrodynamics> {
+    /// The plant.
+    pub plant: Vessel<H>,
+    /// The controller's inverse dynamics.
+    pub controller: ComputedTorque<H>,
+    /// Velocity-loop gain `k_v` (1/s) for first-order laws.
+    pub k_v: f64,
+}
+
+impl<H: Hydrodynamics> Plant<3> for Marine<H> {
+    type State = [f64; 6];
+    fn accepts(&self, _law: LawKind) -> Result<(), SimError> {
+        Ok(())
+    }
+    fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> [f64; 6] {
+        let nu = rotation(pos[2]).transpose() * nalgebra::Vector3::from(vel);
+        [pos[0], pos[1], pos[2], nu[0], nu[1], nu[2]]
+    }
+    #[inline]
+    fn pose(&self, s: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
+        let (sn, cs) = s[2].sin_cos();
+        (
+            [s[0], s[1], s[2]],
+            [cs * s[3] - sn * s[4], sn * s[3] + cs * s[4], s[5]],
+        )
+    }
+    #[inline]
+    fn step(
+        &self,
+        s: &[f64; 6],
+        cmd: &[f64; 3],
+        first: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> ([f64; 6], Actuation) {
+        let a = if first {
+            let (_, eta_dot) = self.pose(s);
+            velocity_loop(self.k_v, *cmd, eta_dot)
+        } else {
+            *cmd
+        };
+        let f = self.controller.forces(s, a);
+        let next = rk4(&self.plant, s, &f.tau, dt, current);
+        (
+            next,
+            Actuation {
+                effort: norm(&f.tau),
+                saturated: f.saturated,
+                force: f.tau,
+            },
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rk4_is_exact_for_a_double_integrator_under_constant_input() {
+        let p = PointMass2::default();
+        let (x0, v0, a) = ([1.0, -2.0], [0.5, 0.25], [0.3, -0.7]);
+        let mut s = p.state_at(x0, v0);
+        let dt = 0.01;
+        let steps = 1000;
+        for _ in 0..steps {
+            s = p.step(&s, &a, false, dt, [0.0, 0.0]).0;
+        }
+        let t = dt * steps as f64;
+        for k in 0..2 {
+            let want = x0[k] + v0[k] * t + 0.5 * a[k] * t * t;
+            assert!((s[k] - want).abs() < 1e-12, "{} vs {want}", s[k]);
+            assert!((s[2 + k] - (v0[k] + a[k] * t)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn single_integrator_refuses_second_order_laws() {
+        assert!(PointMass1.accepts(LawKind::B).is_err());
+        assert!(PointMass1.accepts(LawKind::C).is_ok());
+    }
+
+    #[test]
+    fn marine_pose_round_trip() {
+        let p = shoal_hydro::InfanteParams::default();
+        let m = Marine {
+            plant: Vessel::new(p).unwrap(),
+            controller: ComputedTorque::new(p, shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2])
+                .unwrap(),
+            k_v: 1.0,
+        };
+        let s = m.state_at([1.0, 2.0, 0.7], [1.5, -0.4, 0.1]);
+        let (pos, vel) = m.pose(&s);
+        assert_eq!(pos, [1.0, 2.0, 0.7]);
+        for k in 0..3 {
+            assert!((vel[k] - [1.5, -0.4, 0.1][k]).abs() < 1e-12);
+        }
+    }
+}

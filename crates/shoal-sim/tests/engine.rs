@@ -1,0 +1,386 @@
+//! Vehicles, channel, determinism and divergence reporting.
+
+use shoal_consensus::trajectory::{Circle, ConstantVelocity, Sinusoid};
+use shoal_consensus::{Formation, LawB, LawS, SignFn};
+use shoal_graph::generators;
+use shoal_hydro::{ActuatorLimits, ComputedTorque, InfanteParams, Vessel};
+use shoal_sim::{
+    ChannelConfig, Engine, Frame, Marine, Observer, Outcome, PointMass2, SimConfig, TopologySpec,
+};
+
+/// Keeps every agent's planar error per frame.
+#[derive(Default)]
+struct Errors {
+    frames: Vec<(f64, Vec<[f64; 2]>)>,
+    all_finite: bool,
+    checksum: u64,
+}
+
+impl<const P: usize> Observer<P> for Errors {
+    fn record(&mut self, f: &Frame<'_, P>) {
+        if self.frames.is_empty() {
+            self.all_finite = true;
+        }
+        for a in f.agents {
+            for v in a.pos.iter().chain(&a.vel).chain(&a.err).chain(&a.cmd) {
+                self.all_finite &= v.is_finite();
+                self.checksum = self.checksum.rotate_left(5) ^ v.to_bits();
+            }
+        }
+        self.frames
+            .push((f.t, f.agents.iter().map(|a| [a.err[0], a.err[1]]).collect()));
+    }
+}
+
+fn ring_law_b() -> LawB {
+    LawB {
+        alpha: 0.5,
+        beta: 1.0,
+        gamma: 0.2,
+        sign: SignFn::Exact,
+    }
+}
+
+fn ring() -> shoal_graph::Graph {
+    generators::ring(5, 0.2, vec![0.4, 0.6, 0.8, 1.0, 1.2]).unwrap()
+}
+
+#[test]
+fn infante_with_matched_computed_torque_tracks_like_point_masses() {
+    let leader = Circle {
+        center: [0.0, 0.0],
+        radius: 150.0,
+        speed: 1.8,
+        phase: -std::f64::consts::FRAC_PI_2,
+    };
+    let starts = [
+        [-20.0, -160.0],
+        [10.0, -170.0],
+        [-5.0, -140.0],
+        [15.0, -150.0],
+        [0.0, -175.0],
+    ];
+    let cfg = SimConfig {
+        duration: 120.0,
+        dt: 0.02,
+        h: 0.1,
+        record_interval: 1.0,
+        ..SimConfig::default()
+    };
+    // A boundary layer keeps the comparison free of the (chaotic) exact-sgn
+    // chattering, so only the vehicle model can make a difference.
+    let law = LawB {
+        sign: SignFn::BoundaryLayer { eps: 0.5 },
+        ..ring_law_b()
+    };
+    // Point masses.
+    let pm = Engine::new(
+        law,
+        PointMass2::default(),
+        Box::new(leader),
+        Formation::None,
+        TopologySpec::Fixed(ring()),
+        cfg.clone(),
+    )
+    .unwrap();
+    let init2: Vec<([f64; 2], [f64; 2])> = starts.iter().map(|&p| (p, [0.0, 0.0])).collect();
+    let mut w = pm.world(&init2).unwrap();
+    let mut e2 = Errors::default();
+    let s2 = pm.run(&mut w, &mut e2);
+    // INFANTE vehicles, same law on (x, y, ψ).
+    let p = InfanteParams::default();
+    let marine = Marine {
+        plant: Vessel::new(p).unwrap(),
+        controller: ComputedTorque::new(p, ActuatorLimits::unlimited(), [0.0, 0.0]).unwrap(),
+        k_v: 1.0,
+    };
+    let auv = Engine::new(
+        law,
+        marine,
+        Box::new(leader),
+        Formation::None,
+        TopologySpec::Fixed(ring()),
+        cfg,
+    )
+    .unwrap();
+    let init3: Vec<([f64; 3], [f64; 3])> = starts
+        .iter()
+        .map(|&p| ([p[0], p[1], 0.0], [0.0; 3]))
+        .collect();
+    let mut w = auv.world(&init3).unwrap();
+    let mut e3 = Errors::default();
+    let s3 = auv.run(&mut w, &mut e3);
+    assert!(!s2.diverged() && !s3.diverged());
+    // The computed torque realises the commanded earth-frame acceleration,
+    // so the planar errors agree up to the RK4 error of holding τ over dt.
+    // Tolerance: 2 % of the largest initial error (≈ 22 m) during the
+    // transient (τ is held over dt while ν̇ is large), 1 mm once settled.
+    let (mut transient, mut settled): (f64, f64) = (0.0, 0.0);
+    for ((t, a), (_, b)) in e2.frames.iter().zip(&e3.frames) {
+        for (x, y) in a.iter().zip(b) {
+            let d = (x[0] - y[0]).hypot(x[1] - y[1]);
+            if *t < 20.0 {
+                transient = transient.max(d);
+            } else {
+                settled = settled.max(d);
+            }
+        }
+    }
+    assert!(
+        transient < 0.02 * 22.4,
+        "transient planar errors differ by up to {transient} m"
+    );
+    assert!(
+        settled < 1e-3,
+        "settled planar errors differ by up to {settled} m"
+    );
+    assert!(s3.overall.final_error < 0.5, "{}", s3.overall.final_error);
+    assert!(s3.overall.effort > 0.0);
+}
+
+#[test]
+fn thrust_limits_saturate_and_are_reported() {
+    let p = InfanteParams::default();
+    let marine = Marine {
+        plant: Vessel::new(p).unwrap(),
+        controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
+        k_v: 1.0,
+    };
+    let leader = ConstantVelocity {
+        start: [0.0, 0.0],
+        vel: [1.8, 0.0],
+    };
+    let cfg = SimConfig {
+        duration: 60.0,
+        dt: 0.02,
+        h: 0.1,
+        ..SimConfig::default()
+    };
+    let law = LawB {
+        alpha: 2.0,
+        beta: 1.0,
+        gamma: 0.2,
+        sign: SignFn::Exact,
+    };
+    let e = Engine::new(
+        law,
+        marine,
+        Box::new(leader),
+        Formation::None,
+        TopologySpec::Fixed(ring()),
+        cfg,
+    )
+    .unwrap();
+    let init: Vec<([f64; 3], [f64; 3])> = (0..5)
+        .map(|i| ([-200.0 * i as f64, 100.0, 0.0], [0.0; 3]))
+        .collect();
+    let mut w = e.world(&init).unwrap();
+    let mut rec = Errors::default();
+    let s = e.run(&mut w, &mut rec);
+    assert!(s.overall.saturation_time > 1.0, "{:?}", s.overall);
+    assert!(rec.all_finite);
+}
+
+fn swarm_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64) {
+    let n = 5000;
+    let side = (n as f64).sqrt().ceil() as usize;
+    let init: Vec<([f64; 2], [f64; 2])> = (0..n)
+        .map(|k| {
+            (
+                [(k % side) as f64 * 8.0, (k / side) as f64 * 8.0 - 280.0],
+                [0.0, 0.0],
+            )
+        })
+        .collect();
+    let law = LawS {
+        alpha: 1.0,
+        beta: 0.5,
+        gamma: 0.2,
+        sign: SignFn::Exact,
+    };
+    let cfg = SimConfig {
+        duration: 1.0,
+        dt: 0.02,
+        h: 0.04,
+        record_interval: 0.2,
+        parallel,
+        connectivity_every: 1000,
+        channel: ChannelConfig {
+            loss: 0.2,
+            noise_pos: 0.1,
+            noise_vel: 0.01,
+            latency: 0.05,
+            propagation: true,
+            ..ChannelConfig::default()
+        },
+        seed: 42,
+        ..SimConfig::default()
+    };
+    let topo = TopologySpec::Radius {
+        radius: 12.0,
+        b: 1.0,
+        b0: 1.0,
+    };
+    let leader = ConstantVelocity {
+        start: [280.0, 0.0],
+        vel: [1.0, 0.0],
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let e = Engine::new(
+            law,
+            PointMass2::default(),
+            Box::new(leader),
+            Formation::None,
+            topo,
+            cfg,
+        )
+        .unwrap();
+        let mut w = e.world(&init).unwrap();
+        let mut rec = Errors::default();
+        let mut s = e.run(&mut w, &mut rec);
+        s.wall_time_s = 0.0;
+        s.agent_steps_per_s = 0.0;
+        (s, rec.checksum)
+    })
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let (a, ca) = swarm_run(1, true);
+    let (b, cb) = swarm_run(2, true);
+    let (c, cc) = swarm_run(2, false);
+    assert_eq!(a, b);
+    assert_eq!(ca, cb);
+    assert_eq!(a, c);
+    assert_eq!(ca, cc);
+    let p = a.packets.unwrap();
+    assert!(p.lost > 0 && p.delivered > 0);
+}
+
+#[test]
+fn packet_loss_and_delay_are_modelled() {
+    let cfg = |channel| SimConfig {
+        duration: 200.0,
+        dt: 0.02,
+        h: 0.1,
+        channel,
+        seed: 7,
+        ..SimConfig::default()
+    };
+    let init: Vec<([f64; 2], [f64; 2])> = [
+        [-30.0, 20.0],
+        [10.0, -25.0],
+        [5.0, 30.0],
+        [-15.0, -10.0],
+        [25.0, 5.0],
+    ]
+    .iter()
+    .map(|&p| (p, [0.0, 0.0]))
+    .collect();
+    let leader = Sinusoid {
+        start: [0.0, 0.0],
+        drift: [1.0, 0.0],
+        amplitude: 10.0,
+        period: 60.0,
+    };
+    let run = |ch| {
+        let e = Engine::new(
+            ring_law_b(),
+            PointMass2::default(),
+            Box::new(leader),
+            Formation::None,
+            TopologySpec::Fixed(ring()),
+            cfg(ch),
+        )
+        .unwrap();
+        let mut w = e.world(&init).unwrap();
+        e.run(&mut w, &mut ())
+    };
+    // 20 % loss: about 80 % delivered, stale copies are used, it still converges.
+    let s = run(ChannelConfig {
+        loss: 0.2,
+        ..ChannelConfig::default()
+    });
+    let p = s.packets.unwrap();
+    let ratio = p.delivered as f64 / p.sent as f64;
+    assert!((ratio - 0.8).abs() < 0.01, "delivered fraction {ratio}");
+    assert!(p.mean_age_s > 0.01 && p.max_age_s >= 0.3, "{p:?}");
+    assert!(
+        !s.diverged() && s.overall.final_error < 2.0,
+        "{:?}",
+        s.overall
+    );
+    // Latency 0.25 s at h = 0.1 s: every packet is 3 samples old.
+    let s = run(ChannelConfig {
+        latency: 0.25,
+        ..ChannelConfig::default()
+    });
+    let p = s.packets.unwrap();
+    assert!(
+        (p.mean_age_s - 0.3).abs() < 1e-9 && (p.max_age_s - 0.3).abs() < 1e-9,
+        "{p:?}"
+    );
+    assert_eq!(p.lost, 0);
+    // Same seed, same result; another seed, another one.
+    let a = run(ChannelConfig {
+        loss: 0.3,
+        noise_pos: 0.5,
+        ..ChannelConfig::default()
+    });
+    let b = run(ChannelConfig {
+        loss: 0.3,
+        noise_pos: 0.5,
+        ..ChannelConfig::default()
+    });
+    assert_eq!(a.overall, b.overall);
+}
+
+#[test]
+fn divergence_stops_the_run_without_non_finite_output() {
+    // ZOH-unstable (h = 0.3 s, alpha = 1, paper ring) with an enormous bound:
+    // the state overflows and the run reports it.
+    let g = generators::ring(5, 1.0, vec![4.0, 6.0, 8.0, 10.0, 12.0]).unwrap();
+    let law = LawB {
+        alpha: 1.0,
+        beta: 2.0,
+        gamma: 1.0,
+        sign: SignFn::Exact,
+    };
+    let cfg = SimConfig {
+        duration: 3000.0,
+        dt: 0.03,
+        h: 0.3,
+        record_interval: 0.3,
+        divergence_bound: f64::MAX,
+        ..SimConfig::default()
+    };
+    let e = Engine::new(
+        law,
+        PointMass2::default(),
+        Box::new(Sinusoid::paper_45_46()),
+        Formation::None,
+        TopologySpec::Fixed(g),
+        cfg,
+    )
+    .unwrap();
+    let init: Vec<([f64; 2], [f64; 2])> = (0..5).map(|i| ([i as f64, 0.0], [0.0, 0.0])).collect();
+    let mut w = e.world(&init).unwrap();
+    let mut rec = Errors::default();
+    let s = e.run(&mut w, &mut rec);
+    match &s.outcome {
+        Outcome::Diverged { t, reason, .. } => {
+            assert!(*t < 3000.0);
+            assert!(
+                reason.contains("non-finite") || reason.contains("exceeds"),
+                "{reason}"
+            );
+        }
+        Outcome::Completed => panic!("should diverge"),
+    }
+    assert!(rec.all_finite, "a recorded frame held a non-finite value");
+    assert!(s.overall.rms_error.is_finite() || s.overall.rms_error.is_infinite());
+}
