@@ -1,2 +1,227 @@
-//! shoal runner (placeholder).
-fn main() {}
+//! # shoal — the runner
+//!
+//! Scenario files in, results out: `shoal run`, `shoal check`, `shoal list`.
+//! This crate alone knows TOML, files and the terminal; the libraries
+//! (`shoal-graph`, `shoal-hydro`, `shoal-consensus`, `shoal-sim`) do the work.
+//!
+//! Exit codes: 0 success (run completed / every condition holds), 1 a run
+//! diverged / a condition fails, 2 bad input.
+
+mod check;
+mod input;
+mod overrides;
+mod plots;
+mod run;
+mod scenario;
+
+use clap::{Parser, Subcommand};
+use input::InputError;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "shoal",
+    version,
+    about = "Formation control of AUV fleets by distributed consensus tracking (Das, Subudhi & Pati 2020; Cao & Ren 2012)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario: timeseries.csv, summary.json and plots in DIR.
+    Run {
+        /// Scenario file, or the name of a bundled one (e.g. paper/fig5).
+        scenario: String,
+        /// Output directory [default: runs/<scenario-name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Override a field: --set law.beta=2.5 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Do not draw plots.
+        #[arg(long)]
+        no_plots: bool,
+        /// Also write an animated formation.gif.
+        #[arg(long)]
+        animate: bool,
+        /// No progress bar and no text summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a scenario's graph and gains against the theorems (SPEC §6).
+    Check {
+        /// Scenario file, or the name of a bundled one.
+        scenario: String,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+        /// Override a field: --set law.beta=2.5 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// List the bundled scenarios.
+    List,
+}
+
+/// Where the bundled scenarios live: `./scenarios` if present, else the
+/// source tree this binary was built from.
+fn bundled_dir() -> PathBuf {
+    let local = PathBuf::from("scenarios");
+    if local.is_dir() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+    }
+}
+
+fn resolve(name: &str) -> PathBuf {
+    let p = PathBuf::from(name);
+    if p.exists() {
+        return p;
+    }
+    let dir = bundled_dir();
+    let with_ext = if name.ends_with(".toml") {
+        name.to_string()
+    } else {
+        format!("{name}.toml")
+    };
+    let candidate = dir.join(with_ext);
+    if candidate.exists() {
+        candidate
+    } else {
+        p
+    }
+}
+
+fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<scenario::Scenario, InputError> {
+    let path = resolve(name);
+    let mut sc = scenario::Scenario::load(&path, set)?;
+    if let Some(s) = seed {
+        sc.config.seed = s;
+    }
+    Ok(sc)
+}
+
+fn bad_input(e: &InputError) -> ExitCode {
+    eprintln!("error: {e}");
+    ExitCode::from(2)
+}
+
+fn scenarios_in(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(rd) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            seed,
+            set,
+            no_plots,
+            animate,
+            quiet,
+        } => {
+            let sc = match load(&scenario, &set, seed) {
+                Ok(s) => s,
+                Err(e) => return bad_input(&e),
+            };
+            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
+            let opts = run::RunOptions {
+                out,
+                plots: !no_plots,
+                animate,
+                quiet,
+            };
+            match run::run(&sc, &opts) {
+                Ok(r) => {
+                    if !quiet {
+                        print!("{}", run::text_summary(&sc, &r));
+                    }
+                    if r.summary.diverged() {
+                        ExitCode::from(1)
+                    } else {
+                        ExitCode::SUCCESS
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: {}: {e:#}", sc.path.display());
+                    ExitCode::from(2)
+                }
+            }
+        }
+        Command::Check {
+            scenario,
+            json,
+            set,
+        } => {
+            let sc = match load(&scenario, &set, None) {
+                Ok(s) => s,
+                Err(e) => return bad_input(&e),
+            };
+            match check::check(&sc) {
+                Ok(c) => {
+                    if json {
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&check::to_json(&sc, &c))
+                                .expect("serialisable")
+                        );
+                    } else {
+                        print!("{}", check::to_text(&sc, &c));
+                    }
+                    if c.report.all_hold() {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::from(1)
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: {}: {e:#}", sc.path.display());
+                    ExitCode::from(2)
+                }
+            }
+        }
+        Command::List => {
+            let dir = bundled_dir();
+            for p in scenarios_in(&dir) {
+                let rel = p.strip_prefix(&dir).unwrap_or(&p).with_extension("");
+                let desc = std::fs::read_to_string(&p)
+                    .ok()
+                    .and_then(|s| toml::from_str::<toml::Table>(&s).ok())
+                    .and_then(|t| {
+                        t.get("description")
+                            .and_then(|d| d.as_str())
+                            .map(str::to_string)
+                    })
+                    .unwrap_or_default();
+                println!("{:<34} {}", rel.display(), desc);
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}

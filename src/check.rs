@@ -1,0 +1,192 @@
+//! `shoal check`: the analysis of SPEC §6 for a scenario, before running.
+
+use crate::scenario::Scenario;
+use serde_json::{json, Value};
+use shoal_consensus::LawKind;
+use shoal_graph::analysis::{self, CheckInput, Gains, InitialError, Report};
+
+/// The theorem report of a scenario, with the leader bounds used.
+#[derive(Debug, Clone)]
+pub struct Check {
+    /// The report.
+    pub report: Report,
+    /// `φ_v` over the run's horizon.
+    pub phi_v: f64,
+    /// `φ_a` over the run's horizon.
+    pub phi_a: f64,
+}
+
+/// Runs the theorem check of the scenario's law.
+pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
+    let traj = sc.leader.boxed();
+    let p = sc.vehicle.p();
+    let b = traj.bounds(0.0, sc.config.duration, p == 3);
+    let l0 = traj.state(0.0);
+    let (lp, lv, _) = l0.coords::<3>();
+    let n = sc.n();
+    let mut eta = vec![vec![0.0; n]; p];
+    let mut vel = vec![vec![0.0; n]; p];
+    for (i, (q, v)) in sc.initial.iter().enumerate() {
+        let o = sc.formation.offset(i, &l0);
+        let d = [o.d[0], o.d[1], 0.0];
+        let dd = [o.d_dot[0], o.d_dot[1], 0.0];
+        for c in 0..p {
+            let mut e = q[c] - lp[c] - d[c];
+            if c == 2 {
+                e = shoal_consensus::wrap_angle(e);
+            }
+            eta[c][i] = e;
+            vel[c][i] = v[c] - lv[c] - dd[c];
+        }
+    }
+    let input = CheckInput {
+        graph: &sc.graph,
+        gains: Gains {
+            alpha: sc.law.alpha,
+            beta: sc.law.beta,
+            gamma: sc.law.gamma,
+        },
+        phi_v: b.phi_v,
+        phi_a: b.phi_a,
+        h: sc.config.h,
+        initial: Some(InitialError {
+            eta: &eta,
+            vel: &vel,
+        }),
+        tolerance: sc.tolerance,
+    };
+    let report = analysis::analyse(sc.law.kind, &input)?;
+    Ok(Check {
+        report,
+        phi_v: b.phi_v,
+        phi_a: b.phi_a,
+    })
+}
+
+/// The `--json` object (also embedded in `summary.json`).
+pub fn to_json(sc: &Scenario, c: &Check) -> Value {
+    let r = &c.report;
+    let conditions: Vec<Value> = r
+        .conditions
+        .iter()
+        .map(|k| json!({"name": k.name, "holds": k.holds, "detail": k.detail}))
+        .collect();
+    let cwl: Vec<Vec<usize>> = r
+        .components_without_leader
+        .iter()
+        .map(|c| c.iter().map(|i| i + 1).collect())
+        .collect();
+    json!({
+        "scenario": sc.name,
+        "law": r.law.name(),
+        "n_followers": r.n,
+        "lambda_min": r.lambda_min,
+        "lambda_max": r.lambda_max,
+        "gamma_max": r.gamma_max,
+        "components_without_leader": cwl,
+        "conditions": conditions,
+        "all_hold": r.all_hold(),
+        "k1": r.k1,
+        "k2": r.k2,
+        "time_to_tolerance": r.time_to_tolerance,
+        "tolerance": sc.tolerance,
+        "finite_time_bound": r.finite_time_bound,
+        "p_min": r.p_min,
+        "p_max": r.p_max,
+        "q_min": r.q_min,
+        "m_inv_row_sum_max": r.m_inv_row_sum_max,
+        "phi_v": c.phi_v,
+        "phi_a": c.phi_a,
+        "zoh": {
+            "h": r.zoh.h,
+            "spectral_radius": r.zoh.spectral_radius,
+            "max_stable_h": r.zoh.max_stable_h,
+            "verdict": format!("{:?}", r.zoh.verdict).to_lowercase(),
+        },
+        "notes": r.notes,
+    })
+}
+
+/// The human-readable report.
+pub fn to_text(sc: &Scenario, c: &Check) -> String {
+    use std::fmt::Write;
+    let r = &c.report;
+    let mut s = String::new();
+    let _ = writeln!(s, "scenario  {} ({})", sc.name, sc.path.display());
+    let _ = writeln!(
+        s,
+        "law       {}   alpha = {}  beta = {}  gamma = {}   h = {} s",
+        r.law.name(),
+        sc.law.alpha,
+        sc.law.beta,
+        sc.law.gamma,
+        sc.config.h
+    );
+    let which = if matches!(r.law, LawKind::S | LawKind::C) {
+        "M^(0)"
+    } else {
+        "M"
+    };
+    let _ = writeln!(
+        s,
+        "graph     {} followers; lambda_min({which}) = {:.6}, lambda_max = {:.6}",
+        r.n, r.lambda_min, r.lambda_max
+    );
+    let _ = writeln!(
+        s,
+        "leader    phi_v = {:.6}, phi_a = {:.6} over [0, {}] s",
+        c.phi_v, c.phi_a, sc.config.duration
+    );
+    if let Some(g) = r.gamma_max {
+        let _ = writeln!(s, "gamma_max {g:.6}");
+    }
+    let _ = writeln!(s, "conditions:");
+    for k in &r.conditions {
+        let _ = writeln!(
+            s,
+            "  [{}] {:<34} {}",
+            if k.holds { "ok" } else { "FAIL" },
+            k.name,
+            k.detail
+        );
+    }
+    if let (Some(k1), Some(k2)) = (r.k1, r.k2) {
+        let _ = writeln!(
+            s,
+            "bound     ||x(t)|| <= k1 exp(-k2 t), k1 = {k1:.6}, k2 = {k2:.6e} 1/s"
+        );
+        if let Some(t) = r.time_to_tolerance {
+            let _ = writeln!(
+                s,
+                "          ||x|| < {} predicted by t = {t:.3} s",
+                sc.tolerance
+            );
+        }
+    }
+    if let Some(t) = r.finite_time_bound {
+        let _ = writeln!(s, "finite    error zero by T <= {t:.4} s");
+    }
+    let _ = writeln!(
+        s,
+        "ZOH       spectral radius {:.4} at h = {} s; largest stable h = {}; verdict: {:?}",
+        r.zoh.spectral_radius,
+        r.zoh.h,
+        r.zoh
+            .max_stable_h
+            .map_or("none".to_string(), |h| format!("{h:.4} s")),
+        r.zoh.verdict
+    );
+    for note in &r.notes {
+        let _ = writeln!(s, "note      {note}");
+    }
+    let _ = writeln!(
+        s,
+        "verdict   {}",
+        if r.all_hold() {
+            "all conditions hold"
+        } else {
+            "some conditions FAIL"
+        }
+    );
+    s
+}

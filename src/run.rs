@@ -1,0 +1,592 @@
+//! `shoal run`: build the engine for a scenario, run it, write
+//! `timeseries.csv`, `summary.json` and the plots.
+//!
+//! Outputs are written into `DIR.incomplete/` and renamed to `DIR/` only
+//! when everything has been written, so a directory named `DIR` is always
+//! complete (an interrupted run leaves only the `.incomplete` one).
+
+use crate::check;
+use crate::plots::{self, PlotData};
+use crate::scenario::{Scenario, Vehicle};
+use anyhow::Context;
+use serde_json::{json, Value};
+use shoal_consensus::{Law, LawA, LawB, LawC, LawF, LawKind, LawS};
+use shoal_hydro::{ComputedTorque, Hydrodynamics, Vessel};
+use shoal_sim::{Engine, Frame, Marine, Observer, Outcome, Plant, PointMass1, PointMass2, Summary};
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What `run` was asked to do.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Write plots.
+    pub plots: bool,
+    /// Also write `formation.gif`.
+    pub animate: bool,
+    /// No progress bar, no text summary.
+    pub quiet: bool,
+}
+
+/// What a run produced.
+#[derive(Debug)]
+pub struct RunResult {
+    /// The engine's summary.
+    pub summary: Summary,
+    /// `summary.json` as written.
+    pub json: Value,
+    /// Where the outputs are.
+    pub out: PathBuf,
+}
+
+/// Most agents drawn in plots (a swarm's plots show the first ones).
+pub const PLOT_AGENTS: usize = 200;
+
+/// Streams frames to `timeseries.csv` and keeps a decimated copy for plots.
+struct Recorder {
+    csv: Option<csv::Writer<BufWriter<File>>>,
+    error: Option<std::io::Error>,
+    plot: PlotData,
+    keep_every: usize,
+    frames_seen: usize,
+}
+
+impl Recorder {
+    fn row(&mut self, fields: &[f64], t: f64, agent: usize) {
+        let Some(w) = self.csv.as_mut() else { return };
+        let mut rec = csv::StringRecord::new();
+        rec.push_field(&format_f(t));
+        rec.push_field(&agent.to_string());
+        for &v in fields {
+            rec.push_field(&format_f(v));
+        }
+        if let Err(e) = w.write_record(&rec) {
+            self.error.get_or_insert(std::io::Error::other(e));
+        }
+    }
+}
+
+fn format_f(v: f64) -> String {
+    // Shortest round-trip representation (deterministic across platforms).
+    let s = format!("{v}");
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+impl<const P: usize> Observer<P> for Recorder {
+    fn record(&mut self, f: &Frame<'_, P>) {
+        // Leader row (agent 0): its state, zero errors and commands.
+        let mut lead = Vec::with_capacity(20);
+        if P == 2 {
+            lead.extend([
+                f.leader_pos[0],
+                f.leader_pos[1],
+                f.leader_vel[0],
+                f.leader_vel[1],
+            ]);
+            lead.extend([0.0; 6]);
+        } else {
+            lead.extend([
+                f.leader_pos[0],
+                f.leader_pos[1],
+                f.leader_pos[2],
+                f.leader_vel[0],
+                f.leader_vel[1],
+                f.leader_vel[2],
+            ]);
+            lead.extend([0.0; 12]);
+        }
+        self.row(&lead, f.t, 0);
+        for (i, a) in f.agents.iter().enumerate() {
+            let mut v = Vec::with_capacity(20);
+            if P == 2 {
+                v.extend([
+                    a.pos[0], a.pos[1], a.vel[0], a.vel[1], a.err[0], a.err[1], a.verr[0],
+                    a.verr[1], a.cmd[0], a.cmd[1],
+                ]);
+            } else {
+                v.extend([a.pos[0], a.pos[1], a.pos[2], a.vel[0], a.vel[1], a.vel[2]]);
+                v.extend([
+                    a.err[0], a.err[1], a.err[2], a.verr[0], a.verr[1], a.verr[2],
+                ]);
+                v.extend([
+                    a.cmd[0], a.cmd[1], a.cmd[2], a.force[0], a.force[1], a.force[2],
+                ]);
+            }
+            self.row(&v, f.t, i + 1);
+        }
+        let keep = self.frames_seen % self.keep_every == 0;
+        self.frames_seen += 1;
+        if keep {
+            self.plot.push(f);
+        }
+    }
+}
+
+fn header(p: usize) -> Vec<&'static str> {
+    if p == 2 {
+        vec![
+            "t", "agent", "x", "y", "vx", "vy", "ex", "ey", "evx", "evy", "ux", "uy",
+        ]
+    } else {
+        vec![
+            "t", "agent", "x", "y", "psi", "vx", "vy", "r", "ex", "ey", "epsi", "evx", "evy", "er",
+            "ux", "uy", "upsi", "fu", "fv", "fr",
+        ]
+    }
+}
+
+fn marine<H: Hydrodynamics>(
+    plant: H,
+    controller: H,
+    limits: shoal_hydro::ActuatorLimits,
+    k_v: f64,
+) -> anyhow::Result<Marine<H>> {
+    Ok(Marine {
+        plant: Vessel::new(plant)?,
+        controller: ComputedTorque::new(controller, limits, [0.0, 0.0])?,
+        k_v,
+    })
+}
+
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    started: Instant,
+    total: u64,
+    shown: bool,
+}
+
+impl Progress {
+    fn new(total: u64, quiet: bool) -> Self {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::with_draw_target(
+                Some(total),
+                indicatif::ProgressDrawTarget::hidden(),
+            );
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps (eta {eta})",
+                )
+                .expect("valid template"),
+            );
+            b
+        });
+        Self {
+            bar,
+            started: Instant::now(),
+            total,
+            shown: false,
+        }
+    }
+
+    fn update(&mut self, steps: u64) {
+        let Some(b) = &self.bar else { return };
+        // Only runs longer than a second get a bar.
+        if !self.shown && self.started.elapsed().as_secs_f64() > 1.0 && steps < self.total {
+            b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            self.shown = true;
+        }
+        b.set_position(steps);
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn go<const P: usize, L: Law<P>, Pl: Plant<P>>(
+    sc: &Scenario,
+    law: L,
+    plant: Pl,
+    rec: &mut Recorder,
+    quiet: bool,
+) -> anyhow::Result<Summary>
+where
+    Recorder: Observer<P>,
+{
+    let engine = Engine::new(
+        law,
+        plant,
+        sc.leader.boxed(),
+        sc.formation.clone(),
+        sc.topology.clone(),
+        sc.config.clone(),
+    )?;
+    let mut world = engine.world(&sc.initial_p::<P>())?;
+    let total = engine.total_steps();
+    let mut progress = Progress::new(total, quiet);
+    let every = (total / 500).max(1);
+    let s = engine.run_with_progress(&mut world, rec, every, |k| progress.update(k));
+    progress.finish();
+    Ok(s)
+}
+
+fn with_law<const P: usize, Pl: Plant<P>>(
+    sc: &Scenario,
+    plant: Pl,
+    rec: &mut Recorder,
+    quiet: bool,
+) -> anyhow::Result<Summary>
+where
+    Recorder: Observer<P>,
+{
+    let c = sc.law;
+    match c.kind {
+        LawKind::F => go(
+            sc,
+            LawF {
+                alpha: c.alpha,
+                beta: c.beta,
+                sign: c.sign,
+            },
+            plant,
+            rec,
+            quiet,
+        ),
+        LawKind::A => go(
+            sc,
+            LawA {
+                beta: c.beta,
+                sign: c.sign,
+            },
+            plant,
+            rec,
+            quiet,
+        ),
+        LawKind::B => go(
+            sc,
+            LawB {
+                alpha: c.alpha,
+                beta: c.beta,
+                gamma: c.gamma,
+                sign: c.sign,
+            },
+            plant,
+            rec,
+            quiet,
+        ),
+        LawKind::S => go(
+            sc,
+            LawS {
+                alpha: c.alpha,
+                beta: c.beta,
+                gamma: c.gamma,
+                sign: c.sign,
+            },
+            plant,
+            rec,
+            quiet,
+        ),
+        LawKind::C => go(
+            sc,
+            LawC {
+                alpha: c.alpha,
+                beta: c.beta,
+                radius: c.radius,
+                sign: c.sign,
+            },
+            plant,
+            rec,
+            quiet,
+        ),
+    }
+}
+
+/// Runs the simulation only (no files): the summary. Used by sweeps.
+pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
+    let mut rec = Recorder {
+        csv: None,
+        error: None,
+        plot: PlotData::new(0),
+        keep_every: usize::MAX,
+        frames_seen: 1,
+    };
+    dispatch(sc, &mut rec, true)
+}
+
+fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Summary> {
+    match &sc.vehicle {
+        Vehicle::SingleIntegrator => with_law::<2, _>(sc, PointMass1, rec, quiet),
+        Vehicle::DoubleIntegrator { k_v } => {
+            with_law::<2, _>(sc, PointMass2 { k_v: *k_v }, rec, quiet)
+        }
+        Vehicle::Infante {
+            params,
+            model_error,
+            limits,
+            k_v,
+        } => with_law::<3, _>(
+            sc,
+            marine(*params, params.scaled(*model_error), *limits, *k_v)?,
+            rec,
+            quiet,
+        ),
+        Vehicle::Fossen {
+            params,
+            model_error,
+            limits,
+            k_v,
+        } => with_law::<3, _>(
+            sc,
+            marine(*params, params.scaled(*model_error), *limits, *k_v)?,
+            rec,
+            quiet,
+        ),
+    }
+}
+
+fn stats_json(s: &shoal_sim::ErrorStats) -> Value {
+    json!({
+        "rms_error": s.rms_error,
+        "max_error": s.max_error,
+        "final_error": s.final_error,
+        "settling_time": s.settling_time,
+        "effort": s.effort,
+        "chattering": s.chattering,
+        "saturation_time": s.saturation_time,
+    })
+}
+
+/// The `summary.json` object.
+pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
+    let mut metrics = stats_json(&s.overall);
+    metrics["min_distance"] = json!(s.min_distance);
+    let (diverged, outcome) = match &s.outcome {
+        Outcome::Completed => (false, json!({"status": "completed"})),
+        Outcome::Diverged { t, agent, reason } => (
+            true,
+            json!({"status": "diverged", "t": t, "agent": agent + 1, "reason": reason}),
+        ),
+    };
+    let per_agent: Vec<Value> = s
+        .per_agent
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let mut v = stats_json(a);
+            v["agent"] = json!(i + 1);
+            v
+        })
+        .collect();
+    let mut out = json!({
+        "scenario": sc.name,
+        "description": sc.description,
+        "law": sc.law.kind.name(),
+        "vehicle": sc.vehicle.name(),
+        "leader": sc.leader.name(),
+        "n_followers": sc.n(),
+        "seed": sc.config.seed,
+        "duration": sc.config.duration,
+        "dt": sc.config.dt,
+        "h": sc.config.h,
+        "steps": s.steps,
+        "samples": s.samples,
+        "t_end": s.t_end,
+        "wall_time_s": s.wall_time_s,
+        "agent_steps_per_s": s.agent_steps_per_s,
+        "diverged": diverged,
+        "outcome": outcome,
+        "metrics": metrics,
+        "per_agent": per_agent,
+        "conditions": conditions,
+        "complete": true,
+    });
+    if sc.law.kind == LawKind::B {
+        out["bound"] = json!({"k1": conditions["k1"], "k2": conditions["k2"]});
+    }
+    if let Some(c) = &s.connectivity {
+        let breaks: Vec<Value> = c
+            .breaks
+            .iter()
+            .map(|b| json!({"t": b.t, "i": b.i + 1, "j": b.j.map_or(0, |j| j + 1), "distance": b.distance}))
+            .collect();
+        out["connectivity"] = json!({
+            "min_lambda_min": c.min_lambda_min,
+            "fraction_positive_definite": c.fraction_positive_definite,
+            "lambda_samples": c.lambda_samples,
+            "min_slack": c.min_slack,
+            "breaks": breaks,
+            "edges_added": c.edges_added,
+        });
+    }
+    if let Some(p) = &s.packets {
+        out["packets"] = json!({
+            "sent": p.sent,
+            "delivered": p.delivered,
+            "lost": p.lost,
+            "mean_age_s": p.mean_age_s,
+            "max_age_s": p.max_age_s,
+            "delay_clamped": p.delay_clamped,
+        });
+    }
+    out
+}
+
+/// Runs a scenario and writes its outputs.
+pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
+    let checked = check::check(sc)?;
+    let conditions = check::to_json(sc, &checked);
+    let staging = staging_dir(&opts.out);
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging)
+            .with_context(|| format!("removing {}", staging.display()))?;
+    }
+    std::fs::create_dir_all(&staging).with_context(|| format!("creating {}", staging.display()))?;
+    let csv_path = staging.join("timeseries.csv");
+    let mut w = csv::Writer::from_writer(BufWriter::new(
+        File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?,
+    ));
+    w.write_record(header(sc.vehicle.p()))?;
+    let frames = (sc.config.duration / sc.config.record_interval).ceil() as usize + 2;
+    let mut rec = Recorder {
+        csv: Some(w),
+        error: None,
+        plot: PlotData::new(sc.n().min(PLOT_AGENTS)),
+        keep_every: frames.div_ceil(2000).max(1),
+        frames_seen: 0,
+    };
+    let summary = dispatch(sc, &mut rec, opts.quiet)?;
+    if let Some(e) = rec.error.take() {
+        return Err(e).context("writing timeseries.csv");
+    }
+    rec.csv
+        .take()
+        .expect("writer present")
+        .flush()
+        .context("writing timeseries.csv")?;
+    if opts.plots {
+        plots::write_all(&staging, sc, &rec.plot, &checked, opts.animate)
+            .map_err(|e| anyhow::anyhow!("drawing plots: {e}"))?;
+    }
+    let json = summary_json(sc, &summary, &conditions);
+    std::fs::write(
+        staging.join("summary.json"),
+        serde_json::to_string_pretty(&json)? + "\n",
+    )
+    .context("writing summary.json")?;
+    if opts.out.exists() {
+        std::fs::remove_dir_all(&opts.out)
+            .with_context(|| format!("replacing {}", opts.out.display()))?;
+    }
+    std::fs::rename(&staging, &opts.out)
+        .with_context(|| format!("moving outputs to {}", opts.out.display()))?;
+    Ok(RunResult {
+        summary,
+        json,
+        out: opts.out.clone(),
+    })
+}
+
+/// `DIR.incomplete` next to `DIR`.
+pub fn staging_dir(out: &Path) -> PathBuf {
+    let mut name = out
+        .file_name()
+        .map(|s| s.to_os_string())
+        .unwrap_or_else(|| "run".into());
+    name.push(".incomplete");
+    out.with_file_name(name)
+}
+
+/// The one-screen text summary.
+pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
+    use std::fmt::Write;
+    let s = &r.summary;
+    let j = &r.json;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "shoal run  {}  (law {}, {} x {}, leader {})",
+        sc.name,
+        sc.law.kind.name(),
+        sc.n(),
+        sc.vehicle.name(),
+        sc.leader.name()
+    );
+    match &s.outcome {
+        Outcome::Completed => {
+            let _ = writeln!(t, "outcome    completed at t = {:.3} s", s.t_end);
+        }
+        Outcome::Diverged {
+            t: when,
+            agent,
+            reason,
+        } => {
+            let _ = writeln!(
+                t,
+                "outcome    DIVERGED at t = {when:.3} s (follower {}): {reason}",
+                agent + 1
+            );
+        }
+    }
+    let _ = writeln!(
+        t,
+        "speed      {} steps in {:.3} s loop time, {:.3e} agent-steps/s",
+        s.steps, s.wall_time_s, s.agent_steps_per_s
+    );
+    let o = &s.overall;
+    let _ = writeln!(
+        t,
+        "error      rms {:.4} m, max {:.4} m, final {:.4} m, settled (band {} m) by {:.2} s",
+        o.rms_error, o.max_error, o.final_error, sc.config.settle_band, o.settling_time
+    );
+    if let Some(d) = s.min_distance {
+        let _ = writeln!(t, "distance   min inter-agent {d:.3} m");
+    }
+    if o.saturation_time > 0.0 {
+        let _ = writeln!(
+            t,
+            "actuators  saturated up to {:.2} s per vehicle",
+            o.saturation_time
+        );
+    }
+    if let Some(c) = &s.connectivity {
+        if let Some(l) = c.min_lambda_min {
+            let _ = writeln!(
+                t,
+                "connect    min lambda_min(M^) {l:.4}, M^ > 0 in {:.1} % of samples",
+                100.0 * c.fraction_positive_definite.unwrap_or(0.0)
+            );
+        }
+        if let Some(sl) = c.min_slack {
+            let _ = writeln!(
+                t,
+                "connect    min slack R - d {sl:.3} m, {} breaks, {} edges added",
+                c.breaks.len(),
+                c.edges_added
+            );
+        }
+    }
+    if let Some(p) = &s.packets {
+        let _ = writeln!(
+            t,
+            "packets    {} sent, {} delivered, {} lost, mean age {:.3} s",
+            p.sent, p.delivered, p.lost, p.mean_age_s
+        );
+    }
+    if let Some(conds) = j["conditions"]["conditions"].as_array() {
+        let failed: Vec<&str> = conds
+            .iter()
+            .filter(|c| c["holds"] == false)
+            .filter_map(|c| c["name"].as_str())
+            .collect();
+        if failed.is_empty() {
+            let _ = writeln!(t, "theorem    all conditions hold");
+        } else {
+            let _ = writeln!(t, "theorem    failing: {}", failed.join("; "));
+        }
+    }
+    let _ = writeln!(
+        t,
+        "outputs    {}/ (timeseries.csv, summary.json, plots)",
+        r.out.display()
+    );
+    t
+}
