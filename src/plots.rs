@@ -72,6 +72,8 @@ impl PlotData {
     }
 }
 
+// Series are drawn 1 px wide: plotters renders wider polylines with miter
+// joins, which spike far outside the chart where a chattering path reverses.
 const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
@@ -165,25 +167,25 @@ drawer!(Trajectories, |root, d: &'a PlotData, title: &'a str| {
         d.leader.iter().map(|p| (p[0], p[1])),
         10,
         6,
-        BLACK.stroke_width(2),
+        BLACK.stroke_width(1),
     );
     chart
         .draw_series(dashed)?
         .label("leader")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
     for (i, path) in d.pos.iter().enumerate() {
         let c = color(i);
         let s = chart.draw_series(LineSeries::new(
             path.iter().map(|p| (p[0], p[1])),
-            c.stroke_width(2),
+            c.stroke_width(1),
         ))?;
         if d.n <= 10 {
             s.label(format!("AUV {}", i + 1)).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1))
             });
         }
         if let (Some(a), Some(b)) = (path.first(), path.last()) {
-            chart.draw_series([Circle::new((a[0], a[1]), 5, c.stroke_width(2))])?;
+            chart.draw_series([Circle::new((a[0], a[1]), 5, c.stroke_width(1))])?;
             chart.draw_series([Circle::new((b[0], b[1]), 5, c.filled())])?;
             if d.n <= 30 {
                 chart.draw_series([Text::new(
@@ -195,7 +197,7 @@ drawer!(Trajectories, |root, d: &'a PlotData, title: &'a str| {
         }
     }
     if let (Some(a), Some(b)) = (d.leader.first(), d.leader.last()) {
-        chart.draw_series([Circle::new((a[0], a[1]), 5, BLACK.stroke_width(2))])?;
+        chart.draw_series([Circle::new((a[0], a[1]), 5, BLACK.stroke_width(1))])?;
         chart.draw_series([Circle::new((b[0], b[1]), 5, BLACK.filled())])?;
     }
     chart
@@ -229,11 +231,11 @@ drawer!(TimeSeries, |root,
         let c = color(i);
         let drawn = chart.draw_series(LineSeries::new(
             d.t.iter().copied().zip(s.iter().copied()),
-            c.stroke_width(2),
+            c.stroke_width(1),
         ))?;
         if series.len() <= 10 {
             drawn.label(format!("AUV {}", i + 1)).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1))
             });
         }
     }
@@ -286,19 +288,19 @@ drawer!(BoundPlot, |root, d: &'a PlotData, k1: f64, k2: f64| {
     chart
         .draw_series(LineSeries::new(
             d.t.iter().copied().zip(d.norm_x.iter().map(|v| v.max(lo))),
-            c.stroke_width(2),
+            c.stroke_width(1),
         ))?
         .label("measured ||[eta~; v~]||")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
     chart
         .draw_series(DashedLineSeries::new(
             d.t.iter().copied().zip(bound.iter().map(|v| v.max(lo))),
             8,
             5,
-            RED.stroke_width(2),
+            RED.stroke_width(1),
         ))?
         .label(format!("k1 exp(-k2 t), k1 = {k1:.3}, k2 = {k2:.3e}"))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(1)));
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
@@ -327,7 +329,7 @@ drawer!(Xy, |root,
         .draw()?;
     chart.draw_series(LineSeries::new(
         pts.iter().copied(),
-        color(0).stroke_width(2),
+        color(0).stroke_width(1),
     ))?;
     Ok(())
 });

@@ -147,10 +147,11 @@ fn marine<H: Hydrodynamics>(
     controller: H,
     limits: shoal_hydro::ActuatorLimits,
     k_v: f64,
+    current_estimate: [f64; 2],
 ) -> anyhow::Result<Marine<H>> {
     Ok(Marine {
         plant: Vessel::new(plant)?,
-        controller: ComputedTorque::new(controller, limits, [0.0, 0.0])?,
+        controller: ComputedTorque::new(controller, limits, current_estimate)?,
         k_v,
     })
 }
@@ -323,9 +324,16 @@ fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Su
             model_error,
             limits,
             k_v,
+            current_estimate,
         } => with_law::<3, _>(
             sc,
-            marine(*params, params.scaled(*model_error), *limits, *k_v)?,
+            marine(
+                *params,
+                params.scaled(*model_error),
+                *limits,
+                *k_v,
+                *current_estimate,
+            )?,
             rec,
             quiet,
         ),
@@ -334,9 +342,16 @@ fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Su
             model_error,
             limits,
             k_v,
+            current_estimate,
         } => with_law::<3, _>(
             sc,
-            marine(*params, params.scaled(*model_error), *limits, *k_v)?,
+            marine(
+                *params,
+                params.scaled(*model_error),
+                *limits,
+                *k_v,
+                *current_estimate,
+            )?,
             rec,
             quiet,
         ),

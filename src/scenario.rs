@@ -56,6 +56,7 @@ struct VehicleSpec {
     limits: Option<[f64; 3]>,
     unlimited: Option<bool>,
     model_error: Option<f64>,
+    current_estimate: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -134,7 +135,8 @@ struct LeaderSpec {
 #[serde(deny_unknown_fields)]
 struct FormationSpec {
     frame: String,
-    offsets: Vec<[f64; 2]>,
+    offsets: Option<Vec<[f64; 2]>>,
+    from_initial: Option<bool>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -184,6 +186,8 @@ pub enum Vehicle {
         limits: ActuatorLimits,
         /// Velocity-loop gain (1/s).
         k_v: f64,
+        /// The controller's estimate of the current (m/s).
+        current_estimate: [f64; 2],
     },
     /// A generic Fossen 3-DOF vehicle with computed torque.
     Fossen {
@@ -195,6 +199,8 @@ pub enum Vehicle {
         limits: ActuatorLimits,
         /// Velocity-loop gain (1/s).
         k_v: f64,
+        /// The controller's estimate of the current (m/s).
+        current_estimate: [f64; 2],
     },
 }
 
@@ -549,18 +555,41 @@ fn build(l: &Locator<'_>, f: FileSpec) -> Result<Scenario, InputError> {
     let formation = match &f.formation {
         None => Formation::None,
         Some(fs) => {
-            if fs.offsets.len() != n {
+            let offsets = match (&fs.offsets, fs.from_initial.unwrap_or(false)) {
+                (Some(_), true) => {
+                    return Err(l.err("formation.from_initial", "conflicts with formation.offsets"))
+                }
+                (None, false) => {
+                    return Err(l.err("formation", "needs `offsets` or `from_initial = true`"))
+                }
+                (Some(o), false) => o.clone(),
+                (None, true) => {
+                    // The initial shape relative to the leader, in the chosen frame.
+                    let (sn, cs) = traj.state(0.0).heading().sin_cos();
+                    raw.iter()
+                        .map(|p| {
+                            let d = [p[0] - l0[0], p[1] - l0[1]];
+                            if fs.frame == "leader" {
+                                [cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]]
+                            } else {
+                                d
+                            }
+                        })
+                        .collect()
+                }
+            };
+            if offsets.len() != n {
                 return Err(l.err(
                     "formation.offsets",
-                    format!("{} offsets for {n} followers", fs.offsets.len()),
+                    format!("{} offsets for {n} followers", offsets.len()),
                 ));
             }
-            for (k, o) in fs.offsets.iter().enumerate() {
+            for (k, o) in offsets.iter().enumerate() {
                 finite2(l, &format!("formation.offsets.{k}"), *o)?;
             }
             match fs.frame.as_str() {
-                "earth" => Formation::Earth(fs.offsets.clone()),
-                "leader" => Formation::LeaderFrame(fs.offsets.clone()),
+                "earth" => Formation::Earth(offsets),
+                "leader" => Formation::LeaderFrame(offsets),
                 other => {
                     return Err(l.err(
                         "formation.frame",
@@ -737,8 +766,14 @@ fn vehicle(l: &Locator<'_>, v: &VehicleSpec, law: LawKind) -> Result<Vehicle, In
         refuse(l, "vehicle.params", &v.params, &why)?;
         refuse(l, "vehicle.limits", &v.limits, &why)?;
         refuse(l, "vehicle.unlimited", &v.unlimited, &why)?;
-        refuse(l, "vehicle.model_error", &v.model_error, &why)
+        refuse(l, "vehicle.model_error", &v.model_error, &why)?;
+        refuse(l, "vehicle.current_estimate", &v.current_estimate, &why)
     };
+    let current_estimate = finite2(
+        l,
+        "vehicle.current_estimate",
+        v.current_estimate.unwrap_or([0.0, 0.0]),
+    )?;
     let model_error = pos(l, "vehicle.model_error", v.model_error, 1.0)?;
     let limits = |default: ActuatorLimits| -> Result<ActuatorLimits, InputError> {
         match (v.limits, v.unlimited) {
@@ -790,6 +825,7 @@ fn vehicle(l: &Locator<'_>, v: &VehicleSpec, law: LawKind) -> Result<Vehicle, In
                 model_error,
                 limits: limits(InfanteParams::default_limits())?,
                 k_v,
+                current_estimate,
             })
         }
         "fossen" => {
@@ -811,6 +847,7 @@ fn vehicle(l: &Locator<'_>, v: &VehicleSpec, law: LawKind) -> Result<Vehicle, In
                 model_error,
                 limits: limits(ActuatorLimits::unlimited())?,
                 k_v,
+                current_estimate,
             })
         }
         other => Err(l.err(

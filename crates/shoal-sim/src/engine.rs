@@ -767,7 +767,15 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                     } else {
                         r.graph()
                             .ok()
-                            .and_then(|g| shoal_graph::spectrum::extremes(&g).ok())
+                            .and_then(|g| {
+                                // Dense is exact and cheap for small fleets; above a few
+                                // hundred followers the sparse iteration is far faster.
+                                if g.n() <= 300 {
+                                    shoal_graph::spectrum::extremes(&g).ok()
+                                } else {
+                                    shoal_graph::spectrum::extremes_iterative(&g).ok()
+                                }
+                            })
                             .map(|e| e.lambda_min)
                             .unwrap_or(0.0)
                     };

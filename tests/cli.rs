@@ -1,0 +1,525 @@
+//! End-to-end tests of the `shoal` binary on the bundled scenarios and on a
+//! table of malformed ones.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn shoal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the shoal binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn run_into(scenario: &str, dir: &Path, extra: &[&str]) -> (Output, Option<Value>) {
+    let out = dir.join(scenario.replace('/', "_"));
+    let mut args = vec!["run", scenario, "--out", out.to_str().unwrap(), "--quiet"];
+    args.extend_from_slice(extra);
+    let o = shoal(&args);
+    let summary = std::fs::read_to_string(out.join("summary.json"))
+        .ok()
+        .map(|s| serde_json::from_str(&s).unwrap());
+    (o, summary)
+}
+
+fn out_dir(dir: &Path, scenario: &str) -> PathBuf {
+    dir.join(scenario.replace('/', "_"))
+}
+
+fn bundled() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut out = Vec::new();
+    let mut stack = vec![root.clone()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                let rel = p.strip_prefix(&root).unwrap().with_extension("");
+                out.push(rel.to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+const SUMMARY_KEYS: &[&str] = &[
+    "scenario",
+    "law",
+    "n_followers",
+    "steps",
+    "wall_time_s",
+    "agent_steps_per_s",
+    "diverged",
+    "metrics",
+    "per_agent",
+    "conditions",
+];
+
+#[test]
+fn every_bundled_scenario_runs_and_writes_the_documented_outputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let list = bundled();
+    assert!(list.len() >= 10, "{list:?}");
+    for sc in &list {
+        if sc.starts_with("bench/") {
+            continue; // benchmark inputs: exercised in benches/ and below, shortened
+        }
+        // Shorten the long and the large ones; the paper figures run in full.
+        let short: &[&str] = if sc.starts_with("swarm/") {
+            &["--set", "time.duration=4", "--no-plots"]
+        } else if sc.starts_with("infante/") {
+            &["--set", "time.duration=200"]
+        } else {
+            &[]
+        };
+        let (o, summary) = run_into(sc, tmp.path(), short);
+        let code = o.status.code().unwrap();
+        let expected = if sc.ends_with("unstable") { 1 } else { 0 };
+        assert_eq!(code, expected, "{sc}: exit {code}, stderr {}", stderr(&o));
+        let s = summary.unwrap_or_else(|| panic!("{sc}: no summary.json"));
+        for k in SUMMARY_KEYS {
+            assert!(s.get(k).is_some(), "{sc}: summary.json lacks `{k}`");
+        }
+        for k in [
+            "rms_error",
+            "max_error",
+            "final_error",
+            "settling_time",
+            "min_distance",
+        ] {
+            assert!(s["metrics"].get(k).is_some(), "{sc}: metrics lacks `{k}`");
+        }
+        assert_eq!(s["complete"], true);
+        let dir = out_dir(tmp.path(), sc);
+        let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+        let header = csv.lines().next().unwrap();
+        assert!(header.starts_with("t,agent,x,y"), "{sc}: {header}");
+        for col in ["vx", "vy", "ex", "ey"] {
+            assert!(header.split(',').any(|c| c == col), "{sc}: no column {col}");
+        }
+        let n = s["n_followers"].as_u64().unwrap() as usize;
+        let rows = csv.lines().count() - 1;
+        assert_eq!(
+            rows % (n + 1),
+            0,
+            "{sc}: rows are whole frames of n + 1 agents"
+        );
+        assert!(
+            !csv.contains("NaN") && !csv.contains("inf"),
+            "{sc}: non-finite values in the CSV"
+        );
+        assert!(!dir
+            .with_file_name(format!(
+                "{}.incomplete",
+                dir.file_name().unwrap().to_string_lossy()
+            ))
+            .exists());
+        if !short.contains(&"--no-plots") {
+            for p in ["trajectories", "error_x", "error_y"] {
+                for ext in ["png", "svg"] {
+                    let f = dir.join(format!("{p}.{ext}"));
+                    assert!(
+                        f.metadata().map(|m| m.len() > 1000).unwrap_or(false),
+                        "{sc}: missing {}",
+                        f.display()
+                    );
+                }
+            }
+        }
+        let law = s["law"].as_str().unwrap();
+        if law == "B" {
+            assert!(
+                s["bound"]["k1"].is_number() && s["bound"]["k2"].is_number(),
+                "{sc}"
+            );
+        }
+        if law == "S" || law == "C" {
+            let c = &s["connectivity"];
+            for k in [
+                "min_lambda_min",
+                "fraction_positive_definite",
+                "min_slack",
+                "breaks",
+            ] {
+                assert!(c.get(k).is_some(), "{sc}: connectivity lacks {k}");
+            }
+        }
+        if s["vehicle"] == "infante" {
+            assert!(
+                header.contains("psi") && header.contains("fu"),
+                "{sc}: {header}"
+            );
+            assert!(dir.join("forces.png").exists(), "{sc}");
+        }
+    }
+}
+
+#[test]
+fn paper_figures_reach_their_stated_accuracy() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Fig. 5 (law B): measured final 0.28 m, rms 8.4 m; thresholds leave room
+    // for chattering at h = 0.3 s.
+    let (o, s) = run_into("paper/fig5", tmp.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = s.unwrap();
+    assert!(
+        s["metrics"]["final_error"].as_f64().unwrap() < 1.0,
+        "{}",
+        s["metrics"]
+    );
+    assert!(s["metrics"]["rms_error"].as_f64().unwrap() < 10.0);
+    assert!(s["metrics"]["settling_time"].as_f64().unwrap() < 30.0);
+    let dir = out_dir(tmp.path(), "paper/fig5");
+    for p in ["velocity_error_x", "velocity_error_y", "bound"] {
+        assert!(dir.join(format!("{p}.png")).exists(), "{p}");
+    }
+    // Fig. 6 (law S): measured final 1.3 m; the graph stays leader-connected.
+    let (o, s) = run_into("paper/fig6", tmp.path(), &[]);
+    assert!(o.status.success());
+    let s = s.unwrap();
+    assert!(
+        s["metrics"]["final_error"].as_f64().unwrap() < 3.0,
+        "{}",
+        s["metrics"]
+    );
+    assert_eq!(s["connectivity"]["fraction_positive_definite"], 1.0);
+    assert!(s["connectivity"]["min_lambda_min"].as_f64().unwrap() > 0.5);
+    // Fig. 7 (law C): no maintained edge breaks; tracking is coarse at
+    // h = 0.3 s (measured rms 45 m, see the scenario file).
+    let (o, s) = run_into("paper/fig7", tmp.path(), &[]);
+    assert!(o.status.success());
+    let s = s.unwrap();
+    assert_eq!(s["connectivity"]["breaks"].as_array().unwrap().len(), 0);
+    assert!(s["connectivity"]["min_slack"].as_f64().unwrap() > 100.0);
+    assert!(
+        s["metrics"]["rms_error"].as_f64().unwrap() < 60.0,
+        "{}",
+        s["metrics"]
+    );
+    // ... and tracks in the continuous-time limit.
+    let (o, s) = run_into(
+        "paper/fig7",
+        tmp.path(),
+        &["--set", "time.h=0.01", "--no-plots"],
+    );
+    assert!(o.status.success());
+    assert!(s.unwrap()["metrics"]["final_error"].as_f64().unwrap() < 10.0);
+    // Fig. 4 (law A, accelerating leader): bounded, with a residual error.
+    let (o, s) = run_into("paper/fig4", tmp.path(), &["--no-plots"]);
+    assert!(o.status.success());
+    let s = s.unwrap();
+    assert!(s["metrics"]["final_error"].as_f64().unwrap() > 0.5);
+    assert!(s["metrics"]["final_error"].as_f64().unwrap() < 20.0);
+}
+
+#[test]
+fn the_unstable_file_is_flagged_by_check_and_diverges_in_run() {
+    let o = shoal(&["check", "paper/fig5-h0.3-unstable", "--json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let zoh = j["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "ZOH stable at h")
+        .unwrap();
+    assert_eq!(zoh["holds"], false);
+    assert!((j["zoh"]["max_stable_h"].as_f64().unwrap() - 0.1375).abs() < 1e-3);
+    assert!((j["zoh"]["spectral_radius"].as_f64().unwrap() - 3.74).abs() < 0.01);
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, s) = run_into("paper/fig5-h0.3-unstable", tmp.path(), &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(1));
+    let s = s.unwrap();
+    assert_eq!(s["diverged"], true);
+    assert_eq!(s["outcome"]["status"], "diverged");
+}
+
+#[test]
+fn check_exit_codes_and_json_keys() {
+    let o = shoal(&["check", "paper/fig5", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for k in [
+        "lambda_min",
+        "lambda_max",
+        "gamma_max",
+        "components_without_leader",
+        "conditions",
+        "k1",
+        "k2",
+        "finite_time_bound",
+        "zoh",
+    ] {
+        assert!(j.get(k).is_some(), "check --json lacks {k}");
+    }
+    assert!((j["lambda_min"].as_f64().unwrap() - 5.447).abs() < 1e-3);
+    assert!(j["zoh"].get("spectral_radius").is_some() && j["zoh"].get("max_stable_h").is_some());
+    for c in j["conditions"].as_array().unwrap() {
+        assert!(c["name"].is_string() && c["holds"].is_boolean() && c["detail"].is_string());
+    }
+    // Fig. 4: law A's theorem does not apply to an accelerating leader.
+    let o = shoal(&["check", "paper/fig4"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stdout(&o).contains("leader acceleration zero"));
+    assert!(stdout(&o).contains("not conclusive"));
+    // Text mode names every condition.
+    let o = shoal(&["check", "paper/fig6"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("beta > phi_a * max_i (M^-1 1)_i"));
+}
+
+#[test]
+fn list_names_the_bundled_scenarios() {
+    let o = shoal(&["list"]);
+    assert!(o.status.success());
+    let s = stdout(&o);
+    for name in [
+        "paper/fig4",
+        "paper/fig5",
+        "paper/fig6",
+        "paper/fig7",
+        "paper/fig5-h0.3-unstable",
+        "swarm/law-s-1000",
+    ] {
+        let line = s
+            .lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("{name} not listed"));
+        assert!(line.len() > name.len() + 10, "{name} has no description");
+    }
+}
+
+const GOOD: &str = r#"
+[time]
+duration = 10.0
+dt = 0.01
+h = 0.1
+
+[followers]
+positions = [[0.0, 1.0], [1.0, 0.0], [2.0, 2.0]]
+
+[graph]
+kind = "ring"
+leader = [1.0, 1.0, 1.0]
+
+[law]
+kind = "B"
+alpha = 1.0
+beta = 1.0
+gamma = 0.1
+
+[leader]
+kind = "constant_velocity"
+velocity = [1.0, 0.0]
+"#;
+
+/// (name, scenario text, expected field, text of the line the error must point at)
+fn mistakes() -> Vec<(&'static str, String, &'static str, &'static str)> {
+    let c_text = GOOD
+        .replace(
+            "kind = \"B\"\nalpha = 1.0\nbeta = 1.0\ngamma = 0.1",
+            "kind = \"C\"\nalpha = 1.0\nbeta = 1.0",
+        )
+        .replace("[graph]\nkind = \"ring\"\nleader = [1.0, 1.0, 1.0]\n", "");
+    vec![
+        (
+            "malformed toml",
+            GOOD.replace("dt = 0.01", "dt = = 0.01"),
+            "",
+            "dt = = 0.01",
+        ),
+        (
+            "unknown key",
+            GOOD.replace("dt = 0.01", "dt = 0.01\nstep = 0.1"),
+            "step",
+            "step = 0.1",
+        ),
+        (
+            "wrong type",
+            GOOD.replace("beta = 1.0", "beta = \"big\""),
+            "",
+            "beta = \"big\"",
+        ),
+        (
+            "dt does not divide h",
+            GOOD.replace("dt = 0.01", "dt = 0.03"),
+            "time.dt",
+            "dt = 0.03",
+        ),
+        (
+            "n inconsistent",
+            GOOD.replace("[followers]", "[followers]\nn = 4"),
+            "followers.n",
+            "n = 4",
+        ),
+        ("law C without R", c_text, "law.radius", "[law]"),
+        (
+            "negative beta",
+            GOOD.replace("beta = 1.0", "beta = -1.0"),
+            "law.beta",
+            "beta = -1.0",
+        ),
+        (
+            "nan",
+            GOOD.replace("duration = 10.0", "duration = nan"),
+            "time.duration",
+            "duration = nan",
+        ),
+        (
+            "graph cannot reach the leader",
+            GOOD.replace("leader = [1.0, 1.0, 1.0]", "leader = [0.0, 0.0, 0.0]"),
+            "graph",
+            "[graph]",
+        ),
+        (
+            "unknown law",
+            GOOD.replace("kind = \"B\"", "kind = \"Q\""),
+            "law.kind",
+            "kind = \"Q\"",
+        ),
+        (
+            "leader links count",
+            GOOD.replace("leader = [1.0, 1.0, 1.0]", "leader = [1.0, 1.0]"),
+            "graph.leader",
+            "leader = [1.0, 1.0]",
+        ),
+        (
+            "edge out of range",
+            GOOD.replace(
+                "kind = \"ring\"",
+                "kind = \"edges\"\nedges = [[1, 2], [2, 7]]",
+            ),
+            "graph.edges.1",
+            "edges = [[1, 2], [2, 7]]",
+        ),
+        (
+            "loss of 1",
+            GOOD.to_string() + "\n[channel]\nloss = 1.0\n",
+            "channel.loss",
+            "loss = 1.0",
+        ),
+        (
+            "second-order law on a single integrator",
+            GOOD.to_string() + "\n[vehicle]\nmodel = \"single_integrator\"\n",
+            "vehicle.model",
+            "model = \"single_integrator\"",
+        ),
+    ]
+}
+
+#[test]
+fn malformed_scenarios_exit_2_with_file_line_and_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = tmp.path().join("good.toml");
+    std::fs::write(&good, GOOD).unwrap();
+    let o = shoal(&["check", good.to_str().unwrap()]);
+    assert!(
+        o.status.code() != Some(2),
+        "the reference file must be valid: {}",
+        stderr(&o)
+    );
+    for (name, text, field, marker) in mistakes() {
+        let line = text
+            .lines()
+            .position(|l| l.contains(marker))
+            .expect("marker present")
+            + 1;
+        let path = tmp.path().join(format!("{}.toml", name.replace(' ', "_")));
+        std::fs::write(&path, &text).unwrap();
+        let out = tmp.path().join(format!("out-{}", name.replace(' ', "_")));
+        for cmd in ["run", "check"] {
+            let mut args = vec![cmd, path.to_str().unwrap()];
+            if cmd == "run" {
+                args.extend(["--out", out.to_str().unwrap(), "--quiet"]);
+            }
+            let o = shoal(&args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{name} ({cmd}): {err}");
+            let loc = format!("{}:{line}:", path.display());
+            assert!(
+                err.contains(&loc),
+                "{name} ({cmd}): expected {loc} in: {err}"
+            );
+            if !field.is_empty() {
+                assert!(
+                    err.contains(field),
+                    "{name} ({cmd}): expected field {field} in: {err}"
+                );
+            }
+            assert!(!err.contains("panicked"), "{name}: {err}");
+            assert!(
+                !out.exists(),
+                "{name}: an output directory was created for bad input"
+            );
+        }
+    }
+}
+
+#[test]
+fn set_overrides_and_seed_apply() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, s) = run_into(
+        "paper/fig5",
+        tmp.path(),
+        &[
+            "--set",
+            "law.beta=3.0",
+            "--seed",
+            "9",
+            "--no-plots",
+            "--set",
+            "time.duration=30",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = s.unwrap();
+    assert_eq!(s["seed"], 9);
+    assert_eq!(s["duration"], 30.0);
+    let detail = s["conditions"]["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "beta > phi_a")
+        .unwrap()["detail"]
+        .clone();
+    assert!(detail.as_str().unwrap().contains("beta = 3"), "{detail}");
+    let o = shoal(&["check", "paper/fig5", "--set", "law.nonsense=1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nonsense"));
+}
+
+#[test]
+fn same_seed_same_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a");
+    let b = tmp.path().join("b");
+    for d in [&a, &b] {
+        let o = shoal(&[
+            "run",
+            "infante/acoustic-law-b",
+            "--out",
+            d.to_str().unwrap(),
+            "--quiet",
+            "--no-plots",
+            "--set",
+            "time.duration=100",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let ca = std::fs::read(a.join("timeseries.csv")).unwrap();
+    let cb = std::fs::read(b.join("timeseries.csv")).unwrap();
+    assert!(ca == cb, "timeseries differ between identical runs");
+}
