@@ -112,7 +112,7 @@ impl Locator<'_> {
 
     /// A toml deserialisation error, with its span and, when the message
     /// names one, the field.
-    pub fn from_toml(&self, e: &toml::de::Error) -> InputError {
+    pub fn toml_error(&self, e: &toml::de::Error) -> InputError {
         let at = e.span().map(|s| line_col(self.src, s.start));
         let msg = e.message().trim().to_string();
         let field = msg

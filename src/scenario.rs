@@ -360,9 +360,9 @@ impl Scenario {
     pub fn parse(path: &Path, src: &str, overrides: &[String]) -> Result<Self, InputError> {
         let l = Locator { file: path, src };
         let spec: FileSpec = if overrides.is_empty() {
-            toml::from_str(src).map_err(|e| l.from_toml(&e))?
+            toml::from_str(src).map_err(|e| l.toml_error(&e))?
         } else {
-            let mut table: toml::Table = toml::from_str(src).map_err(|e| l.from_toml(&e))?;
+            let mut table: toml::Table = toml::from_str(src).map_err(|e| l.toml_error(&e))?;
             for o in overrides {
                 crate::overrides::apply(&mut table, o).map_err(|m| InputError {
                     file: path.to_path_buf(),
@@ -372,7 +372,7 @@ impl Scenario {
                 })?;
             }
             table.try_into().map_err(|e: toml::de::Error| {
-                let mut err = l.from_toml(&e);
+                let mut err = l.toml_error(&e);
                 err.message = format!("{} (after --set overrides)", err.message);
                 err
             })?
