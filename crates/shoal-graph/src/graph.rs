@@ -236,6 +236,7 @@ impl Graph {
     }
 
     /// Number of followers `n`.
+    #[inline]
     pub fn n(&self) -> usize {
         self.n
     }
@@ -246,6 +247,7 @@ impl Graph {
     }
 
     /// Leader links `a_i0`.
+    #[inline]
     pub fn leader(&self) -> &[f64] {
         &self.leader
     }
@@ -256,11 +258,13 @@ impl Graph {
     }
 
     /// Neighbour indices of follower `i`, ascending.
+    #[inline]
     pub fn row_neighbours(&self, i: usize) -> &[u32] {
         &self.col[self.row_ptr[i]..self.row_ptr[i + 1]]
     }
 
     /// Weights `a_ij` matching [`Graph::row_neighbours`].
+    #[inline]
     pub fn row_weights(&self, i: usize) -> &[f64] {
         &self.w[self.row_ptr[i]..self.row_ptr[i + 1]]
     }
@@ -275,11 +279,13 @@ impl Graph {
     }
 
     /// Weighted degree `l_ii = Σ_j a_ij`.
+    #[inline]
     pub fn degree(&self, i: usize) -> f64 {
         self.degree[i]
     }
 
     /// Diagonal of `M`: `l_ii + a_i0`.
+    #[inline]
     pub fn m_diag(&self, i: usize) -> f64 {
         self.degree[i] + self.leader[i]
     }

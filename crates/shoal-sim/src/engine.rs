@@ -63,6 +63,26 @@ pub(crate) fn each_mut<T: Send>(
     }
 }
 
+/// Runs `f(i, &mut a[i], &mut b[i])` for every index, in parallel if asked.
+pub(crate) fn each_mut2<A: Send, B: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    parallel: bool,
+    f: impl Fn(usize, &mut A, &mut B) + Sync + Send,
+) {
+    if parallel {
+        a.par_iter_mut()
+            .zip(b.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y));
+    } else {
+        a.iter_mut()
+            .zip(b.iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y));
+    }
+}
+
 /// Run configuration. Times in seconds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
@@ -240,6 +260,10 @@ pub struct World<S, const P: usize> {
     record_time: f64,
     last_record_step: Option<u64>,
     msgs: Vec<Message<P>>,
+    /// Next sample's broadcasts, written by the integration pass that
+    /// precedes a sample (saves a pass over the fleet).
+    msgs_next: Vec<Message<P>>,
+    msgs_fresh: bool,
     raw: Vec<[f64; 2]>,
     signs: Vec<[f64; P]>,
     topology: TopologyState,
@@ -277,6 +301,19 @@ impl<S: Copy, const P: usize> World<S, P> {
     pub fn outcome(&self) -> &Outcome {
         &self.outcome
     }
+}
+
+/// Per-step constants shared by every follower's integration.
+struct StepConsts<'a, const P: usize> {
+    dt: f64,
+    t1: f64,
+    lp: [f64; P],
+    leader: &'a LeaderState,
+    first_order: bool,
+    current: [f64; 2],
+    band: f64,
+    bound: f64,
+    any_bad: &'a std::sync::atomic::AtomicBool,
 }
 
 /// The fixed ingredients of a run.
@@ -516,6 +553,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             record_time: 0.0,
             last_record_step: None,
             msgs: vec![Message::default(); n],
+            msgs_next: vec![Message::default(); n],
+            msgs_fresh: false,
             raw,
             signs: vec![[0.0; P]; n],
             topology,
@@ -549,6 +588,76 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         }
     }
 
+    /// What follower `i` broadcasts from plant state `state`.
+    #[inline]
+    fn message(&self, i: usize, state: &Pl::State, leader: &LeaderState) -> Message<P> {
+        let (pos, vel) = self.plant.pose(state);
+        let (d, dd, _) = self.offset(i, leader);
+        Message {
+            pos: std::array::from_fn(|c| pos[c] - d[c]),
+            vel: std::array::from_fn(|c| vel[c] - dd[c]),
+            sign: [0.0; P],
+            raw: [pos[0], pos[1]],
+        }
+    }
+
+    /// The held command of follower `i` (law output plus formation
+    /// feed-forward), accumulating the chattering metric.
+    #[inline]
+    fn hold<I: Inbox<P>>(
+        &self,
+        i: usize,
+        inbox: &I,
+        slot: &mut Slot<Pl::State, P>,
+        leader: &LeaderState,
+        first_sample: bool,
+    ) {
+        let u = self.law.command(i, inbox);
+        let (_, dd, ddd) = self.offset(i, leader);
+        let ff = if self.law.kind().is_first_order() {
+            dd
+        } else {
+            ddd
+        };
+        let held: [f64; P] = std::array::from_fn(|c| u[c] + ff[c]);
+        if !first_sample {
+            slot.acc.chatter += held
+                .iter()
+                .zip(&slot.held)
+                .map(|(a, b)| (a - b).abs())
+                .sum::<f64>();
+        }
+        slot.held = held;
+    }
+
+    /// Advances follower `i`'s plant by `dt` and updates its metrics.
+    #[inline]
+    fn integrate(&self, i: usize, slot: &mut Slot<Pl::State, P>, k: &StepConsts<'_, P>) {
+        let (s, act) = self
+            .plant
+            .step(&slot.state, &slot.held, k.first_order, k.dt, k.current);
+        slot.state = s;
+        slot.force = act.force;
+        let (pos, _) = self.plant.pose(&s);
+        let (d, _, _) = self.offset(i, k.leader);
+        let e = ((pos[0] - k.lp[0] - d[0]).powi(2) + (pos[1] - k.lp[1] - d[1]).powi(2)).sqrt();
+        let a = &mut slot.acc;
+        a.sum_sq += e * e * k.dt;
+        a.max = a.max.max(e);
+        a.last = e;
+        if e > k.band {
+            a.last_outside = k.t1;
+        }
+        a.effort += act.effort * k.dt;
+        if act.saturated {
+            a.sat_time += k.dt;
+        }
+        slot.bad = !(s.is_finite() && e <= k.bound);
+        if slot.bad {
+            k.any_bad.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+
     fn sample(&self, w: &mut World<Pl::State, P>) {
         let par = self.parallel(w.slots.len());
         let k = w.samples;
@@ -560,24 +669,20 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             sign: [0.0; P],
             raw: leader.pos,
         };
-        // 1. Broadcast.
-        {
+        // 1. Broadcast (already done by the previous integration pass when fresh).
+        if w.msgs_fresh {
+            std::mem::swap(&mut w.msgs, &mut w.msgs_next);
+            w.msgs_fresh = false;
+        } else {
             let slots = &w.slots;
-            let plant = &self.plant;
-            let fill = |i: usize, m: &mut Message<P>| {
-                let (pos, vel) = plant.pose(&slots[i].state);
-                let (d, dd, _) = self.offset(i, &leader);
-                *m = Message {
-                    pos: std::array::from_fn(|c| pos[c] - d[c]),
-                    vel: std::array::from_fn(|c| vel[c] - dd[c]),
-                    sign: [0.0; P],
-                    raw: [pos[0], pos[1]],
-                };
-            };
-            each_mut(&mut w.msgs, par, fill);
+            each_mut(&mut w.msgs, par, |i, m| {
+                *m = self.message(i, &slots[i].state, &leader)
+            });
         }
-        for (r, m) in w.raw.iter_mut().zip(&w.msgs) {
-            *r = m.raw;
+        if !matches!(w.topology, TopologyState::Fixed(_)) {
+            for (r, m) in w.raw.iter_mut().zip(&w.msgs) {
+                *r = m.raw;
+            }
         }
         // 2. Topology.
         match &mut w.topology {
@@ -707,20 +812,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         first_sample: bool,
         par: bool,
     ) {
-        let first_order = self.law.kind().is_first_order();
         each_mut(slots, par, |i, slot| {
-            let u = self.law.command(i, inbox);
-            let (_, dd, ddd) = self.offset(i, leader);
-            let ff = if first_order { dd } else { ddd };
-            let held: [f64; P] = std::array::from_fn(|c| u[c] + ff[c]);
-            if !first_sample {
-                slot.acc.chatter += held
-                    .iter()
-                    .zip(&slot.held)
-                    .map(|(a, b)| (a - b).abs())
-                    .sum::<f64>();
-            }
-            slot.held = held;
+            self.hold(i, inbox, slot, leader, first_sample)
         });
     }
 
@@ -865,45 +958,105 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         if w.outcome != Outcome::Completed || w.steps >= self.total_steps {
             return false;
         }
-        if w.steps % self.ratio == 0 {
-            self.sample(w);
+        let sample_now = w.steps % self.ratio == 0;
+        let record_now = w.steps % self.record_every == 0;
+        let next_sample = (w.steps + 1) % self.ratio == 0;
+        // Fast path: a fixed graph, a perfect channel and no sign terms need
+        // no phase between "every command" and "every plant step", so both
+        // happen in one pass over the fleet (not when a frame is recorded at
+        // this step, which must show the new commands). Same arithmetic, same
+        // results, one pass fewer.
+        let fuse = sample_now
+            && !record_now
+            && matches!(w.topology, TopologyState::Fixed(_))
+            && w.channel.is_none()
+            && !self.law.uses_signs();
+        let leader_now = self.trajectory.state(w.t);
+        if sample_now {
+            if fuse {
+                if w.msgs_fresh {
+                    std::mem::swap(&mut w.msgs, &mut w.msgs_next);
+                    w.msgs_fresh = false;
+                } else {
+                    let slots = &w.slots;
+                    let par = self.parallel(slots.len());
+                    each_mut(&mut w.msgs, par, |i, m| {
+                        *m = self.message(i, &slots[i].state, &leader_now)
+                    });
+                }
+            } else {
+                self.sample(w);
+            }
         }
-        if w.steps % self.record_every == 0 {
+        if record_now {
             self.record(w, obs);
         }
         let dt = self.config.dt;
         let t1 = (w.steps + 1) as f64 * dt;
         let leader = self.trajectory.state(t1);
         let (lp, _, _) = leader.coords::<P>();
-        let first_order = self.law.kind().is_first_order();
-        let current = self.config.current;
-        let (band, bound) = (self.config.settle_band, self.config.divergence_bound);
+        let any_bad = std::sync::atomic::AtomicBool::new(false);
+        let consts = StepConsts {
+            dt,
+            t1,
+            lp,
+            leader: &leader,
+            first_order: self.law.kind().is_first_order(),
+            current: self.config.current,
+            band: self.config.settle_band,
+            bound: self.config.divergence_bound,
+            any_bad: &any_bad,
+        };
+        let bound = consts.bound;
         let par = self.parallel(w.slots.len());
-        each_mut(&mut w.slots, par, |i, slot| {
-            let (s, act) = self
-                .plant
-                .step(&slot.state, &slot.held, first_order, dt, current);
-            slot.state = s;
-            slot.force = act.force;
-            let (pos, _) = self.plant.pose(&s);
-            let (d, _, _) = self.offset(i, &leader);
-            let e = ((pos[0] - lp[0] - d[0]).powi(2) + (pos[1] - lp[1] - d[1]).powi(2)).sqrt();
-            let a = &mut slot.acc;
-            a.sum_sq += e * e * dt;
-            a.max = a.max.max(e);
-            a.last = e;
-            if e > band {
-                a.last_outside = t1;
+        let first_sample = w.samples == 0;
+        let World {
+            slots,
+            msgs,
+            msgs_next,
+            topology,
+            ..
+        } = &mut *w;
+        match (fuse, &*topology) {
+            (true, TopologyState::Fixed(g)) => {
+                let (lpos, lvel, _) = leader_now.coords::<P>();
+                let inbox = SnapshotInbox {
+                    topology: g,
+                    msgs: &msgs[..],
+                    leader: Message {
+                        pos: lpos,
+                        vel: lvel,
+                        sign: [0.0; P],
+                        raw: leader_now.pos,
+                    },
+                };
+                each_mut2(slots, msgs_next, par, |i, slot, next| {
+                    self.hold(i, &inbox, slot, &leader_now, first_sample);
+                    self.integrate(i, slot, &consts);
+                    if next_sample {
+                        *next = self.message(i, &slot.state, &leader);
+                    }
+                });
             }
-            a.effort += act.effort * dt;
-            if act.saturated {
-                a.sat_time += dt;
-            }
-            slot.bad = !(s.is_finite() && e <= bound);
-        });
+            _ => each_mut2(slots, msgs_next, par, |i, slot, next| {
+                self.integrate(i, slot, &consts);
+                if next_sample {
+                    *next = self.message(i, &slot.state, &leader);
+                }
+            }),
+        }
+        if fuse {
+            w.samples += 1;
+        }
+        w.msgs_fresh = next_sample;
         w.steps += 1;
         w.t = t1;
-        if let Some(i) = w.slots.iter().position(|s| s.bad) {
+        let bad = if any_bad.load(std::sync::atomic::Ordering::Relaxed) {
+            w.slots.iter().position(|s| s.bad)
+        } else {
+            None
+        };
+        if let Some(i) = bad {
             let finite = w.slots[i].state.is_finite();
             let reason = if finite {
                 format!(

@@ -1,0 +1,167 @@
+//! Swarm scaling (issue: performance): agent-steps per second for law B on
+//! a ring (double integrator), law S on a radius graph at constant density,
+//! and law B with INFANTE vehicles; control every step (h = dt) and every
+//! 30 steps (h = 30 dt). Run with `cargo bench --bench swarm`; set
+//! `RAYON_NUM_THREADS=1` for single-thread figures.
+
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use shoal_consensus::trajectory::ConstantVelocity;
+use shoal_consensus::{Formation, Law, LawB, LawS, SignFn};
+use shoal_graph::generators;
+use shoal_hydro::{ComputedTorque, InfanteParams, Vessel};
+use shoal_sim::{Engine, Marine, Plant, PointMass2, SimConfig, TopologySpec};
+use std::time::Duration;
+
+const STEPS: u64 = 60;
+
+fn config(h_steps: u64) -> SimConfig {
+    SimConfig {
+        duration: 1e6,
+        dt: 0.01,
+        h: 0.01 * h_steps as f64,
+        record_interval: 1e5,
+        min_distance: false,
+        connectivity_every: u64::MAX,
+        ..SimConfig::default()
+    }
+}
+
+fn grid<const P: usize>(n: usize, spacing: f64) -> Vec<([f64; P], [f64; P])> {
+    let side = (n as f64).sqrt().ceil() as usize;
+    (0..n)
+        .map(|k| {
+            let mut p = [0.0; P];
+            p[0] = (k % side) as f64 * spacing;
+            p[1] = (k / side) as f64 * spacing;
+            (p, [0.0; P])
+        })
+        .collect()
+}
+
+fn bench_engine<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
+    c: &mut Criterion,
+    group: &str,
+    sizes: &[usize],
+    make: impl Fn(usize) -> (L, Pl, TopologySpec, Formation, f64),
+) {
+    let mut g = c.benchmark_group(group);
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_secs(1));
+    for &h_steps in &[1u64, 30] {
+        for &n in sizes {
+            g.throughput(Throughput::Elements(n as u64 * STEPS));
+            g.bench_with_input(
+                BenchmarkId::new(format!("h={h_steps}dt"), n),
+                &n,
+                |b, &n| {
+                    let (law, plant, topo, formation, spacing) = make(n);
+                    let engine = Engine::new(
+                        law,
+                        plant,
+                        Box::new(ConstantVelocity {
+                            start: [0.0, 0.0],
+                            vel: [1.0, 0.5],
+                        }),
+                        formation,
+                        topo,
+                        config(h_steps),
+                    )
+                    .unwrap();
+                    let init = grid::<P>(n, spacing);
+                    b.iter_batched_ref(
+                        || {
+                            let mut w = engine.world(&init).unwrap();
+                            engine.step(&mut w, &mut ()); // first sample: t = 0 record
+                            w
+                        },
+                        |w| {
+                            for _ in 0..STEPS {
+                                engine.step(w, &mut ());
+                            }
+                        },
+                        BatchSize::LargeInput,
+                    );
+                },
+            );
+        }
+    }
+    g.finish();
+}
+
+fn law_b_ring(c: &mut Criterion) {
+    bench_engine::<2, _, _>(
+        c,
+        "law_b_ring_double_integrator",
+        &[5, 100, 1_000, 10_000, 100_000],
+        |n| {
+            let g = generators::ring(n, 1.0, vec![0.5; n]).unwrap();
+            let law = LawB {
+                alpha: 1.0,
+                beta: 0.5,
+                gamma: 0.2,
+                sign: SignFn::Exact,
+            };
+            (
+                law,
+                PointMass2::default(),
+                TopologySpec::Fixed(g),
+                Formation::None,
+                5.0,
+            )
+        },
+    );
+}
+
+fn law_s_radius(c: &mut Criterion) {
+    bench_engine::<2, _, _>(
+        c,
+        "law_s_radius_constant_density",
+        &[100, 1_000, 10_000, 100_000],
+        |n| {
+            let law = LawS {
+                alpha: 0.5,
+                beta: 0.5,
+                gamma: 0.001,
+                sign: SignFn::Exact,
+            };
+            let init = grid::<2>(n, 10.0);
+            let offsets = init.iter().map(|(p, _)| [p[0], p[1]]).collect();
+            let topo = TopologySpec::Radius {
+                radius: 15.0,
+                b: 1.0,
+                b0: 1.0,
+            };
+            (
+                law,
+                PointMass2::default(),
+                topo,
+                Formation::Earth(offsets),
+                10.0,
+            )
+        },
+    );
+}
+
+fn law_b_infante(c: &mut Criterion) {
+    bench_engine::<3, _, _>(c, "law_b_ring_infante", &[5, 100, 1_000, 10_000], |n| {
+        let g = generators::ring(n, 0.02, vec![0.04; n]).unwrap();
+        let p = InfanteParams::default();
+        let plant = Marine {
+            plant: Vessel::new(p).unwrap(),
+            controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0])
+                .unwrap(),
+            k_v: 0.5,
+        };
+        let law = LawB {
+            alpha: 4.0,
+            beta: 0.12,
+            gamma: 0.03,
+            sign: SignFn::Exact,
+        };
+        (law, plant, TopologySpec::Fixed(g), Formation::None, 5.0)
+    });
+}
+
+criterion_group!(benches, law_b_ring, law_s_radius, law_b_infante);
+criterion_main!(benches);
