@@ -13,6 +13,7 @@ mod overrides;
 mod plots;
 mod run;
 mod scenario;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use input::InputError;
@@ -68,6 +69,38 @@ enum Command {
     },
     /// List the bundled scenarios.
     List,
+    /// Run a parameter sweep / Monte Carlo study (docs/sweeps.md).
+    Sweep {
+        /// Sweep file.
+        sweep: PathBuf,
+        /// Output directory [default: runs/sweeps/<sweep-name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs in parallel [default: all cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Skip runs already finished in the output directory.
+        #[arg(long)]
+        resume: bool,
+        /// Run only slice I of N (0-based), e.g. --shard 3/16.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Do not draw plots.
+        #[arg(long)]
+        no_plots: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Join the output directories of sweep shards.
+    SweepMerge {
+        /// Shard output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write the merged sweep.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 /// Where the bundled scenarios live: `./scenarios` if present, else the
@@ -132,6 +165,22 @@ fn scenarios_in(dir: &Path) -> Vec<PathBuf> {
     }
     out.sort();
     out
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s.split_once('/').ok_or("expected I/N, e.g. 0/4")?;
+    let i: usize = i
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{i}` is not a whole number"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{n}` is not a whole number"))?;
+    if n == 0 || i >= n {
+        return Err(format!("need 0 <= I < N, got {i}/{n}"));
+    }
+    Ok((i, n))
 }
 
 fn main() -> ExitCode {
@@ -206,6 +255,66 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Sweep {
+            sweep,
+            out,
+            jobs,
+            resume,
+            shard,
+            no_plots,
+            quiet,
+        } => {
+            let sw = match sweep::Sweep::load(&sweep) {
+                Ok(s) => s,
+                Err(e) => return bad_input(&e),
+            };
+            let shard = match shard.as_deref().map(parse_shard) {
+                None => None,
+                Some(Ok(s)) => Some(s),
+                Some(Err(m)) => {
+                    eprintln!("error: --shard: {m}");
+                    return ExitCode::from(2);
+                }
+            };
+            let opts = sweep::SweepOptions {
+                out: out.unwrap_or_else(|| PathBuf::from("runs/sweeps").join(&sw.name)),
+                jobs: jobs
+                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+                resume,
+                shard,
+                quiet,
+                plots: !no_plots,
+            };
+            let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let flag = interrupted.clone();
+            let _ =
+                ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+            match sweep::run(&sw, &opts, &interrupted) {
+                Ok(diverged) => {
+                    if !quiet {
+                        println!(
+                            "sweep {}: {} runs ({} diverged) in {}/",
+                            sw.name,
+                            sw.runs().len(),
+                            diverged,
+                            opts.out.display()
+                        );
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {}: {e:#}", sw.path.display());
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Command::SweepMerge { dirs, out } => match sweep::merge(&dirs, &out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: sweep-merge: {e:#}");
+                ExitCode::from(2)
+            }
+        },
         Command::List => {
             let dir = bundled_dir();
             for p in scenarios_in(&dir) {

@@ -519,3 +519,214 @@ fn gif(dir: &Path, d: &PlotData) -> DrawResult<()> {
     }
     Ok(())
 }
+
+/// Sweep plots: the first metric against the first axis with error bars
+/// (mean ± std over seeds), and for two axes heat maps of the first
+/// metric's mean and of the divergence fraction.
+pub fn sweep_plots(
+    dir: &Path,
+    sweep: &crate::sweep::Sweep,
+    records: &[crate::sweep::RunRecord],
+) -> DrawResult<()> {
+    register_font();
+    if records.is_empty() || sweep.metrics.is_empty() {
+        return Ok(());
+    }
+    let num = |s: &str| s.parse::<f64>().ok();
+    let metric = &sweep.metrics[0];
+    let mut points: std::collections::BTreeMap<usize, (Vec<String>, Vec<f64>, usize, usize)> =
+        Default::default();
+    for r in records {
+        let e = points
+            .entry(r.point)
+            .or_insert_with(|| (r.values.clone(), Vec::new(), 0, 0));
+        if let Some(v) = r.metrics[0] {
+            e.1.push(v);
+        }
+        e.2 += 1;
+        if r.diverged {
+            e.3 += 1;
+        }
+    }
+    if sweep.axes.len() == 1 {
+        let key = &sweep.axes[0].0;
+        let rows: Vec<(f64, f64, f64)> = points
+            .values()
+            .enumerate()
+            .filter_map(|(k, (vals, ms, _, _))| {
+                let s = crate::sweep::stats(ms);
+                Some((num(&vals[0]).unwrap_or(k as f64), s[0]?, s[1]?))
+            })
+            .collect();
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let d = ErrorBars {
+            rows: &rows,
+            key,
+            metric,
+        };
+        save(
+            dir,
+            &format!("{metric}_vs_{}", key.replace('.', "_")),
+            (1000, 700),
+            &d,
+            |s, a| s.draw(a),
+            |s, a| s.draw(a),
+        )?;
+    } else if sweep.axes.len() == 2 {
+        let (k0, v0) = &sweep.axes[0];
+        let (k1, v1) = &sweep.axes[1];
+        let mut mean = vec![vec![None; v1.len()]; v0.len()];
+        let mut div = vec![vec![None; v1.len()]; v0.len()];
+        for (vals, ms, runs, diverged) in points.values() {
+            let (Some(i), Some(j)) = (
+                v0.iter().position(|v| v == &vals[0]),
+                v1.iter().position(|v| v == &vals[1]),
+            ) else {
+                continue;
+            };
+            mean[i][j] = crate::sweep::stats(ms)[0];
+            div[i][j] = Some(*diverged as f64 / (*runs).max(1) as f64);
+        }
+        let h = Heat {
+            cells: &mean,
+            xs: v0,
+            ys: v1,
+            kx: k0,
+            ky: k1,
+            title: &format!("mean {metric}"),
+            log: true,
+        };
+        save(
+            dir,
+            &format!("{metric}_heatmap"),
+            (1000, 800),
+            &h,
+            |s, a| s.draw(a),
+            |s, a| s.draw(a),
+        )?;
+        let h = Heat {
+            cells: &div,
+            xs: v0,
+            ys: v1,
+            kx: k0,
+            ky: k1,
+            title: "fraction of runs diverged",
+            log: false,
+        };
+        save(
+            dir,
+            "diverged_heatmap",
+            (1000, 800),
+            &h,
+            |s, a| s.draw(a),
+            |s, a| s.draw(a),
+        )?;
+    }
+    Ok(())
+}
+
+drawer!(ErrorBars, |root,
+                    rows: &'a [(f64, f64, f64)],
+                    key: &'a str,
+                    metric: &'a str| {
+    let (x0, x1) = range(rows.iter().map(|r| r.0));
+    let (y0, y1) = range(rows.iter().flat_map(|r| [r.1 - r.2, r.1 + r.2]));
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            format!("{metric} against {key} (mean and std over seeds)"),
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart.configure_mesh().x_desc(key).y_desc(metric).draw()?;
+    chart.draw_series(LineSeries::new(
+        rows.iter().map(|r| (r.0, r.1)),
+        color(0).stroke_width(1),
+    ))?;
+    chart.draw_series(rows.iter().map(|r| {
+        PathElement::new(
+            vec![(r.0, r.1 - r.2), (r.0, r.1 + r.2)],
+            color(0).stroke_width(1),
+        )
+    }))?;
+    chart.draw_series(
+        rows.iter()
+            .map(|r| Circle::new((r.0, r.1), 4, color(0).filled())),
+    )?;
+    Ok(())
+});
+
+drawer!(Heat, |root,
+               cells: &'a [Vec<Option<f64>>],
+               xs: &'a [String],
+               ys: &'a [String],
+               kx: &'a str,
+               ky: &'a str,
+               title: &'a str,
+               log: bool| {
+    let vals: Vec<f64> = cells
+        .iter()
+        .flatten()
+        .filter_map(|v| *v)
+        .filter(|v| v.is_finite())
+        .collect();
+    let tr = |v: f64| if log { v.max(1e-12).log10() } else { v };
+    let lo = vals.iter().copied().map(tr).fold(f64::INFINITY, f64::min);
+    let hi = vals
+        .iter()
+        .copied()
+        .map(tr)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            format!("{title}{}", if log { " (colour: log10)" } else { "" }),
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(kx)
+        .y_desc(ky)
+        .x_labels(xs.len().min(12))
+        .y_labels(ys.len().min(12))
+        .x_label_formatter(&|v| xs.get(*v as usize).cloned().unwrap_or_default())
+        .y_label_formatter(&|v| ys.get(*v as usize).cloned().unwrap_or_default())
+        .draw()?;
+    for (i, row) in cells.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            let style = match v {
+                Some(v) if v.is_finite() => {
+                    let t = ((tr(*v) - lo) / span).clamp(0.0, 1.0);
+                    RGBColor(
+                        (255.0 * t) as u8,
+                        (60.0 + 120.0 * (1.0 - (2.0 * t - 1.0).abs())) as u8,
+                        (255.0 * (1.0 - t)) as u8,
+                    )
+                    .filled()
+                }
+                _ => RGBColor(220, 220, 220).filled(),
+            };
+            chart.draw_series([Rectangle::new(
+                [(i as f64, j as f64), (i as f64 + 1.0, j as f64 + 1.0)],
+                style,
+            )])?;
+            if let Some(v) = v {
+                chart.draw_series([Text::new(
+                    format!("{v:.3}"),
+                    (i as f64 + 0.1, j as f64 + 0.5),
+                    ("sans-serif", 12),
+                )])?;
+            }
+        }
+    }
+    Ok(())
+});

@@ -301,6 +301,19 @@ where
     }
 }
 
+/// Runs the simulation only (no files, no progress bar): the summary. Used
+/// by sweeps.
+pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
+    let mut rec = Recorder {
+        csv: None,
+        error: None,
+        plot: PlotData::new(0),
+        keep_every: usize::MAX,
+        frames_seen: 1,
+    };
+    dispatch(sc, &mut rec, true)
+}
+
 fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Summary> {
     match &sc.vehicle {
         Vehicle::SingleIntegrator => with_law::<2, _>(sc, PointMass1, rec, quiet),

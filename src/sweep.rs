@@ -1,0 +1,665 @@
+//! `shoal sweep` and `shoal sweep-merge`: parameter grids × seeds, run in
+//! parallel, resumable, shardable across a cluster (docs/sweeps.md).
+//!
+//! A sweep expands to runs in a stable order: the cartesian product of the
+//! axes (the first axis varies slowest), and for each grid point every seed.
+//! Run `k` of that order is written to `DIR/runs/k.json` (write, then
+//! rename, so a file is either whole or absent); `--resume` skips the runs
+//! whose file exists; `--shard I/N` takes the runs with `k mod N = I`.
+//! `results.csv` and `summary.csv` are assembled from the run files.
+
+use crate::input::{InputError, Locator};
+use crate::scenario::Scenario;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepFile {
+    name: Option<String>,
+    description: Option<String>,
+    base: String,
+    seeds: Option<u64>,
+    seed_list: Option<Vec<u64>>,
+    metrics: Option<Vec<String>>,
+    #[serde(default)]
+    set: Vec<String>,
+    axis: Vec<AxisSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisSpec {
+    key: String,
+    values: Option<Vec<toml::Value>>,
+    start: Option<f64>,
+    stop: Option<f64>,
+    steps: Option<usize>,
+}
+
+/// Metrics a sweep can collect (from a run's summary).
+pub const METRICS: &[&str] = &[
+    "rms_error",
+    "max_error",
+    "final_error",
+    "settling_time",
+    "effort",
+    "chattering",
+    "saturation_time",
+    "min_distance",
+    "min_lambda_min",
+    "min_slack",
+    "breaks",
+    "delivered_fraction",
+];
+
+/// A validated sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// Name (file stem unless given).
+    pub name: String,
+    /// The sweep file.
+    pub path: PathBuf,
+    /// The base scenario file.
+    pub base: PathBuf,
+    /// Overrides applied to every run.
+    pub set: Vec<String>,
+    /// (dotted key, values as TOML text).
+    pub axes: Vec<(String, Vec<String>)>,
+    /// Seeds of every grid point.
+    pub seeds: Vec<u64>,
+    /// Metrics collected.
+    pub metrics: Vec<String>,
+}
+
+/// One run of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSpec {
+    /// Position in the stable order.
+    pub index: usize,
+    /// Grid point number.
+    pub point: usize,
+    /// Axis values (TOML text), one per axis.
+    pub values: Vec<String>,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// A finished run, as stored in `runs/<index>.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Position in the stable order.
+    pub index: usize,
+    /// Grid point number.
+    pub point: usize,
+    /// Axis values.
+    pub values: Vec<String>,
+    /// Seed.
+    pub seed: u64,
+    /// Metric values (NaN-free: `None` when not applicable).
+    pub metrics: Vec<Option<f64>>,
+    /// Whether the run diverged.
+    pub diverged: bool,
+    /// Wall time of the simulation loop (s).
+    pub wall_time_s: f64,
+}
+
+fn fmt_value(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => format!("\"{s}\""),
+        other => other.to_string(),
+    }
+}
+
+impl Sweep {
+    /// Reads and validates a sweep file (its base scenario is validated with
+    /// the first value of every axis).
+    pub fn load(path: &Path) -> Result<Self, InputError> {
+        let src = std::fs::read_to_string(path).map_err(|e| InputError {
+            file: path.to_path_buf(),
+            at: None,
+            field: None,
+            message: format!("cannot read: {e}"),
+        })?;
+        let l = Locator {
+            file: path,
+            src: &src,
+        };
+        let f: SweepFile = toml::from_str(&src).map_err(|e| l.toml_error(&e))?;
+        let base = path.parent().unwrap_or(Path::new(".")).join(&f.base);
+        if !base.exists() {
+            return Err(l.err(
+                "base",
+                format!("scenario {} does not exist", base.display()),
+            ));
+        }
+        if f.axis.is_empty() {
+            return Err(l.err("axis", "a sweep needs at least one [[axis]]"));
+        }
+        let mut axes = Vec::new();
+        for (k, a) in f.axis.iter().enumerate() {
+            let field = format!("axis.{k}");
+            let values: Vec<String> = match (&a.values, a.start, a.stop, a.steps) {
+                (Some(v), None, None, None) => {
+                    if v.is_empty() {
+                        return Err(l.err(&format!("{field}.values"), "is empty"));
+                    }
+                    v.iter().map(fmt_value).collect()
+                }
+                (None, Some(s), Some(e), Some(n)) => {
+                    if n < 2 || !s.is_finite() || !e.is_finite() {
+                        return Err(l.err(
+                            &format!("{field}.steps"),
+                            "a range needs finite start, stop and steps >= 2",
+                        ));
+                    }
+                    (0..n)
+                        .map(|i| format!("{:?}", s + (e - s) * i as f64 / (n - 1) as f64))
+                        .collect()
+                }
+                _ => {
+                    return Err(l.err(
+                        &field,
+                        "give either `values` or `start`, `stop` and `steps`",
+                    ));
+                }
+            };
+            if axes
+                .iter()
+                .any(|(key, _): &(String, Vec<String>)| key == &a.key)
+            {
+                return Err(l.err(
+                    &format!("{field}.key"),
+                    format!("`{}` is swept twice", a.key),
+                ));
+            }
+            axes.push((a.key.clone(), values));
+        }
+        let seeds = match (f.seeds, &f.seed_list) {
+            (Some(_), Some(_)) => {
+                return Err(l.err("seed_list", "give `seeds` or `seed_list`, not both"))
+            }
+            (Some(0), None) => return Err(l.err("seeds", "must be at least 1")),
+            (Some(n), None) => (0..n).collect(),
+            (None, Some(v)) if !v.is_empty() => v.clone(),
+            (None, Some(_)) => return Err(l.err("seed_list", "is empty")),
+            (None, None) => vec![0],
+        };
+        let metrics = f
+            .metrics
+            .unwrap_or_else(|| vec!["rms_error".into(), "final_error".into(), "max_error".into()]);
+        for (k, m) in metrics.iter().enumerate() {
+            if !METRICS.contains(&m.as_str()) {
+                return Err(l.err(
+                    &format!("metrics.{k}"),
+                    format!("`{m}` is not one of: {}", METRICS.join(", ")),
+                ));
+            }
+        }
+        let sweep = Self {
+            name: f.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map_or("sweep".into(), |s| s.to_string_lossy().into_owned())
+            }),
+            path: path.to_path_buf(),
+            base,
+            set: f.set,
+            axes,
+            seeds,
+            metrics,
+        };
+        let _ = f.description;
+        // The base with the fixed overrides must be valid; then every axis
+        // value on its own (so a bad key or value is blamed on its axis).
+        let check = |extra: Option<String>| -> Result<(), InputError> {
+            let mut set = sweep.set.clone();
+            set.extend(extra);
+            Scenario::load(&sweep.base, &set).map(|_| ())
+        };
+        check(None).map_err(|e| {
+            l.err(
+                "set",
+                format!("the base scenario with these overrides is invalid: {e}"),
+            )
+        })?;
+        for (k, (key, values)) in sweep.axes.iter().enumerate() {
+            for v in values {
+                check(Some(format!("{key}={v}"))).map_err(|e| {
+                    l.err(
+                        &format!("axis.{k}"),
+                        format!("{key} = {v} gives an invalid scenario: {e}"),
+                    )
+                })?;
+            }
+        }
+        Ok(sweep)
+    }
+
+    /// Every run, in the stable order.
+    pub fn runs(&self) -> Vec<RunSpec> {
+        let mut points: Vec<Vec<String>> = vec![Vec::new()];
+        for (_, values) in &self.axes {
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    values.iter().map(move |v| {
+                        let mut q = p.clone();
+                        q.push(v.clone());
+                        q
+                    })
+                })
+                .collect();
+        }
+        let mut out = Vec::with_capacity(points.len() * self.seeds.len());
+        for (point, values) in points.into_iter().enumerate() {
+            for &seed in &self.seeds {
+                out.push(RunSpec {
+                    index: out.len(),
+                    point,
+                    values: values.clone(),
+                    seed,
+                });
+            }
+        }
+        out
+    }
+
+    /// The scenario of one grid point and seed.
+    pub fn scenario(&self, values: &[String], seed: u64) -> Result<Scenario, InputError> {
+        let mut set = self.set.clone();
+        for ((key, _), v) in self.axes.iter().zip(values) {
+            set.push(format!("{key}={v}"));
+        }
+        let mut sc = Scenario::load(&self.base, &set)?;
+        sc.config.seed = seed;
+        // Runs execute side by side; each one stays on one thread.
+        sc.config.parallel = false;
+        Ok(sc)
+    }
+}
+
+fn metric(name: &str, s: &shoal_sim::Summary) -> Option<f64> {
+    let o = &s.overall;
+    let c = s.connectivity.as_ref();
+    match name {
+        "rms_error" => Some(o.rms_error),
+        "max_error" => Some(o.max_error),
+        "final_error" => Some(o.final_error),
+        "settling_time" => Some(o.settling_time),
+        "effort" => Some(o.effort),
+        "chattering" => Some(o.chattering),
+        "saturation_time" => Some(o.saturation_time),
+        "min_distance" => s.min_distance,
+        "min_lambda_min" => c.and_then(|c| c.min_lambda_min),
+        "min_slack" => c.and_then(|c| c.min_slack),
+        "breaks" => c.map(|c| c.breaks.len() as f64),
+        "delivered_fraction" => s
+            .packets
+            .map(|p| p.delivered as f64 / (p.sent.max(1)) as f64),
+        _ => None,
+    }
+    .filter(|v| v.is_finite())
+}
+
+/// Writes `text` to `path` atomically (temporary file, then rename).
+pub fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, path)
+}
+
+/// Options of `shoal sweep`.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Parallel runs.
+    pub jobs: usize,
+    /// Skip finished runs.
+    pub resume: bool,
+    /// `(I, N)`: run only the I-th of N slices.
+    pub shard: Option<(usize, usize)>,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Draw plots.
+    pub plots: bool,
+}
+
+fn manifest(sweep: &Sweep, total: usize) -> serde_json::Value {
+    serde_json::json!({
+        "sweep": sweep.name,
+        "base": sweep.base.display().to_string(),
+        "axes": sweep.axes.iter().map(|(k, v)| serde_json::json!({"key": k, "values": v})).collect::<Vec<_>>(),
+        "seeds": sweep.seeds,
+        "metrics": sweep.metrics,
+        "total_runs": total,
+    })
+}
+
+/// Runs a sweep (or one shard of it). Returns how many runs diverged.
+pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyhow::Result<usize> {
+    let runs_dir = opts.out.join("runs");
+    std::fs::create_dir_all(&runs_dir)?;
+    let all = sweep.runs();
+    let man = manifest(sweep, all.len());
+    let man_path = opts.out.join("sweep.json");
+    if let Ok(old) = std::fs::read_to_string(&man_path) {
+        let old: serde_json::Value = serde_json::from_str(&old)?;
+        if old != man {
+            anyhow::bail!(
+                "{} holds a different sweep (sweep.json differs); use another --out",
+                opts.out.display()
+            );
+        }
+    }
+    write_atomic(&man_path, &(serde_json::to_string_pretty(&man)? + "\n"))?;
+    let mine: Vec<&RunSpec> = all
+        .iter()
+        .filter(|r| opts.shard.is_none_or(|(i, n)| r.index % n == i))
+        .filter(|r| !(opts.resume && runs_dir.join(format!("{}.json", r.index)).exists()))
+        .collect();
+    let bar = (!opts.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
+        let b = indicatif::ProgressBar::new(mine.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})",
+            )
+            .expect("valid template"),
+        );
+        b
+    });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()?;
+    let errors: Vec<String> = pool.install(|| {
+        mine.par_iter()
+            .filter_map(|r| {
+                if interrupted.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let result = (|| -> anyhow::Result<()> {
+                    let sc = sweep
+                        .scenario(&r.values, r.seed)
+                        .map_err(|e| anyhow::anyhow!("{e}"))?;
+                    let s = crate::run::simulate(&sc)?;
+                    let rec = RunRecord {
+                        index: r.index,
+                        point: r.point,
+                        values: r.values.clone(),
+                        seed: r.seed,
+                        metrics: sweep.metrics.iter().map(|m| metric(m, &s)).collect(),
+                        diverged: s.diverged(),
+                        wall_time_s: s.wall_time_s,
+                    };
+                    write_atomic(
+                        &runs_dir.join(format!("{}.json", r.index)),
+                        &serde_json::to_string(&rec)?,
+                    )?;
+                    Ok(())
+                })();
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                result.err().map(|e| format!("run {}: {e:#}", r.index))
+            })
+            .collect()
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if let Some(e) = errors.first() {
+        anyhow::bail!("{} run(s) failed; first: {e}", errors.len());
+    }
+    if interrupted.load(Ordering::Relaxed) {
+        anyhow::bail!("interrupted: finished runs are kept; rerun with --resume");
+    }
+    let records = read_records(&opts.out)?;
+    let expected: Vec<usize> = all
+        .iter()
+        .filter(|r| opts.shard.is_none_or(|(i, n)| r.index % n == i))
+        .map(|r| r.index)
+        .collect();
+    let present: Vec<usize> = records
+        .iter()
+        .map(|r| r.index)
+        .filter(|i| expected.binary_search(i).is_ok())
+        .collect();
+    if present.len() == expected.len() && opts.shard.is_none() {
+        write_tables(sweep, &opts.out, &records)?;
+        if opts.plots {
+            crate::plots::sweep_plots(&opts.out, sweep, &records)
+                .map_err(|e| anyhow::anyhow!("drawing sweep plots: {e}"))?;
+        }
+    }
+    Ok(records.iter().filter(|r| r.diverged).count())
+}
+
+/// Every run record in `DIR/runs/`, sorted by index.
+pub fn read_records(dir: &Path) -> anyhow::Result<Vec<RunRecord>> {
+    let mut out = Vec::new();
+    let runs = dir.join("runs");
+    if !runs.is_dir() {
+        anyhow::bail!("{} has no runs/ directory", dir.display());
+    }
+    for e in std::fs::read_dir(&runs)? {
+        let p = e?.path();
+        if p.extension().is_some_and(|x| x == "json") {
+            let rec: RunRecord = serde_json::from_str(&std::fs::read_to_string(&p)?)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+            out.push(rec);
+        }
+    }
+    out.sort_by_key(|r| r.index);
+    Ok(out)
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x}"))
+}
+
+/// Writes `results.csv` and `summary.csv`.
+pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow::Result<()> {
+    let keys: Vec<&str> = sweep.axes.iter().map(|(k, _)| k.as_str()).collect();
+    let mut res = String::new();
+    let mut head: Vec<String> = vec!["run".into(), "point".into()];
+    head.extend(keys.iter().map(|k| k.to_string()));
+    head.push("seed".into());
+    head.extend(sweep.metrics.iter().cloned());
+    head.extend(["diverged".into(), "wall_time_s".into()]);
+    res.push_str(&head.join(","));
+    res.push('\n');
+    for r in records {
+        let mut row: Vec<String> = vec![r.index.to_string(), r.point.to_string()];
+        row.extend(r.values.iter().map(|v| csv_field(v)));
+        row.push(r.seed.to_string());
+        row.extend(r.metrics.iter().map(|m| fmt_opt(*m)));
+        row.push(r.diverged.to_string());
+        row.push(format!("{}", r.wall_time_s));
+        res.push_str(&row.join(","));
+        res.push('\n');
+    }
+    write_atomic(&dir.join("results.csv"), &res)?;
+    // Per grid point: mean, std, min, max and a 95 % interval of the mean
+    // (normal approximation: mean ± 1.96 std/√n) over seeds.
+    let mut by_point: BTreeMap<usize, Vec<&RunRecord>> = BTreeMap::new();
+    for r in records {
+        by_point.entry(r.point).or_default().push(r);
+    }
+    let mut sum = String::new();
+    let mut head: Vec<String> = vec!["point".into()];
+    head.extend(keys.iter().map(|k| k.to_string()));
+    head.push("runs".into());
+    head.push("diverged_fraction".into());
+    for m in &sweep.metrics {
+        for stat in ["mean", "std", "min", "max", "ci95_lo", "ci95_hi"] {
+            head.push(format!("{m}_{stat}"));
+        }
+    }
+    sum.push_str(&head.join(","));
+    sum.push('\n');
+    for (point, rs) in &by_point {
+        let mut row = vec![point.to_string()];
+        row.extend(rs[0].values.iter().map(|v| csv_field(v)));
+        row.push(rs.len().to_string());
+        row.push(format!(
+            "{}",
+            rs.iter().filter(|r| r.diverged).count() as f64 / rs.len() as f64
+        ));
+        for k in 0..sweep.metrics.len() {
+            let vals: Vec<f64> = rs.iter().filter_map(|r| r.metrics[k]).collect();
+            let st = stats(&vals);
+            row.extend(st.iter().map(|v| fmt_opt(*v)));
+        }
+        sum.push_str(&row.join(","));
+        sum.push('\n');
+    }
+    write_atomic(&dir.join("summary.csv"), &sum)?;
+    Ok(())
+}
+
+fn csv_field(v: &str) -> String {
+    if v.contains([',', '"', '\n']) {
+        format!("\"{}\"", v.replace('"', "\"\""))
+    } else {
+        v.to_string()
+    }
+}
+
+/// `[mean, std, min, max, ci_lo, ci_hi]` (`None` without data).
+pub fn stats(v: &[f64]) -> [Option<f64>; 6] {
+    if v.is_empty() {
+        return [None; 6];
+    }
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 {
+        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    let sd = var.sqrt();
+    let half = 1.96 * sd / n.sqrt();
+    let min = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    [
+        Some(mean),
+        Some(sd),
+        Some(min),
+        Some(max),
+        Some(mean - half),
+        Some(mean + half),
+    ]
+}
+
+/// Joins shard directories: refuses overlapping or missing runs, then writes
+/// the tables into `out`.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
+    let mut manifest: Option<(serde_json::Value, PathBuf)> = None;
+    let mut all: BTreeMap<usize, (RunRecord, PathBuf)> = BTreeMap::new();
+    for d in dirs {
+        let m: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join("sweep.json"))
+                .map_err(|e| anyhow::anyhow!("{}: no sweep.json ({e})", d.display()))?,
+        )?;
+        match &manifest {
+            None => manifest = Some((m, d.clone())),
+            Some((m0, d0)) if *m0 != m => {
+                anyhow::bail!("{} and {} hold different sweeps", d0.display(), d.display())
+            }
+            _ => {}
+        }
+        for r in read_records(d)? {
+            if let Some((_, other)) = all.get(&r.index) {
+                anyhow::bail!(
+                    "run {} appears in both {} and {}",
+                    r.index,
+                    other.display(),
+                    d.display()
+                );
+            }
+            all.insert(r.index, (r, d.clone()));
+        }
+    }
+    let (m, _) = manifest.ok_or_else(|| anyhow::anyhow!("no shard directories given"))?;
+    let total = m["total_runs"].as_u64().unwrap_or(0) as usize;
+    let missing: Vec<usize> = (0..total).filter(|i| !all.contains_key(i)).collect();
+    if !missing.is_empty() {
+        anyhow::bail!(
+            "{} of {total} runs are missing (first: {:?}); run the missing shards or --resume them",
+            missing.len(),
+            &missing[..missing.len().min(10)]
+        );
+    }
+    let sweep = Sweep {
+        name: m["sweep"].as_str().unwrap_or("sweep").to_string(),
+        path: PathBuf::new(),
+        base: PathBuf::from(m["base"].as_str().unwrap_or("")),
+        set: Vec::new(),
+        axes: m["axes"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|x| {
+                        (
+                            x["key"].as_str().unwrap_or("").to_string(),
+                            x["values"]
+                                .as_array()
+                                .map(|v| {
+                                    v.iter()
+                                        .filter_map(|s| s.as_str().map(String::from))
+                                        .collect()
+                                })
+                                .unwrap_or_default(),
+                        )
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+        seeds: m["seeds"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|s| s.as_u64()).collect())
+            .unwrap_or_default(),
+        metrics: m["metrics"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|s| s.as_str().map(String::from))
+                    .collect()
+            })
+            .unwrap_or_default(),
+    };
+    std::fs::create_dir_all(out.join("runs"))?;
+    write_atomic(
+        &out.join("sweep.json"),
+        &(serde_json::to_string_pretty(&m)? + "\n"),
+    )?;
+    let records: Vec<RunRecord> = all.into_values().map(|(r, _)| r).collect();
+    for r in &records {
+        write_atomic(
+            &out.join("runs").join(format!("{}.json", r.index)),
+            &serde_json::to_string(r)?,
+        )?;
+    }
+    write_tables(&sweep, out, &records)?;
+    crate::plots::sweep_plots(out, &sweep, &records)
+        .map_err(|e| anyhow::anyhow!("drawing sweep plots: {e}"))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_of_a_sample() {
+        let s = stats(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(s[0], Some(2.5));
+        assert!((s[1].unwrap() - (5.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!((s[2], s[3]), (Some(1.0), Some(4.0)));
+        assert!(s[4].unwrap() < 2.5 && s[5].unwrap() > 2.5);
+        assert_eq!(stats(&[]), [None; 6]);
+    }
+}

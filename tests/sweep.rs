@@ -1,0 +1,293 @@
+//! End-to-end tests of `shoal sweep` and `shoal sweep-merge`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn shoal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the shoal binary runs")
+}
+
+fn base() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/paper/fig5.toml")
+        .display()
+        .to_string()
+}
+
+fn sweep_file(dir: &Path, duration: f64, seeds: usize) -> PathBuf {
+    sweep_file_dt(dir, duration, seeds, 0.01)
+}
+
+fn sweep_file_dt(dir: &Path, duration: f64, seeds: usize, dt: f64) -> PathBuf {
+    let p = dir.join("s.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "name = \"t\"\nbase = {:?}\nset = [\"time.duration={duration}\", \"time.dt={dt}\"]\nseeds = {seeds}\nmetrics = [\"final_error\", \"rms_error\"]\n\n[[axis]]\nkey = \"law.beta\"\nvalues = [1.0, 2.0, 3.0]\n\n[[axis]]\nkey = \"time.h\"\nvalues = [0.1, 0.3]\n",
+            base()
+        ),
+    )
+    .unwrap();
+    p
+}
+
+/// `results.csv` without its `wall_time_s` column (the one column that is
+/// not a function of the inputs).
+fn results(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_time_s").unwrap();
+    text.lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(k, _)| *k != wall)
+                .map(|(_, v)| v)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
+}
+
+fn run_sweep(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ];
+    args.extend_from_slice(extra);
+    shoal(&args)
+}
+
+#[test]
+fn expansion_is_the_cartesian_product_in_a_stable_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = sweep_file(tmp.path(), 10.0, 2);
+    let out = tmp.path().join("out");
+    let o = run_sweep(&f, &out, &["--jobs", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = results(&out);
+    assert_eq!(
+        rows[0],
+        "run,point,law.beta,time.h,seed,final_error,rms_error,diverged"
+    );
+    assert_eq!(rows.len(), 1 + 3 * 2 * 2);
+    // First axis slowest, then the second, then seeds.
+    let cols: Vec<Vec<&str>> = rows[1..].iter().map(|r| r.split(',').collect()).collect();
+    let key: Vec<(&str, &str, &str)> = cols.iter().map(|c| (c[2], c[3], c[4])).collect();
+    assert_eq!(
+        &key[..5],
+        &[
+            ("1.0", "0.1", "0"),
+            ("1.0", "0.1", "1"),
+            ("1.0", "0.3", "0"),
+            ("1.0", "0.3", "1"),
+            ("2.0", "0.1", "0")
+        ]
+    );
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 6);
+    assert!(summary
+        .lines()
+        .next()
+        .unwrap()
+        .contains("final_error_ci95_hi"));
+}
+
+#[test]
+fn sweep_mistakes_are_located() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = sweep_file(tmp.path(), 10.0, 1);
+    let text = std::fs::read_to_string(&f).unwrap();
+    // (text, field named, line pointed at: the marker's, or for an axis the
+    // second [[axis]] table's)
+    let second_axis = |t: &str| {
+        t.lines()
+            .enumerate()
+            .filter(|(_, l)| l.starts_with("[[axis]]"))
+            .nth(1)
+            .unwrap()
+            .0
+            + 1
+    };
+    let cases = [
+        (
+            text.replace("key = \"time.h\"", "key = \"time.hh\""),
+            "axis.1",
+            None,
+        ),
+        (
+            text.replace("seeds = 1", "seeds = 1\nseedz = 2"),
+            "seedz",
+            Some("seedz = 2"),
+        ),
+        (
+            text.replace("\"rms_error\"", "\"rms_eror\""),
+            "metrics.1",
+            Some("metrics ="),
+        ),
+        (
+            text.replace("values = [0.1, 0.3]", "values = [0.1, 0.075]"),
+            "axis.1",
+            None,
+        ),
+    ];
+    for (bad, field, marker) in cases {
+        std::fs::write(&f, &bad).unwrap();
+        let o = run_sweep(&f, &tmp.path().join("o"), &[]);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        let line = match marker {
+            Some(m) => bad.lines().position(|l| l.contains(m)).unwrap() + 1,
+            None => second_axis(&bad),
+        };
+        assert!(
+            err.contains(&format!("s.toml:{line}:")),
+            "{field}: expected line {line}: {err}"
+        );
+        assert!(err.contains(field), "{err}");
+        assert!(
+            !tmp.path().join("o").exists(),
+            "bad input created an output directory"
+        );
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_jobs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = sweep_file(tmp.path(), 20.0, 2);
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    assert!(run_sweep(&f, &a, &["--jobs", "1"]).status.success());
+    assert!(run_sweep(&f, &b, &["--jobs", "2"]).status.success());
+    assert_eq!(results(&a), results(&b));
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Runs of ~50 ms each (dt = 1 ms), so the kill lands mid-sweep.
+    let f = sweep_file_dt(tmp.path(), 300.0, 4, 0.001);
+    let full = tmp.path().join("full");
+    assert!(run_sweep(&f, &full, &["--jobs", "2"]).status.success());
+    let out = tmp.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args([
+            "sweep",
+            f.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--no-plots",
+            "--jobs",
+            "1",
+        ])
+        .spawn()
+        .unwrap();
+    let runs = out.join("runs");
+    let started = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_dir(&runs)
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if n >= 2 || started.elapsed().as_secs() > 60 || child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let finished_before_kill = child.try_wait().unwrap().is_some();
+    let _ = child.kill();
+    let _ = child.wait();
+    let done = std::fs::read_dir(&runs)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
+        .count();
+    if !finished_before_kill {
+        assert!(
+            done < 24,
+            "the kill should land before the end ({done} runs done)"
+        );
+        assert!(
+            !out.join("results.csv").exists(),
+            "a killed sweep must not write results.csv"
+        );
+    }
+    // Whatever was finished is whole; resuming completes the rest.
+    let o = run_sweep(&f, &out, &["--resume", "--jobs", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(results(&full), results(&out));
+}
+
+#[test]
+fn shards_merge_to_the_unsharded_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = sweep_file(tmp.path(), 20.0, 2);
+    let whole = tmp.path().join("whole");
+    assert!(run_sweep(&f, &whole, &[]).status.success());
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|i| tmp.path().join(format!("shard{i}")))
+        .collect();
+    let children: Vec<_> = shards
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            Command::new(env!("CARGO_BIN_EXE_shoal"))
+                .args([
+                    "sweep",
+                    f.to_str().unwrap(),
+                    "--out",
+                    d.to_str().unwrap(),
+                    "--quiet",
+                    "--no-plots",
+                    "--shard",
+                    &format!("{i}/3"),
+                ])
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let merged = tmp.path().join("merged");
+    let mut args = vec!["sweep-merge"];
+    let names: Vec<String> = shards.iter().map(|d| d.display().to_string()).collect();
+    args.extend(names.iter().map(String::as_str));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    let o = shoal(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(results(&whole), results(&merged));
+    // Overlaps and gaps are refused.
+    let o = shoal(&[
+        "sweep-merge",
+        &names[0],
+        &names[0],
+        &names[1],
+        &names[2],
+        "--out",
+        tmp.path().join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("appears in both"));
+    let o = shoal(&[
+        "sweep-merge",
+        &names[0],
+        &names[1],
+        "--out",
+        tmp.path().join("y").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
+}
