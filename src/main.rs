@@ -317,9 +317,15 @@ fn main() -> ExitCode {
         },
         Command::List => {
             let dir = bundled_dir();
-            for p in scenarios_in(&dir) {
-                let rel = p.strip_prefix(&dir).unwrap_or(&p).with_extension("");
-                let desc = std::fs::read_to_string(&p)
+            let (sweeps, scenarios): (Vec<PathBuf>, Vec<PathBuf>) = scenarios_in(&dir)
+                .into_iter()
+                .partition(|p| p.strip_prefix(&dir).is_ok_and(|r| r.starts_with("sweeps")));
+            for (k, p) in scenarios.iter().chain(&sweeps).enumerate() {
+                if k == scenarios.len() {
+                    println!("\nsweeps (shoal sweep scenarios/<name>.toml):");
+                }
+                let rel = p.strip_prefix(&dir).unwrap_or(p).with_extension("");
+                let desc = std::fs::read_to_string(p)
                     .ok()
                     .and_then(|s| toml::from_str::<toml::Table>(&s).ok())
                     .and_then(|t| {

@@ -74,8 +74,8 @@ fn every_bundled_scenario_runs_and_writes_the_documented_outputs() {
     let list = bundled();
     assert!(list.len() >= 10, "{list:?}");
     for sc in &list {
-        if sc.starts_with("bench/") {
-            continue; // benchmark inputs: exercised in benches/ and below, shortened
+        if sc.starts_with("bench/") || sc.starts_with("sweeps/") {
+            continue; // benchmark inputs (benches/) and sweep files (tests/sweep.rs)
         }
         // Shorten the long and the large ones; the paper figures run in full.
         let short: &[&str] = if sc.starts_with("swarm/") {

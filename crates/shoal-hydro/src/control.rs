@@ -14,7 +14,7 @@
 //! `a = k_v (u − η̇)` before the same step.
 
 use crate::fossen::{Hydrodynamics, Vessel};
-use crate::kinematics::{rotation, skew, to_body};
+use crate::kinematics::skew;
 use crate::HydroError;
 use nalgebra::Vector3;
 
@@ -121,11 +121,14 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
     /// command `a = [ẍ, ÿ, ψ̈]`.
     #[inline]
     pub fn forces(&self, state: &[f64; 6], a: [f64; 3]) -> ForceCommand {
-        let psi = state[2];
+        let (sn, cs) = state[2].sin_cos();
         let nu = Vector3::new(state[3], state[4], state[5]);
-        let nu_c = to_body(psi, self.current_estimate);
+        let c = self.current_estimate;
+        let nu_c = Vector3::new(cs * c[0] + sn * c[1], -sn * c[0] + cs * c[1], 0.0);
         let s = skew(nu[2]);
-        let nu_dot_d = rotation(psi).transpose() * Vector3::from(a) - s * nu;
+        // R(ψ)ᵀ a, written out (one sin_cos for the whole evaluation).
+        let body_a = Vector3::new(cs * a[0] + sn * a[1], -sn * a[0] + cs * a[1], a[2]);
+        let nu_dot_d = body_a - s * nu;
         let nu_r_dot_d = nu_dot_d + s * nu_c;
         let tau = self.model.mass() * nu_r_dot_d - self.model.model().forces(&(nu - nu_c));
         let tau_unsaturated = [tau[0], tau[1], tau[2]];
@@ -148,6 +151,7 @@ pub fn velocity_loop<const P: usize>(k_v: f64, u: [f64; P], eta_dot: [f64; P]) -
 mod tests {
     use super::*;
     use crate::infante::InfanteParams;
+    use crate::kinematics::rotation;
     use crate::Vehicle;
     use proptest::prelude::*;
 

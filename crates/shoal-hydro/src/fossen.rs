@@ -108,11 +108,23 @@ impl<H: Hydrodynamics> Vehicle for Vessel<H> {
     type Input = [f64; 3];
     #[inline]
     fn derivative(&self, x: &[f64; 6], tau: &[f64; 3], current: [f64; 2]) -> [f64; 6] {
-        let psi = x[2];
-        let nu = Vector3::new(x[3], x[4], x[5]);
-        let eta_dot = rotation(psi) * nu;
-        let nd = self.nu_dot(psi, &nu, &Vector3::from(*tau), current);
-        [eta_dot[0], eta_dot[1], eta_dot[2], nd[0], nd[1], nd[2]]
+        // One sin_cos per evaluation, and no current arithmetic without a current.
+        let (sn, cs) = x[2].sin_cos();
+        let (u, v, r) = (x[3], x[4], x[5]);
+        let tau = Vector3::from(*tau);
+        let nd = if current == [0.0, 0.0] {
+            self.mass_inv * (self.model.forces(&Vector3::new(u, v, r)) + tau)
+        } else {
+            let nu_c = Vector3::new(
+                cs * current[0] + sn * current[1],
+                -sn * current[0] + cs * current[1],
+                0.0,
+            );
+            let nu = Vector3::new(u, v, r);
+            let nu_r_dot = self.mass_inv * (self.model.forces(&(nu - nu_c)) + tau);
+            nu_r_dot - skew(r) * nu_c
+        };
+        [cs * u - sn * v, sn * u + cs * v, r, nd[0], nd[1], nd[2]]
     }
 }
 

@@ -573,7 +573,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     }
 
     fn parallel(&self, n: usize) -> bool {
-        self.config.parallel && n >= PARALLEL_THRESHOLD
+        // One thread: the plain loop (rayon's splitting would only add cost).
+        self.config.parallel && n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1
     }
 
     /// The formation offset of follower `i`, padded to `P` coordinates.

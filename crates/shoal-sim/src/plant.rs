@@ -5,7 +5,7 @@
 //! | plant | first-order command `u` (velocity) | second-order command `a` (acceleration) |
 //! |---|---|---|
 //! | [`PointMass1`] (single integrator, p = 2) | applied directly: `η̇ = u + V_c` | refused ([`SimError::Incompatible`]) |
-//! | [`PointMass2`] (double integrator, p = 2) | velocity loop `a = k_v(u − η̇)` | applied directly: `η̈ = a` |
+//! | [`PointMass2`] (double integrator, p = 2) | velocity loop `a = k_v(u − η̇)` | applied directly: `η̈ = a` (RK4 with a held input is exact here; its closed form is used) |
 //! | [`Marine`] (3-DOF vessel, p = 3) | velocity loop, then computed torque | computed torque `τ = M̂ν̇_d − f̂(ν)`, saturated |
 //!
 //! The inner loops (velocity loop, computed torque) run at `dt` from the
@@ -15,7 +15,7 @@ use crate::SimError;
 use shoal_consensus::LawKind;
 use shoal_hydro::control::{velocity_loop, ComputedTorque};
 use shoal_hydro::kinematics::rotation;
-use shoal_hydro::{DoubleIntegrator, Hydrodynamics, SingleIntegrator, Vehicle, Vessel};
+use shoal_hydro::{Hydrodynamics, SingleIntegrator, Vehicle, Vessel};
 
 /// Arithmetic RK4 needs on a state.
 pub trait StateVec: Copy + Send + Sync + std::fmt::Debug {
@@ -173,7 +173,16 @@ impl Plant<2> for PointMass2 {
         } else {
             *cmd
         };
-        let next = rk4(&DoubleIntegrator, s, &a, dt, current);
+        // RK4 with the input held over the step is exact for η̈ = a; this is
+        // its closed form (equal to rounding, and the hot path of swarms).
+        let _ = current;
+        let h2 = 0.5 * dt * dt;
+        let next = [
+            s[0] + s[2] * dt + a[0] * h2,
+            s[1] + s[3] * dt + a[1] * h2,
+            s[2] + a[0] * dt,
+            s[3] + a[1] * dt,
+        ];
         (
             next,
             Actuation {
@@ -260,6 +269,19 @@ mod tests {
             let want = x0[k] + v0[k] * t + 0.5 * a[k] * t * t;
             assert!((s[k] - want).abs() < 1e-12, "{} vs {want}", s[k]);
             assert!((s[2 + k] - (v0[k] + a[k] * t)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn double_integrator_step_equals_rk4() {
+        // The closed-form step used on the hot path is RK4 with a held input.
+        let p = PointMass2::default();
+        let s = [1.5, -2.0, 0.3, 0.7];
+        let a = [0.2, -0.4];
+        let fast = p.step(&s, &a, false, 0.05, [0.0, 0.0]).0;
+        let slow = rk4(&shoal_hydro::DoubleIntegrator, &s, &a, 0.05, [0.0, 0.0]);
+        for k in 0..4 {
+            assert!((fast[k] - slow[k]).abs() < 1e-15, "{fast:?} vs {slow:?}");
         }
     }
 
