@@ -703,43 +703,27 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             signs,
             ..
         } = w;
+        // One monomorphised `decide` per topology kind.
+        macro_rules! on_topology {
+            ($t:ident) => {
+                self.decide(
+                    $t,
+                    slots,
+                    msgs,
+                    signs,
+                    channel,
+                    &leader_msg,
+                    &leader,
+                    k,
+                    first_sample,
+                    par,
+                )
+            };
+        }
         match &*topology {
-            TopologyState::Fixed(g) => self.decide(
-                g,
-                slots,
-                msgs,
-                signs,
-                channel,
-                &leader_msg,
-                &leader,
-                k,
-                first_sample,
-                par,
-            ),
-            TopologyState::Radius(r) => self.decide(
-                r,
-                slots,
-                msgs,
-                signs,
-                channel,
-                &leader_msg,
-                &leader,
-                k,
-                first_sample,
-                par,
-            ),
-            TopologyState::Maintained(m) => self.decide(
-                m,
-                slots,
-                msgs,
-                signs,
-                channel,
-                &leader_msg,
-                &leader,
-                k,
-                first_sample,
-                par,
-            ),
+            TopologyState::Fixed(g) => on_topology!(g),
+            TopologyState::Radius(r) => on_topology!(r),
+            TopologyState::Maintained(m) => on_topology!(m),
         }
         // 6. Connectivity.
         self.connectivity(w, leader.pos);
