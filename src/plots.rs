@@ -690,16 +690,29 @@ drawer!(Heat, |root,
         .margin(12)
         .x_label_area_size(50)
         .y_label_area_size(80)
-        .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)?;
+        .build_cartesian_2d(-0.5..xs.len() as f64 - 0.5, -0.5..ys.len() as f64 - 0.5)?;
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc(kx)
         .y_desc(ky)
-        .x_labels(xs.len().min(12))
-        .y_labels(ys.len().min(12))
-        .x_label_formatter(&|v| xs.get(*v as usize).cloned().unwrap_or_default())
-        .y_label_formatter(&|v| ys.get(*v as usize).cloned().unwrap_or_default())
+        .x_labels(xs.len().min(20))
+        .y_labels(ys.len().min(20))
+        // Cell k is centred on k: label whole coordinates only.
+        .x_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-6 {
+                xs.get(v.round() as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .y_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-6 {
+                ys.get(v.round() as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
         .draw()?;
     for (i, row) in cells.iter().enumerate() {
         for (j, v) in row.iter().enumerate() {
@@ -716,13 +729,16 @@ drawer!(Heat, |root,
                 _ => RGBColor(220, 220, 220).filled(),
             };
             chart.draw_series([Rectangle::new(
-                [(i as f64, j as f64), (i as f64 + 1.0, j as f64 + 1.0)],
+                [
+                    (i as f64 - 0.5, j as f64 - 0.5),
+                    (i as f64 + 0.5, j as f64 + 0.5),
+                ],
                 style,
             )])?;
             if let Some(v) = v {
                 chart.draw_series([Text::new(
                     format!("{v:.3}"),
-                    (i as f64 + 0.1, j as f64 + 0.5),
+                    (i as f64 - 0.4, j as f64),
                     ("sans-serif", 12),
                 )])?;
             }
