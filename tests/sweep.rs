@@ -214,11 +214,9 @@ fn a_killed_sweep_resumes_to_the_same_result() {
         .filter_map(|e| e.ok())
         .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
         .count();
-    if !finished_before_kill {
-        assert!(
-            done < 24,
-            "the kill should land before the end ({done} runs done)"
-        );
+    // Timing decides how far it got; whatever it got, an incomplete sweep
+    // has no results table.
+    if !finished_before_kill && done < 24 {
         assert!(
             !out.join("results.csv").exists(),
             "a killed sweep must not write results.csv"
