@@ -659,6 +659,21 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         }
     }
 
+    /// Step 1 of a sample: every follower's broadcast, unless the previous
+    /// integration pass already wrote it (`msgs_fresh`).
+    fn broadcast(&self, w: &mut World<Pl::State, P>, leader: &LeaderState) {
+        if w.msgs_fresh {
+            std::mem::swap(&mut w.msgs, &mut w.msgs_next);
+            w.msgs_fresh = false;
+        } else {
+            let slots = &w.slots;
+            let par = self.parallel(slots.len());
+            each_mut(&mut w.msgs, par, |i, m| {
+                *m = self.message(i, &slots[i].state, leader)
+            });
+        }
+    }
+
     fn sample(&self, w: &mut World<Pl::State, P>) {
         let par = self.parallel(w.slots.len());
         let k = w.samples;
@@ -670,16 +685,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             sign: [0.0; P],
             raw: leader.pos,
         };
-        // 1. Broadcast (already done by the previous integration pass when fresh).
-        if w.msgs_fresh {
-            std::mem::swap(&mut w.msgs, &mut w.msgs_next);
-            w.msgs_fresh = false;
-        } else {
-            let slots = &w.slots;
-            each_mut(&mut w.msgs, par, |i, m| {
-                *m = self.message(i, &slots[i].state, &leader)
-            });
-        }
+        // 1. Broadcast.
+        self.broadcast(w, &leader);
         if !matches!(w.topology, TopologyState::Fixed(_)) {
             for (r, m) in w.raw.iter_mut().zip(&w.msgs) {
                 *r = m.raw;
@@ -959,16 +966,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         let leader_now = self.trajectory.state(w.t);
         if sample_now {
             if fuse {
-                if w.msgs_fresh {
-                    std::mem::swap(&mut w.msgs, &mut w.msgs_next);
-                    w.msgs_fresh = false;
-                } else {
-                    let slots = &w.slots;
-                    let par = self.parallel(slots.len());
-                    each_mut(&mut w.msgs, par, |i, m| {
-                        *m = self.message(i, &slots[i].state, &leader_now)
-                    });
-                }
+                self.broadcast(w, &leader_now);
             } else {
                 self.sample(w);
             }
