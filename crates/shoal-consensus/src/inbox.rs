@@ -34,18 +34,33 @@ pub struct Heard<const P: usize> {
     pub raw: [f64; 2],
 }
 
-/// A follower's view of the world (one required method per question).
+/// A follower's view of the world: its own broadcast and the messages it
+/// holds (two required methods).
 pub trait Inbox<const P: usize>: Sync {
-    /// Number of followers.
-    fn n(&self) -> usize;
-    /// Own formation-shifted position and velocity `(ξ_i, ξ̇_i)`.
-    fn own(&self, i: usize) -> ([f64; P], [f64; P]);
-    /// Own unshifted planar position.
-    fn own_raw(&self, i: usize) -> [f64; 2];
-    /// Own sign term `s_i` as broadcast this sample (laws S, C).
-    fn own_sign(&self, i: usize) -> [f64; P];
+    /// Every follower's own broadcast this sample (what it knows of itself).
+    fn own_msgs(&self) -> &[Message<P>];
     /// Calls `f` for every message follower `i` holds (leader first if linked).
     fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, f: F);
+    /// Number of followers.
+    fn n(&self) -> usize {
+        self.own_msgs().len()
+    }
+    /// Own formation-shifted position and velocity `(ξ_i, ξ̇_i)`.
+    #[inline]
+    fn own(&self, i: usize) -> ([f64; P], [f64; P]) {
+        let m = &self.own_msgs()[i];
+        (m.pos, m.vel)
+    }
+    /// Own unshifted planar position.
+    #[inline]
+    fn own_raw(&self, i: usize) -> [f64; 2] {
+        self.own_msgs()[i].raw
+    }
+    /// Own sign term `s_i` as broadcast this sample (laws S, C).
+    #[inline]
+    fn own_sign(&self, i: usize) -> [f64; P] {
+        self.own_msgs()[i].sign
+    }
 }
 
 /// `a − b`, with the heading component (index 2 when `P = 3`) wrapped to
@@ -128,20 +143,9 @@ pub struct SnapshotInbox<'a, T: Topology, const P: usize> {
 }
 
 impl<T: Topology, const P: usize> Inbox<P> for SnapshotInbox<'_, T, P> {
-    fn n(&self) -> usize {
-        self.msgs.len()
-    }
     #[inline]
-    fn own(&self, i: usize) -> ([f64; P], [f64; P]) {
-        (self.msgs[i].pos, self.msgs[i].vel)
-    }
-    #[inline]
-    fn own_raw(&self, i: usize) -> [f64; 2] {
-        self.msgs[i].raw
-    }
-    #[inline]
-    fn own_sign(&self, i: usize) -> [f64; P] {
-        self.msgs[i].sign
+    fn own_msgs(&self) -> &[Message<P>] {
+        self.msgs
     }
     #[inline]
     fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, mut f: F) {

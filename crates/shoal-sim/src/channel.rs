@@ -316,20 +316,9 @@ pub(crate) struct ChannelInbox<'a, const P: usize> {
 }
 
 impl<const P: usize> Inbox<P> for ChannelInbox<'_, P> {
-    fn n(&self) -> usize {
-        self.msgs.len()
-    }
     #[inline]
-    fn own(&self, i: usize) -> ([f64; P], [f64; P]) {
-        (self.msgs[i].pos, self.msgs[i].vel)
-    }
-    #[inline]
-    fn own_raw(&self, i: usize) -> [f64; 2] {
-        self.msgs[i].raw
-    }
-    #[inline]
-    fn own_sign(&self, i: usize) -> [f64; P] {
-        self.msgs[i].sign
+    fn own_msgs(&self) -> &[Message<P>] {
+        self.msgs
     }
     #[inline]
     fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, mut f: F) {
