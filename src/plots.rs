@@ -209,13 +209,23 @@ drawer!(Trajectories, |root, d: &'a PlotData, title: &'a str| {
     Ok(())
 });
 
-drawer!(TimeSeries, |root,
-                     d: &'a PlotData,
-                     series: &'a [Vec<f64>],
-                     title: &'a str,
-                     ylabel: &'a str| {
-    let (t0, t1) = range(d.t.iter().copied());
-    let (y0, y1) = range(series.iter().flatten().copied());
+/// A titled chart over time `[max(t0, 0), t1]` × `[y0, y1]` with its mesh drawn.
+fn time_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    ylabel: &str,
+    (t0, t1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> DrawResult<
+    ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+>
+where
+    DB::ErrorType: 'static,
+{
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 22))
         .margin(12)
@@ -227,6 +237,17 @@ drawer!(TimeSeries, |root,
         .x_desc("t (s)")
         .y_desc(ylabel)
         .draw()?;
+    Ok(chart)
+}
+
+drawer!(TimeSeries, |root,
+                     d: &'a PlotData,
+                     series: &'a [Vec<f64>],
+                     title: &'a str,
+                     ylabel: &'a str| {
+    let (t0, t1) = range(d.t.iter().copied());
+    let (y0, y1) = range(series.iter().flatten().copied());
+    let mut chart = time_chart(root, title, ylabel, (t0, t1), (y0, y1))?;
     for (i, s) in series.iter().enumerate() {
         let c = color(i);
         let drawn = chart.draw_series(LineSeries::new(
@@ -316,17 +337,7 @@ drawer!(Xy, |root,
              ylabel: &'a str| {
     let (t0, t1) = range(pts.iter().map(|p| p.0));
     let (y0, y1) = range(pts.iter().map(|p| p.1).chain([0.0]));
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(t0.max(0.0)..t1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc(ylabel)
-        .draw()?;
+    let mut chart = time_chart(root, title, ylabel, (t0, t1), (y0, y1))?;
     chart.draw_series(LineSeries::new(
         pts.iter().copied(),
         color(0).stroke_width(1),
