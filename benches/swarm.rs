@@ -76,9 +76,7 @@ fn bench_engine<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
                             w
                         },
                         |w| {
-                            for _ in 0..STEPS {
-                                engine.step(w, &mut ());
-                            }
+                            engine.advance(w, &mut (), STEPS);
                         },
                         BatchSize::LargeInput,
                     );
@@ -144,24 +142,74 @@ fn law_s_radius(c: &mut Criterion) {
 }
 
 fn law_b_infante(c: &mut Criterion) {
-    bench_engine::<3, _, _>(c, "law_b_ring_infante", &[5, 100, 1_000, 10_000], |n| {
-        let g = generators::ring(n, 0.02, vec![0.04; n]).unwrap();
-        let p = InfanteParams::default();
-        let plant = Marine {
-            plant: Vessel::new(p).unwrap(),
-            controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0])
-                .unwrap(),
-            k_v: 0.5,
-        };
-        let law = LawB {
-            alpha: 4.0,
-            beta: 0.12,
-            gamma: 0.03,
-            sign: SignFn::Exact,
-        };
-        (law, plant, TopologySpec::Fixed(g), Formation::None, 5.0)
-    });
+    bench_engine::<3, _, _>(
+        c,
+        "law_b_ring_infante",
+        &[5, 100, 1_000, 10_000, 100_000],
+        |n| {
+            let g = generators::ring(n, 0.02, vec![0.04; n]).unwrap();
+            let p = InfanteParams::default();
+            let plant = Marine {
+                plant: Vessel::new(p).unwrap(),
+                controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0])
+                    .unwrap(),
+                k_v: 0.5,
+            };
+            let law = LawB {
+                alpha: 4.0,
+                beta: 0.12,
+                gamma: 0.03,
+                sign: SignFn::Exact,
+            };
+            (law, plant, TopologySpec::Fixed(g), Formation::None, 5.0)
+        },
+    );
 }
 
-criterion_group!(benches, law_b_ring, law_s_radius, law_b_infante);
+/// The INFANTE plant step alone (computed torque + RK4), one vehicle at a
+/// time and two side by side, to separate the vehicle's cost from the
+/// engine's.
+fn infante_plant_step(c: &mut Criterion) {
+    let p = InfanteParams::default();
+    let plant = Marine {
+        plant: Vessel::new(p).unwrap(),
+        controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
+        k_v: 0.5,
+    };
+    let n = 10_000;
+    let states: Vec<_> = (0..n)
+        .map(|k| plant.state_at([k as f64, 0.0, 1e-4 * k as f64], [1.0, 0.1, 0.01]))
+        .collect();
+    let cmd = [0.01, 0.02, 0.001];
+    let mut g = c.benchmark_group("infante_plant_step");
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("single", |b| {
+        let mut s = states.clone();
+        b.iter(|| {
+            for x in s.iter_mut() {
+                *x = plant.step(x, &cmd, false, 0.01, [0.0, 0.0]).0;
+            }
+        })
+    });
+    g.bench_function("pair", |b| {
+        let mut s = states.clone();
+        b.iter(|| {
+            for x in s.chunks_exact_mut(2) {
+                let [(a, _), (b, _)] =
+                    plant.step_pair([&x[0], &x[1]], [&cmd, &cmd], false, 0.01, [0.0, 0.0]);
+                x[0] = a;
+                x[1] = b;
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    law_b_ring,
+    law_s_radius,
+    law_b_infante,
+    infante_plant_step
+);
 criterion_main!(benches);

@@ -47,6 +47,13 @@ fn axpy<const P: usize>(acc: &mut [f64; P], w: f64, x: &[f64; P]) {
     }
 }
 
+/// `a − b` for velocities: a yaw-rate difference is not an angle, so unlike
+/// [`rel`] nothing is wrapped.
+#[inline]
+fn diff<const P: usize>(a: &[f64; P], b: &[f64; P]) -> [f64; P] {
+    std::array::from_fn(|k| a[k] - b[k])
+}
+
 /// `(Eξ_i, Ev_i)` over follower `i`'s inbox with weights `weight(h)`.
 #[inline]
 fn relative_sums<const P: usize, I: Inbox<P>>(
@@ -60,7 +67,7 @@ fn relative_sums<const P: usize, I: Inbox<P>>(
     inbox.for_each_heard(i, |h| {
         let w = weight(h);
         axpy(&mut ep, w, &rel(&xi, &h.pos));
-        axpy(&mut ev, w, &rel(&vi, &h.vel));
+        axpy(&mut ev, w, &diff(&vi, &h.vel));
     });
     (ep, ev)
 }
@@ -165,7 +172,7 @@ impl<const P: usize> Law<P> for LawS {
         let mut u = [0.0; P];
         inbox.for_each_heard(i, |h| {
             let dp = rel(&xi, &h.pos);
-            let dv = rel(&vi, &h.vel);
+            let dv = diff(&vi, &h.vel);
             for k in 0..P {
                 u[k] -= h.weight * (dp[k] + self.alpha * dv[k] + self.beta * (si[k] - h.sign[k]));
             }
@@ -243,6 +250,41 @@ impl<const P: usize> Law<P> for LawC {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn headings_wrap_but_yaw_rates_do_not() {
+        use crate::{Message, SnapshotInbox};
+        use shoal_graph::generators;
+        // One follower linked to the leader only: headings 0.1 and 2π − 0.1
+        // are 0.2 rad apart; yaw rates 4 and 0 are 4 rad/s apart.
+        let g = generators::path(1, 1.0, vec![1.0]).unwrap();
+        let me = Message {
+            pos: [0.0, 0.0, 0.1],
+            vel: [0.0, 0.0, 4.0],
+            sign: [0.0; 3],
+            raw: [0.0, 0.0],
+        };
+        let leader = Message {
+            pos: [0.0, 0.0, std::f64::consts::TAU - 0.1],
+            vel: [0.0; 3],
+            ..me
+        };
+        let msgs = [me];
+        let inbox = SnapshotInbox {
+            topology: &g,
+            msgs: &msgs,
+            leader,
+        };
+        let law = LawB {
+            alpha: 1.0,
+            beta: 0.0,
+            gamma: 0.5,
+            sign: crate::SignFn::Exact,
+        };
+        let u = Law::<3>::command(&law, 0, &inbox);
+        // u = −Eξ − αEv with Eξ = 0.2, Ev = 4.
+        assert!((u[2] - (-0.2 - 4.0)).abs() < 1e-12, "{u:?}");
+    }
 
     #[test]
     fn connectivity_weight_rule() {

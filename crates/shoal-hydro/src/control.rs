@@ -14,7 +14,7 @@
 //! `a = k_v (u − η̇)` before the same step.
 
 use crate::fossen::{Hydrodynamics, Vessel};
-use crate::kinematics::skew;
+use crate::kinematics::Trig;
 use crate::HydroError;
 use nalgebra::Vector3;
 
@@ -121,16 +121,26 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
     /// command `a = [ẍ, ÿ, ψ̈]`.
     #[inline]
     pub fn forces(&self, state: &[f64; 6], a: [f64; 3]) -> ForceCommand {
-        let (sn, cs) = state[2].sin_cos();
-        let nu = Vector3::new(state[3], state[4], state[5]);
-        let c = self.current_estimate;
-        let nu_c = Vector3::new(cs * c[0] + sn * c[1], -sn * c[0] + cs * c[1], 0.0);
-        let s = skew(nu[2]);
-        // R(ψ)ᵀ a, written out (one sin_cos for the whole evaluation).
-        let body_a = Vector3::new(cs * a[0] + sn * a[1], -sn * a[0] + cs * a[1], a[2]);
-        let nu_dot_d = body_a - s * nu;
-        let nu_r_dot_d = nu_dot_d + s * nu_c;
-        let tau = self.model.mass() * nu_r_dot_d - self.model.model().forces(&(nu - nu_c));
+        self.forces_at(state, Trig::of(state[2]), a)
+    }
+
+    /// [`ComputedTorque::forces`] with the heading's trig supplied by the
+    /// caller (`trig` = [`Trig::of`]`(state[2])`).
+    #[inline(always)]
+    pub fn forces_at(&self, state: &[f64; 6], trig: Trig, a: [f64; 3]) -> ForceCommand {
+        let (u, v, r) = (state[3], state[4], state[5]);
+        let [bx, by] = trig.to_body([a[0], a[1]]);
+        // ν̇_d = R(ψ)ᵀa − S(r)ν, with S(r)ν = [−r v, r u, 0] written out.
+        let nu_dot_d = Vector3::new(bx + r * v, by - r * u, a[2]);
+        let tau = if self.current_estimate == [0.0, 0.0] {
+            self.model.mass_times(&nu_dot_d) - self.model.model().forces(&Vector3::new(u, v, r))
+        } else {
+            // ν_r = ν − ν̂_c, ν̇_r,d = ν̇_d + S(r)ν̂_c.
+            let [cu, cv] = trig.to_body(self.current_estimate);
+            let nu_r_dot_d = nu_dot_d + Vector3::new(-r * cv, r * cu, 0.0);
+            self.model.mass_times(&nu_r_dot_d)
+                - self.model.model().forces(&Vector3::new(u - cu, v - cv, r))
+        };
         let tau_unsaturated = [tau[0], tau[1], tau[2]];
         let (tau, saturated) = self.limits.saturate(tau_unsaturated);
         ForceCommand {
@@ -151,7 +161,7 @@ pub fn velocity_loop<const P: usize>(k_v: f64, u: [f64; P], eta_dot: [f64; P]) -
 mod tests {
     use super::*;
     use crate::infante::InfanteParams;
-    use crate::kinematics::rotation;
+    use crate::kinematics::{rotation, skew};
     use crate::Vehicle;
     use proptest::prelude::*;
 

@@ -31,7 +31,7 @@
 //! forms above are the ones that reproduce the body-frame dynamics, which is
 //! tested.)
 
-use crate::kinematics::{rotation, skew, to_body};
+use crate::kinematics::{rotation, skew, to_body, Trig};
 use crate::{HydroError, Vehicle};
 use nalgebra::{Matrix3, Vector3};
 
@@ -50,6 +50,9 @@ pub struct Vessel<H: Hydrodynamics> {
     model: H,
     mass: Matrix3<f64>,
     mass_inv: Matrix3<f64>,
+    /// `diag M` and `diag M⁻¹` when `M` is diagonal (INFANTE's is): products
+    /// with them take 3 multiplications instead of 15 operations.
+    diagonal: Option<([f64; 3], [f64; 3])>,
 }
 
 impl<H: Hydrodynamics> Vessel<H> {
@@ -65,11 +68,37 @@ impl<H: Hydrodynamics> Vessel<H> {
         let chol = mass
             .cholesky()
             .ok_or_else(|| HydroError::MassNotPositive(format!("M = {mass:?}")))?;
+        let off_diagonal = (0..3)
+            .flat_map(|i| (0..3).map(move |j| (i, j)))
+            .any(|(i, j)| i != j && mass[(i, j)] != 0.0);
+        let diagonal = (!off_diagonal).then(|| {
+            let d: [f64; 3] = std::array::from_fn(|k| mass[(k, k)]);
+            (d, d.map(|m| 1.0 / m))
+        });
         Ok(Self {
             model,
             mass,
             mass_inv: chol.inverse(),
+            diagonal,
         })
+    }
+
+    /// `M v`.
+    #[inline(always)]
+    pub fn mass_times(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match &self.diagonal {
+            Some((d, _)) => Vector3::new(d[0] * v[0], d[1] * v[1], d[2] * v[2]),
+            None => self.mass * v,
+        }
+    }
+
+    /// `M⁻¹ v`.
+    #[inline(always)]
+    pub fn mass_inv_times(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match &self.diagonal {
+            Some((_, d)) => Vector3::new(d[0] * v[0], d[1] * v[1], d[2] * v[2]),
+            None => self.mass_inv * v,
+        }
     }
 
     /// The hydrodynamic model.
@@ -93,7 +122,7 @@ impl<H: Hydrodynamics> Vessel<H> {
     ) -> Vector3<f64> {
         let nu_c = to_body(psi, current);
         let nu_r = nu - nu_c;
-        let nu_r_dot = self.mass_inv * (self.model.forces(&nu_r) + tau);
+        let nu_r_dot = self.mass_inv_times(&(self.model.forces(&nu_r) + tau));
         nu_r_dot - skew(nu[2]) * nu_c
     }
 
@@ -103,28 +132,166 @@ impl<H: Hydrodynamics> Vessel<H> {
     }
 }
 
+impl<H: Hydrodynamics> Vessel<H> {
+    /// [`Vehicle::derivative`] with `sin ψ`, `cos ψ` of the state's heading
+    /// supplied by the caller (`trig` must be [`Trig::of`]`(x[2])`, up to
+    /// rounding).
+    #[inline(always)]
+    pub fn derivative_at(
+        &self,
+        x: &[f64; 6],
+        trig: Trig,
+        tau: &[f64; 3],
+        current: [f64; 2],
+    ) -> [f64; 6] {
+        let (u, v, r) = (x[3], x[4], x[5]);
+        let tau = Vector3::from(*tau);
+        let nd = if current == [0.0, 0.0] {
+            self.mass_inv_times(&(self.model.forces(&Vector3::new(u, v, r)) + tau))
+        } else {
+            let [cu, cv] = trig.to_body(current);
+            let nu_c = Vector3::new(cu, cv, 0.0);
+            let nu = Vector3::new(u, v, r);
+            let nu_r_dot = self.mass_inv_times(&(self.model.forces(&(nu - nu_c)) + tau));
+            nu_r_dot - skew(r) * nu_c
+        };
+        let [xd, yd] = trig.to_earth([u, v]);
+        [xd, yd, r, nd[0], nd[1], nd[2]]
+    }
+
+    /// One classical RK4 step of length `dt` with `τ` held, from state `x`
+    /// whose heading has trig `trig`. The stage headings' trig comes from
+    /// [`Trig::advanced`] (no libm call for ordinary steps), so this is the
+    /// same scheme as a generic RK4 over [`Vehicle::derivative`], equal to
+    /// it up to rounding (tested).
+    #[inline]
+    pub fn rk4_at(
+        &self,
+        x: &[f64; 6],
+        trig: Trig,
+        tau: &[f64; 3],
+        dt: f64,
+        current: [f64; 2],
+    ) -> [f64; 6] {
+        // The hot path takes every stage's trig from the Taylor series and
+        // checks afterwards that all three increments were in its range; a
+        // step that turned too far is redone with libm (out of line, so the
+        // rarely taken call does not cost the common path register spills).
+        let at = |k: &[f64; 6], c: f64| -> [f64; 6] { std::array::from_fn(|i| x[i] + c * k[i]) };
+        let half = 0.5 * dt;
+        let k1 = self.derivative_at(x, trig, tau, current);
+        let (t2, ok2) = trig.advanced_small(half * k1[2]);
+        let k2 = self.derivative_at(&at(&k1, half), t2, tau, current);
+        let (t3, ok3) = trig.advanced_small(half * k2[2]);
+        let k3 = self.derivative_at(&at(&k2, half), t3, tau, current);
+        let (t4, ok4) = trig.advanced_small(dt * k3[2]);
+        let k4 = self.derivative_at(&at(&k3, dt), t4, tau, current);
+        if !(ok2 & ok3 & ok4) {
+            return self.rk4_large_turn(x, trig, tau, dt, current);
+        }
+        rk4_combine(x, &k1, &k2, &k3, &k4, dt / 6.0)
+    }
+
+    /// [`Vessel::rk4_at`] when a stage turns the heading by more than the
+    /// Taylor range of [`Trig::advanced`].
+    #[cold]
+    #[inline(never)]
+    fn rk4_large_turn(
+        &self,
+        x: &[f64; 6],
+        trig: Trig,
+        tau: &[f64; 3],
+        dt: f64,
+        current: [f64; 2],
+    ) -> [f64; 6] {
+        let at = |k: &[f64; 6], c: f64| -> [f64; 6] { std::array::from_fn(|i| x[i] + c * k[i]) };
+        let half = 0.5 * dt;
+        let k1 = self.derivative_at(x, trig, tau, current);
+        let k2 = self.derivative_at(&at(&k1, half), trig.advanced(half * k1[2]), tau, current);
+        let k3 = self.derivative_at(&at(&k2, half), trig.advanced(half * k2[2]), tau, current);
+        let k4 = self.derivative_at(&at(&k3, dt), trig.advanced(dt * k3[2]), tau, current);
+        rk4_combine(x, &k1, &k2, &k3, &k4, dt / 6.0)
+    }
+
+    /// [`Vessel::rk4_at`] for two independent vehicles at once, each stage
+    /// written for both before the next. An RK4 step is one long chain of
+    /// dependent operations; two chains side by side let the processor
+    /// overlap them. Each result is bit-identical to [`Vessel::rk4_at`] on
+    /// its own (same operations, same order; tested).
+    #[inline]
+    pub fn rk4_at_pair(
+        &self,
+        x: [&[f64; 6]; 2],
+        trig: [Trig; 2],
+        tau: [&[f64; 3]; 2],
+        dt: f64,
+        current: [f64; 2],
+    ) -> [[f64; 6]; 2] {
+        let at = |x: &[f64; 6], k: &[f64; 6], c: f64| -> [f64; 6] {
+            std::array::from_fn(|i| x[i] + c * k[i])
+        };
+        let d = |j: usize, s: &[f64; 6], t: Trig| self.derivative_at(s, t, tau[j], current);
+        let half = 0.5 * dt;
+        let k1 = [d(0, x[0], trig[0]), d(1, x[1], trig[1])];
+        let k2 = [
+            d(
+                0,
+                &at(x[0], &k1[0], half),
+                trig[0].advanced(half * k1[0][2]),
+            ),
+            d(
+                1,
+                &at(x[1], &k1[1], half),
+                trig[1].advanced(half * k1[1][2]),
+            ),
+        ];
+        let k3 = [
+            d(
+                0,
+                &at(x[0], &k2[0], half),
+                trig[0].advanced(half * k2[0][2]),
+            ),
+            d(
+                1,
+                &at(x[1], &k2[1], half),
+                trig[1].advanced(half * k2[1][2]),
+            ),
+        ];
+        let k4 = [
+            d(0, &at(x[0], &k3[0], dt), trig[0].advanced(dt * k3[0][2])),
+            d(1, &at(x[1], &k3[1], dt), trig[1].advanced(dt * k3[1][2])),
+        ];
+        let w = dt / 6.0;
+        [
+            rk4_combine(x[0], &k1[0], &k2[0], &k3[0], &k4[0], w),
+            rk4_combine(x[1], &k1[1], &k2[1], &k3[1], &k4[1], w),
+        ]
+    }
+}
+
+/// `x + w (k₁ + 2k₂ + 2k₃ + k₄)`, the RK4 update (`w = dt/6`).
+#[inline(always)]
+fn rk4_combine(
+    x: &[f64; 6],
+    k1: &[f64; 6],
+    k2: &[f64; 6],
+    k3: &[f64; 6],
+    k4: &[f64; 6],
+    w: f64,
+) -> [f64; 6] {
+    let mut out = [0.0; 6];
+    for i in 0..6 {
+        out[i] = x[i] + w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    out
+}
+
 impl<H: Hydrodynamics> Vehicle for Vessel<H> {
     type State = [f64; 6];
     type Input = [f64; 3];
     #[inline]
     fn derivative(&self, x: &[f64; 6], tau: &[f64; 3], current: [f64; 2]) -> [f64; 6] {
-        // One sin_cos per evaluation, and no current arithmetic without a current.
-        let (sn, cs) = x[2].sin_cos();
-        let (u, v, r) = (x[3], x[4], x[5]);
-        let tau = Vector3::from(*tau);
-        let nd = if current == [0.0, 0.0] {
-            self.mass_inv * (self.model.forces(&Vector3::new(u, v, r)) + tau)
-        } else {
-            let nu_c = Vector3::new(
-                cs * current[0] + sn * current[1],
-                -sn * current[0] + cs * current[1],
-                0.0,
-            );
-            let nu = Vector3::new(u, v, r);
-            let nu_r_dot = self.mass_inv * (self.model.forces(&(nu - nu_c)) + tau);
-            nu_r_dot - skew(r) * nu_c
-        };
-        [cs * u - sn * v, sn * u + cs * v, r, nd[0], nd[1], nd[2]]
+        self.derivative_at(x, Trig::of(x[2]), tau, current)
     }
 }
 
@@ -345,6 +512,41 @@ mod tests {
             let eta_dot = rotation(psi) * nu;
             let earth = m_eta.try_inverse().unwrap() * (rotation(psi) * tau - c_eta * eta_dot - d_eta * eta_dot);
             prop_assert!((body - earth).abs().max() < 1e-9 * (1.0 + body.abs().max()));
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn rk4_with_carried_trig_equals_plain_rk4(psi in -20.0f64..20.0, nu in vel(),
+                tau in (-500.0f64..500.0, -500.0f64..500.0, -200.0f64..200.0),
+                c in (-0.5f64..0.5, -0.5f64..0.5), dt in prop::sample::select(vec![0.01, 0.05, 0.5])) {
+            let vessel = Vessel::new(sample()).unwrap();
+            let x = [3.0, -1.0, psi, nu[0], nu[1], nu[2]];
+            let tau = [tau.0, tau.1, tau.2];
+            let cur = [c.0, c.1];
+            let f = |s: &[f64; 6]| vessel.derivative(s, &tau, cur);
+            let add = |a: &[f64; 6], b: &[f64; 6], k: f64| -> [f64; 6] {
+                std::array::from_fn(|i| a[i] + k * b[i])
+            };
+            let k1 = f(&x);
+            let k2 = f(&add(&x, &k1, dt / 2.0));
+            let k3 = f(&add(&x, &k2, dt / 2.0));
+            let k4 = f(&add(&x, &k3, dt));
+            let want: [f64; 6] = std::array::from_fn(|i| {
+                x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+            let got = vessel.rk4_at(&x, Trig::of(psi), &tau, dt, cur);
+            for i in 0..6 {
+                prop_assert!((got[i] - want[i]).abs() <= 1e-12 * (1.0 + want[i].abs()),
+                    "component {}: {:?} vs {:?}", i, got, want);
+            }
+            // The paired step gives each vehicle exactly its own step.
+            let y = [x[0], x[1], 0.7 - psi, -nu[1], nu[0], 0.5 * nu[2]];
+            let tau_y = [-tau[1], tau[0], 0.3 * tau[2]];
+            let pair = vessel.rk4_at_pair([&x, &y], [Trig::of(x[2]), Trig::of(y[2])],
+                [&tau, &tau_y], dt, cur);
+            prop_assert_eq!(pair[0], got);
+            prop_assert_eq!(pair[1], vessel.rk4_at(&y, Trig::of(y[2]), &tau_y, dt, cur));
         }
     }
 

@@ -172,13 +172,14 @@ impl Hydrodynamics for InfanteParams {
     #[inline]
     fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64> {
         let (u, v, r) = (nu[0], nu[1], nu[2]);
+        // Each product of two velocities once; the rigid-body terms `±m v r`,
+        // `∓m u r` folded into the coefficients of `v r` and `u r`.
+        let (vr, ur, uv) = (v * r, u * r, u * v);
+        let (uu, vv, rr) = (u * u.abs(), v * v.abs(), r * r.abs());
         Vector3::new(
-            self.m * v * r + self.x_uu * u * u.abs() + self.x_vr * v * r,
-            -self.m * u * r + self.y_vv * v * v.abs() + self.y_uv * u * v + self.y_ur * u * r,
-            self.n_rr * r * r.abs()
-                + self.n_vv * v * v.abs()
-                + self.n_uv * u * v
-                + self.n_ur * u * r,
+            (self.m + self.x_vr) * vr + self.x_uu * uu,
+            (self.y_ur - self.m) * ur + self.y_vv * vv + self.y_uv * uv,
+            self.n_rr * rr + self.n_vv * vv + self.n_uv * uv + self.n_ur * ur,
         )
     }
 }

@@ -24,6 +24,95 @@ pub fn to_body(psi: f64, c: [f64; 2]) -> Vector3<f64> {
     Vector3::new(co * c[0] + s * c[1], -s * c[0] + co * c[1], 0.0)
 }
 
+/// `sin ψ`, `cos ψ` of a heading, carried along so that integrators and
+/// controllers need not call `sin_cos` again for the same angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trig {
+    /// `sin ψ`.
+    pub sin: f64,
+    /// `cos ψ`.
+    pub cos: f64,
+}
+
+/// `x.sin_cos()` behind a call the optimiser cannot hoist: libm's sine and
+/// cosine are pure, so LLVM would otherwise evaluate them on every call of
+/// [`Trig::advanced`] and select the result, defeating the cheap path.
+#[cold]
+#[inline(never)]
+fn libm_sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
+}
+
+/// Increments up to this size (rad) take the Taylor path in
+/// [`Trig::advanced`]: the first omitted terms there, `δ⁷/7!` and `δ⁸/8!`,
+/// are below `4.6e-17`, under half an ulp of a unit-size result.
+const TAYLOR_LIMIT: f64 = 1.0 / 64.0;
+
+impl Trig {
+    /// `sin ψ`, `cos ψ` by libm.
+    #[inline]
+    pub fn of(psi: f64) -> Self {
+        let (sin, cos) = psi.sin_cos();
+        Self { sin, cos }
+    }
+
+    /// The trig of `ψ + δ` from that of `ψ`, by the angle-addition formulas.
+    /// For `|δ| ≤ 1/64` (an RK4 stage of a vessel turning at 1 rad/s with
+    /// `dt` up to 31 ms) `sin δ` and `cos δ` come from their Taylor series to
+    /// `δ⁶`, which costs ten multiplications instead of a libm call;
+    /// larger increments call libm. Agrees with [`Trig::of`]`(ψ + δ)` to a
+    /// few ulps (tested), not bit for bit.
+    #[inline]
+    pub fn advanced(&self, delta: f64) -> Self {
+        match self.advanced_small(delta) {
+            (t, true) => t,
+            _ => self.rotated(libm_sin_cos(delta)),
+        }
+    }
+
+    /// The Taylor path of [`Trig::advanced`] alone, with whether `δ` was in
+    /// its range (`false`: the result is meaningless; call `advanced`).
+    /// Branch-free, so hot loops can test once for several increments.
+    #[inline(always)]
+    pub fn advanced_small(&self, delta: f64) -> (Self, bool) {
+        // Horner in δ² with the coefficients as constants (no divisions).
+        const S3: f64 = -1.0 / 6.0;
+        const S5: f64 = 1.0 / 120.0;
+        const C4: f64 = 1.0 / 24.0;
+        const C6: f64 = -1.0 / 720.0;
+        let d2 = delta * delta;
+        let sd = delta + delta * d2 * (S3 + d2 * S5);
+        let cd = 1.0 + d2 * (-0.5 + d2 * (C4 + d2 * C6));
+        (self.rotated((sd, cd)), delta.abs() <= TAYLOR_LIMIT)
+    }
+
+    #[inline(always)]
+    fn rotated(&self, (sd, cd): (f64, f64)) -> Self {
+        Self {
+            sin: self.sin * cd + self.cos * sd,
+            cos: self.cos * cd - self.sin * sd,
+        }
+    }
+
+    /// `R(ψ) [b_x, b_y]`: a planar body-frame vector in the earth frame.
+    #[inline]
+    pub fn to_earth(&self, b: [f64; 2]) -> [f64; 2] {
+        [
+            self.cos * b[0] - self.sin * b[1],
+            self.sin * b[0] + self.cos * b[1],
+        ]
+    }
+
+    /// `R(ψ)ᵀ [c_x, c_y]`: a planar earth-frame vector in the body frame.
+    #[inline]
+    pub fn to_body(&self, c: [f64; 2]) -> [f64; 2] {
+        [
+            self.cos * c[0] + self.sin * c[1],
+            -self.sin * c[0] + self.cos * c[1],
+        ]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -44,6 +133,29 @@ mod tests {
             let num = (rotation(psi + rate * h) - rotation(psi - rate * h)) / (2.0 * h);
             let ana = rotation(psi) * skew(rate);
             prop_assert!((num - ana).abs().max() < 1e-8);
+        }
+
+        #[test]
+        fn advanced_trig_matches_libm(psi in -50.0f64..50.0, delta in -0.2f64..0.2) {
+            // Both paths: |δ| ≤ 1/64 (Taylor) and beyond (libm).
+            for d in [delta, delta / 16.0] {
+                let got = Trig::of(psi).advanced(d);
+                let want = Trig::of(psi + d);
+                // ψ + δ itself is rounded: allow its ulp on top of a few of the result's.
+                let tol = 4.0 * f64::EPSILON + (psi + d).abs() * f64::EPSILON;
+                prop_assert!((got.sin - want.sin).abs() <= tol, "{got:?} vs {want:?}");
+                prop_assert!((got.cos - want.cos).abs() <= tol, "{got:?} vs {want:?}");
+            }
+        }
+
+        #[test]
+        fn trig_rotations_agree_with_the_matrix(psi in -10.0f64..10.0, x in -5.0f64..5.0, y in -5.0f64..5.0) {
+            let t = Trig::of(psi);
+            let e = rotation(psi) * Vector3::new(x, y, 0.0);
+            let [ex, ey] = t.to_earth([x, y]);
+            prop_assert!((ex - e[0]).abs() < 1e-14 && (ey - e[1]).abs() < 1e-14);
+            let b = t.to_body([ex, ey]);
+            prop_assert!((b[0] - x).abs() < 1e-13 && (b[1] - y).abs() < 1e-13);
         }
 
     }

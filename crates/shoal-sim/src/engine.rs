@@ -36,7 +36,7 @@
 
 use crate::channel::{ChannelConfig, ChannelInbox, ChannelState};
 use crate::metrics::{self, AgentAcc, Break, Connectivity, Outcome, Summary};
-use crate::plant::{Plant, StateVec};
+use crate::plant::{Plant, PlantState};
 use crate::SimError;
 use rayon::prelude::*;
 use shoal_consensus::{
@@ -63,23 +63,43 @@ pub(crate) fn each_mut<T: Send>(
     }
 }
 
-/// Runs `f(i, &mut a[i], &mut b[i])` for every index, in parallel if asked.
-pub(crate) fn each_mut2<A: Send, B: Send>(
+/// Agents per rayon task in [`each_pair_mut2`] (even, so pairs never
+/// straddle two tasks).
+const CHUNK: usize = 512;
+
+/// Runs `two(i, [&mut a[i], &mut a[i+1]], [&mut b[i], &mut b[i+1]])` over
+/// consecutive pairs and `one(i, &mut a[i], &mut b[i])` on an odd last
+/// element, in parallel (tasks of [`CHUNK`] agents) if asked. Which agents
+/// end up paired depends on the chunking, so `two` must compute exactly
+/// what two calls of `one` would.
+pub(crate) fn each_pair_mut2<A: Send, B: Send>(
     a: &mut [A],
     b: &mut [B],
     parallel: bool,
-    f: impl Fn(usize, &mut A, &mut B) + Sync + Send,
+    one: impl Fn(usize, &mut A, &mut B) + Sync + Send,
+    two: impl Fn(usize, [&mut A; 2], [&mut B; 2]) + Sync + Send,
 ) {
+    let run = |i0: usize, a: &mut [A], b: &mut [B]| {
+        let mut pa = a.chunks_exact_mut(2);
+        let mut pb = b.chunks_exact_mut(2);
+        let mut i = i0;
+        for (x, y) in (&mut pa).zip(&mut pb) {
+            if let ([x0, x1], [y0, y1]) = (x, y) {
+                two(i, [x0, x1], [y0, y1]);
+            }
+            i += 2;
+        }
+        for (x, y) in pa.into_remainder().iter_mut().zip(pb.into_remainder()) {
+            one(i, x, y);
+        }
+    };
     if parallel {
-        a.par_iter_mut()
-            .zip(b.par_iter_mut())
+        a.par_chunks_mut(CHUNK)
+            .zip(b.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(i, (x, y))| f(i, x, y));
+            .for_each(|(c, (x, y))| run(c * CHUNK, x, y));
     } else {
-        a.iter_mut()
-            .zip(b.iter_mut())
-            .enumerate()
-            .for_each(|(i, (x, y))| f(i, x, y));
+        run(0, a, b);
     }
 }
 
@@ -244,8 +264,6 @@ struct Slot<S, const P: usize> {
     state: S,
     held: [f64; P],
     acc: AgentAcc,
-    force: [f64; 3],
-    bad: bool,
 }
 
 /// Everything that changes during a run.
@@ -301,6 +319,13 @@ impl<S: Copy, const P: usize> World<S, P> {
     pub fn outcome(&self) -> &Outcome {
         &self.outcome
     }
+}
+
+/// Whether a follower may go on: a finite state and a planar error `e`
+/// within the divergence bound (false for a NaN error).
+#[inline(always)]
+fn is_sound<S: PlantState>(s: &S, e: f64, bound: f64) -> bool {
+    s.is_finite() && e <= bound
 }
 
 /// Per-step constants shared by every follower's integration.
@@ -525,8 +550,6 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 state: self.plant.state_at(*p, *v),
                 held: [0.0; P],
                 acc: AgentAcc::default(),
-                force: [0.0; 3],
-                bad: false,
             })
             .collect();
         let channel = (!self.config.channel.is_perfect()).then(|| {
@@ -637,8 +660,37 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         let (s, act) = self
             .plant
             .step(&slot.state, &slot.held, k.first_order, k.dt, k.current);
+        self.account(i, slot, s, act, k);
+    }
+
+    /// [`Engine::integrate`] for followers `i` and `i + 1` (the plant steps
+    /// them side by side; same results).
+    #[inline]
+    fn integrate_pair(&self, i: usize, slots: [&mut Slot<Pl::State, P>; 2], k: &StepConsts<'_, P>) {
+        let [a, b] = slots;
+        let [(sa, aa), (sb, ab)] = self.plant.step_pair(
+            [&a.state, &b.state],
+            [&a.held, &b.held],
+            k.first_order,
+            k.dt,
+            k.current,
+        );
+        self.account(i, a, sa, aa, k);
+        self.account(i + 1, b, sb, ab, k);
+    }
+
+    /// Stores follower `i`'s new state and updates its error metrics and
+    /// divergence flag.
+    #[inline(always)]
+    fn account(
+        &self,
+        i: usize,
+        slot: &mut Slot<Pl::State, P>,
+        s: Pl::State,
+        act: crate::plant::Actuation,
+        k: &StepConsts<'_, P>,
+    ) {
         slot.state = s;
-        slot.force = act.force;
         let (pos, _) = self.plant.pose(&s);
         let (d, _, _) = self.offset(i, k.leader);
         let e = ((pos[0] - k.lp[0] - d[0]).powi(2) + (pos[1] - k.lp[1] - d[1]).powi(2)).sqrt();
@@ -653,8 +705,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         if act.saturated {
             a.sat_time += k.dt;
         }
-        slot.bad = !(s.is_finite() && e <= k.bound);
-        if slot.bad {
+        if !is_sound(&s, e, k.bound) {
             k.any_bad.store(true, std::sync::atomic::Ordering::Relaxed);
         }
     }
@@ -922,7 +973,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 err,
                 verr,
                 cmd: slot.held,
-                force: slot.force,
+                force: self.plant.force(&slot.state),
             };
             w.points.push([pos[0], pos[1]]);
         }
@@ -1013,20 +1064,46 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                         raw: leader_now.pos,
                     },
                 };
-                each_mut2(slots, msgs_next, par, |i, slot, next| {
-                    self.hold(i, &inbox, slot, &leader_now, first_sample);
+                each_pair_mut2(
+                    slots,
+                    msgs_next,
+                    par,
+                    |i, slot, next| {
+                        self.hold(i, &inbox, slot, &leader_now, first_sample);
+                        self.integrate(i, slot, &consts);
+                        if next_sample {
+                            *next = self.message(i, &slot.state, &leader);
+                        }
+                    },
+                    |i, [a, b], [na, nb]| {
+                        self.hold(i, &inbox, a, &leader_now, first_sample);
+                        self.hold(i + 1, &inbox, b, &leader_now, first_sample);
+                        self.integrate_pair(i, [a, b], &consts);
+                        if next_sample {
+                            *na = self.message(i, &a.state, &leader);
+                            *nb = self.message(i + 1, &b.state, &leader);
+                        }
+                    },
+                );
+            }
+            _ => each_pair_mut2(
+                slots,
+                msgs_next,
+                par,
+                |i, slot, next| {
                     self.integrate(i, slot, &consts);
                     if next_sample {
                         *next = self.message(i, &slot.state, &leader);
                     }
-                });
-            }
-            _ => each_mut2(slots, msgs_next, par, |i, slot, next| {
-                self.integrate(i, slot, &consts);
-                if next_sample {
-                    *next = self.message(i, &slot.state, &leader);
-                }
-            }),
+                },
+                |i, [a, b], [na, nb]| {
+                    self.integrate_pair(i, [a, b], &consts);
+                    if next_sample {
+                        *na = self.message(i, &a.state, &leader);
+                        *nb = self.message(i + 1, &b.state, &leader);
+                    }
+                },
+            ),
         }
         if fuse {
             w.samples += 1;
@@ -1035,7 +1112,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         w.steps += 1;
         w.t = t1;
         let bad = if any_bad.load(std::sync::atomic::Ordering::Relaxed) {
-            w.slots.iter().position(|s| s.bad)
+            w.slots
+                .iter()
+                .position(|s| !is_sound(&s.state, s.acc.last, bound))
         } else {
             None
         };
@@ -1066,25 +1145,57 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         true
     }
 
+    /// Takes up to `steps` steps, stopping early when the run ends; returns
+    /// whether it can go on (like [`Engine::step`]).
+    ///
+    /// Large fleets run these steps as one task on rayon's pool, so the
+    /// calling loop itself runs on a pool thread and the other threads stay
+    /// busy stealing work between steps. Calling [`Engine::step`] from
+    /// outside the pool instead hands every step to the pool and waits for
+    /// it, waking sleeping threads each time (tens of µs per step, more on
+    /// virtual machines — at N = 10⁴ that halved the two-thread speed-up).
+    pub fn advance<O: Observer<P> + Send>(
+        &self,
+        w: &mut World<Pl::State, P>,
+        obs: &mut O,
+        steps: u64,
+    ) -> bool
+    where
+        Pl::State: Send,
+    {
+        let go = |w: &mut World<Pl::State, P>, obs: &mut O| (0..steps).all(|_| self.step(w, obs));
+        if self.parallel(w.slots.len()) {
+            rayon::scope(|_| go(w, obs))
+        } else {
+            go(w, obs)
+        }
+    }
+
     /// Runs to the end (or divergence) and summarises.
-    pub fn run<O: Observer<P>>(&self, w: &mut World<Pl::State, P>, obs: &mut O) -> Summary {
+    pub fn run<O: Observer<P> + Send>(&self, w: &mut World<Pl::State, P>, obs: &mut O) -> Summary
+    where
+        Pl::State: Send,
+    {
         self.run_with_progress(w, obs, u64::MAX, |_| {})
     }
 
-    /// Like [`Engine::run`], calling `progress(steps)` every `every` steps.
-    pub fn run_with_progress<O: Observer<P>>(
+    /// Like [`Engine::run`], calling `progress(steps)` every `every` steps
+    /// and at the end.
+    pub fn run_with_progress<O: Observer<P> + Send>(
         &self,
         w: &mut World<Pl::State, P>,
         obs: &mut O,
         every: u64,
         mut progress: impl FnMut(u64),
-    ) -> Summary {
+    ) -> Summary
+    where
+        Pl::State: Send,
+    {
+        let every = every.max(1);
         let started = Instant::now();
         let record_before = w.record_time;
-        while self.step(w, obs) {
-            if w.steps % every == 0 {
-                progress(w.steps);
-            }
+        while self.advance(w, obs, every - w.steps % every) {
+            progress(w.steps);
         }
         progress(w.steps);
         let wall = (started.elapsed().as_secs_f64() - (w.record_time - record_before)).max(1e-9);

@@ -29,7 +29,7 @@ pub use engine::{
     AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
 };
 pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary};
-pub use plant::{Actuation, Marine, Plant, PointMass1, PointMass2};
+pub use plant::{Actuation, Marine, Plant, PlantState, PointMass1, PointMass2, VesselState};
 
 /// Why a simulation cannot be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

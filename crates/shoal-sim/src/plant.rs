@@ -13,8 +13,8 @@
 
 use crate::SimError;
 use shoal_consensus::LawKind;
-use shoal_hydro::control::{velocity_loop, ComputedTorque};
-use shoal_hydro::kinematics::rotation;
+use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand};
+use shoal_hydro::kinematics::Trig;
 use shoal_hydro::{Hydrodynamics, SingleIntegrator, Vehicle, Vessel};
 
 /// Arithmetic RK4 needs on a state.
@@ -33,6 +33,93 @@ impl<const N: usize> StateVec for [f64; N] {
     #[inline]
     fn is_finite(&self) -> bool {
         self.iter().all(|v| v.is_finite())
+    }
+}
+
+/// What the engine needs of a plant state besides copying it.
+pub trait PlantState: Copy + Send + Sync + std::fmt::Debug + Default {
+    /// Whether every component is finite.
+    fn is_finite(&self) -> bool;
+}
+
+impl PlantState for [f64; 4] {
+    #[inline]
+    fn is_finite(&self) -> bool {
+        StateVec::is_finite(self)
+    }
+}
+
+/// A vessel's state `[x, y, ψ, u, v, r]` with `sin ψ`, `cos ψ` alongside:
+/// the computed torque, the first RK4 stage, the pose and the broadcast all
+/// need them.
+///
+/// A step advances the trig by the step's heading increment
+/// ([`Trig::advanced`], a few multiplications) and recomputes it exactly
+/// with libm every [`VesselState::RESYNC_STEPS`] steps, so it agrees with
+/// [`Trig::of`]`(ψ)` to rounding drift over at most that many steps (below
+/// `1e-13`; tested) and is exact right after [`VesselState::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VesselState {
+    x: [f64; 6],
+    trig: Trig,
+    /// Forces applied over the step that led here (N, N, N·m).
+    tau: [f64; 3],
+    /// Steps since the trig was last computed by libm.
+    age: u32,
+}
+
+impl VesselState {
+    /// Steps between exact recomputations of the heading's trig.
+    pub const RESYNC_STEPS: u32 = 32;
+
+    /// The state `[x, y, ψ, u, v, r]` with its heading's trig.
+    #[inline]
+    pub fn new(x: [f64; 6]) -> Self {
+        Self {
+            x,
+            trig: Trig::of(x[2]),
+            tau: [0.0; 3],
+            age: 0,
+        }
+    }
+    /// The state after a step from `self` to coordinates `x` under `tau`.
+    #[inline]
+    fn stepped(&self, x: [f64; 6], tau: [f64; 3]) -> Self {
+        if self.age + 1 >= Self::RESYNC_STEPS {
+            return Self {
+                tau,
+                ..Self::new(x)
+            };
+        }
+        Self {
+            x,
+            trig: self.trig.advanced(x[2] - self.x[2]),
+            tau,
+            age: self.age + 1,
+        }
+    }
+    /// `[x, y, ψ, u, v, r]`.
+    #[inline]
+    pub fn coords(&self) -> &[f64; 6] {
+        &self.x
+    }
+    /// `sin ψ`, `cos ψ`.
+    #[inline]
+    pub fn trig(&self) -> Trig {
+        self.trig
+    }
+}
+
+impl Default for VesselState {
+    fn default() -> Self {
+        Self::new([0.0; 6])
+    }
+}
+
+impl PlantState for VesselState {
+    #[inline]
+    fn is_finite(&self) -> bool {
+        StateVec::is_finite(&self.x)
     }
 }
 
@@ -58,20 +145,23 @@ pub struct Actuation {
     pub effort: f64,
     /// Whether the actuators saturated.
     pub saturated: bool,
-    /// Applied body forces `[τ_u, τ_v, τ_r]` (vessels; zero otherwise).
-    pub force: [f64; 3],
 }
 
 /// A plant driven by `P`-dimensional consensus commands.
 pub trait Plant<const P: usize>: Sync {
     /// Plant state.
-    type State: StateVec + Default;
+    type State: PlantState;
     /// Checks that the plant can take this law's commands.
     fn accepts(&self, law: LawKind) -> Result<(), SimError>;
     /// Plant state at earth-frame pose `η` and velocity `η̇`.
     fn state_at(&self, pos: [f64; P], vel: [f64; P]) -> Self::State;
     /// Earth-frame pose `η` and velocity `η̇`.
     fn pose(&self, s: &Self::State) -> ([f64; P], [f64; P]);
+    /// Body forces `[τ_u, τ_v, τ_r]` applied over the step that led to `s`
+    /// (vessels; zero for point masses, which have none).
+    fn force(&self, _s: &Self::State) -> [f64; 3] {
+        [0.0; 3]
+    }
     /// Advances one step `dt` under the held command (a velocity for
     /// first-order laws, an acceleration otherwise).
     fn step(
@@ -82,6 +172,25 @@ pub trait Plant<const P: usize>: Sync {
         dt: f64,
         current: [f64; 2],
     ) -> (Self::State, Actuation);
+
+    /// Two independent [`Plant::step`]s. Must equal two calls to `step` bit
+    /// for bit; plants whose step is one long chain of dependent operations
+    /// (vessels: computed torque, then four RK4 stages) override it to
+    /// interleave the two chains, which the processor then overlaps.
+    #[inline]
+    fn step_pair(
+        &self,
+        s: [&Self::State; 2],
+        cmd: [&[f64; P]; 2],
+        first_order: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> [(Self::State, Actuation); 2] {
+        [
+            self.step(s[0], cmd[0], first_order, dt, current),
+            self.step(s[1], cmd[1], first_order, dt, current),
+        ]
+    }
 }
 
 fn norm<const N: usize>(v: &[f64; N]) -> f64 {
@@ -206,47 +315,83 @@ pub struct Marine<H: Hydrodynamics> {
 }
 
 impl<H: Hydrodynamics> Plant<3> for Marine<H> {
-    type State = [f64; 6];
+    type State = VesselState;
     fn accepts(&self, _law: LawKind) -> Result<(), SimError> {
         Ok(())
     }
-    fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> [f64; 6] {
-        let nu = rotation(pos[2]).transpose() * nalgebra::Vector3::from(vel);
-        [pos[0], pos[1], pos[2], nu[0], nu[1], nu[2]]
+    fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> VesselState {
+        let [u, v] = Trig::of(pos[2]).to_body([vel[0], vel[1]]);
+        VesselState::new([pos[0], pos[1], pos[2], u, v, vel[2]])
     }
     #[inline]
-    fn pose(&self, s: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
-        let (sn, cs) = s[2].sin_cos();
-        (
-            [s[0], s[1], s[2]],
-            [cs * s[3] - sn * s[4], sn * s[3] + cs * s[4], s[5]],
-        )
+    fn pose(&self, s: &VesselState) -> ([f64; 3], [f64; 3]) {
+        let x = &s.x;
+        let [xd, yd] = s.trig.to_earth([x[3], x[4]]);
+        ([x[0], x[1], x[2]], [xd, yd, x[5]])
+    }
+    fn force(&self, s: &VesselState) -> [f64; 3] {
+        s.tau
     }
     #[inline]
     fn step(
         &self,
-        s: &[f64; 6],
+        s: &VesselState,
         cmd: &[f64; 3],
         first: bool,
         dt: f64,
         current: [f64; 2],
-    ) -> ([f64; 6], Actuation) {
+    ) -> (VesselState, Actuation) {
+        let f = self.forces(s, cmd, first);
+        let next = self.plant.rk4_at(&s.x, s.trig, &f.tau, dt, current);
+        (s.stepped(next, f.tau), actuation(&f))
+    }
+    #[inline]
+    fn step_pair(
+        &self,
+        s: [&VesselState; 2],
+        cmd: [&[f64; 3]; 2],
+        first: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> [(VesselState, Actuation); 2] {
+        let f = [
+            self.forces(s[0], cmd[0], first),
+            self.forces(s[1], cmd[1], first),
+        ];
+        let next = self.plant.rk4_at_pair(
+            [&s[0].x, &s[1].x],
+            [s[0].trig, s[1].trig],
+            [&f[0].tau, &f[1].tau],
+            dt,
+            current,
+        );
+        [
+            (s[0].stepped(next[0], f[0].tau), actuation(&f[0])),
+            (s[1].stepped(next[1], f[1].tau), actuation(&f[1])),
+        ]
+    }
+}
+
+impl<H: Hydrodynamics> Marine<H> {
+    /// The computed torque for a held command (through the velocity loop
+    /// for first-order laws).
+    #[inline(always)]
+    fn forces(&self, s: &VesselState, cmd: &[f64; 3], first: bool) -> ForceCommand {
         let a = if first {
             let (_, eta_dot) = self.pose(s);
             velocity_loop(self.k_v, *cmd, eta_dot)
         } else {
             *cmd
         };
-        let f = self.controller.forces(s, a);
-        let next = rk4(&self.plant, s, &f.tau, dt, current);
-        (
-            next,
-            Actuation {
-                effort: norm(&f.tau),
-                saturated: f.saturated,
-                force: f.tau,
-            },
-        )
+        self.controller.forces_at(&s.x, s.trig, a)
+    }
+}
+
+#[inline(always)]
+fn actuation(f: &ForceCommand) -> Actuation {
+    Actuation {
+        effort: norm(&f.tau),
+        saturated: f.saturated,
     }
 }
 
@@ -306,5 +451,73 @@ mod tests {
         for k in 0..3 {
             assert!((vel[k] - [1.5, -0.4, 0.1][k]).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn marine_step_is_computed_torque_then_rk4_and_keeps_its_trig() {
+        let p = shoal_hydro::InfanteParams::default();
+        let m = Marine {
+            plant: Vessel::new(p).unwrap(),
+            controller: ComputedTorque::new(
+                p,
+                shoal_hydro::InfanteParams::default_limits(),
+                [0.1, 0.0],
+            )
+            .unwrap(),
+            k_v: 1.0,
+        };
+        let mut s = m.state_at([0.0, 0.0, 0.3], [2.0, 0.5, 0.2]);
+        let mut x = *s.coords();
+        let (cmd, cur, dt) = ([0.05, -0.02, 0.01], [0.15, -0.05], 0.02);
+        for _ in 0..500 {
+            s = m.step(&s, &cmd, false, dt, cur).0;
+            // The same arithmetic from the plain pieces: libm trig, generic RK4.
+            let tau = m.controller.forces(&x, cmd).tau;
+            x = rk4(&m.plant, &x, &tau, dt, cur);
+            let exact = Trig::of(s.coords()[2]);
+            assert!((s.trig().sin - exact.sin).abs() < 1e-13);
+            assert!((s.trig().cos - exact.cos).abs() < 1e-13);
+            // Paired with another vessel, each gets exactly its own step.
+            let other = m.state_at([5.0, 1.0, -1.0], [0.3, 1.0, -0.1]);
+            let [(a, fa), (b, fb)] =
+                m.step_pair([&s, &other], [&cmd, &[0.0, 0.01, 0.0]], false, dt, cur);
+            assert_eq!((a, fa), m.step(&s, &cmd, false, dt, cur));
+            assert_eq!((b, fb), m.step(&other, &[0.0, 0.01, 0.0], false, dt, cur));
+        }
+        for k in 0..6 {
+            assert!(
+                (s.coords()[k] - x[k]).abs() < 1e-9 * (1.0 + x[k].abs()),
+                "{s:?} vs {x:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn carried_trig_stays_within_rounding_of_libm() {
+        // Spinning at about 1 rad/s for 10⁵ steps: the carried trig never
+        // strays from libm's by more than the documented 1e-13, and is exact
+        // at every resynchronisation.
+        let p = shoal_hydro::InfanteParams::default();
+        let m = Marine {
+            plant: Vessel::new(p).unwrap(),
+            controller: ComputedTorque::new(p, shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2])
+                .unwrap(),
+            k_v: 1.0,
+        };
+        let mut s = m.state_at([0.0, 0.0, 0.0], [1.0, 0.0, 1.0]);
+        let mut worst: f64 = 0.0;
+        for k in 1..=100_000u32 {
+            s = m.step(&s, &[0.0, 0.0, 0.0], false, 0.01, [0.0; 2]).0;
+            let exact = Trig::of(s.coords()[2]);
+            let dev = (s.trig().sin - exact.sin)
+                .abs()
+                .max((s.trig().cos - exact.cos).abs());
+            worst = worst.max(dev);
+            if k % VesselState::RESYNC_STEPS == 0 {
+                assert_eq!(s.trig(), exact);
+            }
+        }
+        assert!(s.coords()[5] > 0.5, "still turning: {s:?}");
+        assert!(worst < 1e-13, "{worst:e}");
     }
 }
