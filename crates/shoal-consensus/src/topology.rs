@@ -61,7 +61,20 @@ pub struct RadiusNeighbours {
     row_ptr: Vec<usize>,
     col: Vec<u32>,
     leader_link: Vec<bool>,
+    /// Per-task rows of a parallel update, kept to be reused.
+    parts: Vec<RowsPart>,
 }
+
+/// The rows of followers `[k·ROWS_PER_TASK, (k+1)·ROWS_PER_TASK)`, built by
+/// one rayon task in [`RadiusNeighbours::update_with`].
+#[derive(Debug, Clone, Default)]
+struct RowsPart {
+    col: Vec<u32>,
+    len: Vec<u32>,
+}
+
+/// Followers per rayon task when neighbour rows are built in parallel.
+const ROWS_PER_TASK: usize = 1024;
 
 impl RadiusNeighbours {
     /// Sensing radius `R` (m) and weights `b`, `b_0` (> 0).
@@ -74,6 +87,7 @@ impl RadiusNeighbours {
             row_ptr: vec![0],
             col: Vec::new(),
             leader_link: Vec::new(),
+            parts: Vec::new(),
         }
     }
 
@@ -84,25 +98,68 @@ impl RadiusNeighbours {
 
     /// Recomputes `N_i` for every follower from planar positions.
     pub fn update(&mut self, positions: &[[f64; 2]], leader: [f64; 2]) {
+        self.update_with(positions, leader, false);
+    }
+
+    /// [`RadiusNeighbours::update`], building the rows on rayon's threads
+    /// when `parallel` (in tasks of 1024 followers whose rows are then
+    /// concatenated in order, so the result is the same either way). The
+    /// grid itself is rebuilt on the calling thread.
+    pub fn update_with(&mut self, positions: &[[f64; 2]], leader: [f64; 2], parallel: bool) {
+        use rayon::prelude::*;
         let n = positions.len();
         self.grid.rebuild(positions, self.radius);
+        let r2 = self.radius * self.radius;
+        self.leader_link.clear();
+        self.leader_link.extend(
+            positions
+                .iter()
+                .map(|p| (p[0] - leader[0]).powi(2) + (p[1] - leader[1]).powi(2) < r2),
+        );
+        let (grid, radius) = (&self.grid, self.radius);
+        // Row i: the neighbours of follower i, sorted.
+        let row = |i: usize, col: &mut Vec<u32>| {
+            let start = col.len();
+            grid.for_each_within(positions, positions[i], radius, |j, _| {
+                if j != i {
+                    col.push(j as u32);
+                }
+            });
+            col[start..].sort_unstable();
+        };
         self.row_ptr.clear();
         self.row_ptr.push(0);
+        if !parallel {
+            self.col.clear();
+            for i in 0..n {
+                row(i, &mut self.col);
+                self.row_ptr.push(self.col.len());
+            }
+            return;
+        }
+        let tasks = n.div_ceil(ROWS_PER_TASK);
+        if self.parts.len() < tasks {
+            self.parts.resize_with(tasks, RowsPart::default);
+        }
+        self.parts[..tasks]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, part)| {
+                part.col.clear();
+                part.len.clear();
+                for i in k * ROWS_PER_TASK..((k + 1) * ROWS_PER_TASK).min(n) {
+                    let before = part.col.len();
+                    row(i, &mut part.col);
+                    part.len.push((part.col.len() - before) as u32);
+                }
+            });
         self.col.clear();
-        self.leader_link.clear();
-        let r2 = self.radius * self.radius;
-        for (i, &p) in positions.iter().enumerate() {
-            let start = self.col.len();
-            self.grid
-                .for_each_within(positions, p, self.radius, |j, _| {
-                    if j != i {
-                        self.col.push(j as u32);
-                    }
-                });
-            self.col[start..].sort_unstable();
-            self.row_ptr.push(self.col.len());
-            let d2 = (p[0] - leader[0]).powi(2) + (p[1] - leader[1]).powi(2);
-            self.leader_link.push(d2 < r2);
+        for part in &self.parts[..tasks] {
+            self.col.extend_from_slice(&part.col);
+            for &l in &part.len {
+                let last = self.row_ptr[self.row_ptr.len() - 1];
+                self.row_ptr.push(last + l as usize);
+            }
         }
         debug_assert_eq!(self.row_ptr.len(), n + 1);
     }
@@ -336,6 +393,28 @@ mod tests {
         assert_eq!(g, want);
         assert_eq!(g.leader()[0], 2.0);
         assert_eq!(g.leader()[39], 0.0);
+    }
+
+    #[test]
+    fn parallel_rows_equal_serial_rows() {
+        // 5 000 scattered followers: several rayon tasks, uneven rows.
+        let pts: Vec<[f64; 2]> = (0..5000u64)
+            .map(|k| {
+                let h = k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                [(h % 1000) as f64 * 0.7, ((h >> 20) % 1000) as f64 * 0.7]
+            })
+            .collect();
+        let mut serial = RadiusNeighbours::new(9.0, 1.0, 2.0);
+        serial.update(&pts, [350.0, 350.0]);
+        let mut par = RadiusNeighbours::new(9.0, 1.0, 2.0);
+        for _ in 0..2 {
+            // Twice: the second update reuses the per-task buffers.
+            par.update_with(&pts, [350.0, 350.0], true);
+            assert_eq!(par.row_ptr, serial.row_ptr);
+            assert_eq!(par.col, serial.col);
+            assert_eq!(par.leader_link, serial.leader_link);
+        }
+        assert!(serial.link_count() > 5000, "{}", serial.link_count());
     }
 
     #[test]

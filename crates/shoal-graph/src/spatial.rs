@@ -1,8 +1,11 @@
 //! Uniform-grid spatial hashing for radius neighbourhoods in the plane.
 //!
-//! Points are binned into square cells of side `cell`; cell coordinates are
-//! hashed into a table of about `2n` buckets (a counting sort, no per-cell
-//! allocation), so memory is O(n) however far apart the points are. A radius
+//! Points are binned into square cells of side `cell` by a counting sort
+//! (no per-cell allocation). When the cells span a box of at most about
+//! `4n` cells the buckets are the cells themselves, row-major, so a query's
+//! neighbouring cells are neighbours in memory; otherwise cell coordinates
+//! are hashed into a table of about `2n` buckets, so memory is O(n) however
+//! far apart the points are. A radius
 //! query visits the `(2k+1)²` cells around the query point, `k = ⌈r/cell⌉`,
 //! and filters by distance: O(1) per query for bounded density, O(n) to
 //! build. [`SpatialGrid::rebuild`] reuses its buffers, so rebuilding every
@@ -17,9 +20,56 @@
 pub struct SpatialGrid {
     cell: f64,
     mask: usize,
+    /// Dense layout: when the finite points' cells span a box of at most
+    /// about `4n` cells, bucket `b` is exactly cell `(min + b mod w, b / w)`
+    /// in row-major order (so neighbouring cells are neighbours in memory);
+    /// otherwise buckets are hashed.
+    dense: Option<DenseBox>,
     start: Vec<u32>,
-    items: Vec<u32>,
+    /// The points in bucket order, each with its cell and position copied
+    /// in, so that a query reads its buckets contiguously instead of
+    /// chasing point indices across memory.
+    entries: Vec<Entry>,
+    /// Scratch: each point's cell, by point index.
     cells: Vec<(i64, i64)>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct DenseBox {
+    min: (i64, i64),
+    width: i64,
+    height: i64,
+}
+
+impl DenseBox {
+    /// The bucket of cell `c`, `None` outside the box. (Differences wrap
+    /// into huge unsigned values when `c` is left of or below the box.)
+    #[inline]
+    fn bucket(&self, c: (i64, i64)) -> Option<usize> {
+        let x = c.0.wrapping_sub(self.min.0) as u64;
+        let y = c.1.wrapping_sub(self.min.1) as u64;
+        (x < self.width as u64 && y < self.height as u64)
+            .then(|| (y * self.width as u64 + x) as usize)
+    }
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Entry {
+    cell: (i64, i64),
+    pos: [f64; 2],
+    index: u32,
+}
+
+/// `⌊x⌋` as an integer without a libm call (baseline x86-64 has no
+/// rounding instruction); saturates like `x.floor() as i64`.
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t - 1
+    } else {
+        t
+    }
 }
 
 fn hash(cx: i64, cy: i64) -> u64 {
@@ -40,15 +90,19 @@ impl SpatialGrid {
         self.cell
     }
 
+    #[inline]
     fn cell_of(&self, p: [f64; 2]) -> (i64, i64) {
-        (
-            (p[0] / self.cell).floor() as i64,
-            (p[1] / self.cell).floor() as i64,
-        )
+        (floor_i64(p[0] / self.cell), floor_i64(p[1] / self.cell))
     }
 
+    /// The bucket of any cell: in the dense layout, cells outside the box
+    /// (only the far cell of non-finite points) share the last bucket.
+    #[inline]
     fn bucket(&self, c: (i64, i64)) -> usize {
-        (hash(c.0, c.1) as usize) & self.mask
+        match &self.dense {
+            Some(d) => d.bucket(c).unwrap_or((d.width * d.height) as usize),
+            None => (hash(c.0, c.1) as usize) & self.mask,
+        }
     }
 
     /// Bins `points` into cells of side `cell` (> 0, finite). Non-finite
@@ -59,16 +113,37 @@ impl SpatialGrid {
             "grid cell must be finite and > 0"
         );
         self.cell = cell;
-        let table = (2 * points.len().max(1)).next_power_of_two();
-        self.mask = table - 1;
         self.cells.clear();
         self.cells.extend(points.iter().map(|&p| {
             if p[0].is_finite() && p[1].is_finite() {
-                ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64)
+                (floor_i64(p[0] / cell), floor_i64(p[1] / cell))
             } else {
                 (i64::MAX, i64::MAX)
             }
         }));
+        let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
+        for (c, p) in self.cells.iter().zip(points) {
+            if p[0].is_finite() && p[1].is_finite() {
+                lo = (lo.0.min(c.0), lo.1.min(c.1));
+                hi = (hi.0.max(c.0), hi.1.max(c.1));
+            }
+        }
+        let span = |a: i64, b: i64| (b as i128 - a as i128 + 1).max(1);
+        let area = span(lo.0, hi.0) * span(lo.1, hi.1);
+        let table = if lo.0 <= hi.0 && area <= 4 * points.len() as i128 + 64 {
+            let d = DenseBox {
+                min: lo,
+                width: span(lo.0, hi.0) as i64,
+                height: span(lo.1, hi.1) as i64,
+            };
+            self.dense = Some(d);
+            (d.width * d.height) as usize + 1
+        } else {
+            self.dense = None;
+            let table = (2 * points.len().max(1)).next_power_of_two();
+            self.mask = table - 1;
+            table
+        };
         self.start.clear();
         self.start.resize(table + 1, 0);
         for &c in &self.cells {
@@ -78,13 +153,17 @@ impl SpatialGrid {
         for b in 0..table {
             self.start[b + 1] += self.start[b];
         }
-        self.items.clear();
-        self.items.resize(points.len(), 0);
+        self.entries.clear();
+        self.entries.resize(points.len(), Entry::default());
         // Fill positions: reuse `start` shifted by one as the write cursor.
         for (i, &c) in self.cells.iter().enumerate() {
             let b = self.bucket(c);
             let slot = self.start[b] as usize;
-            self.items[slot] = i as u32;
+            self.entries[slot] = Entry {
+                cell: c,
+                pos: points[i],
+                index: i as u32,
+            };
             self.start[b] += 1;
         }
         // Undo the shift: start[b] now holds the end of bucket b.
@@ -111,19 +190,37 @@ impl SpatialGrid {
         let r2 = r * r;
         let k = (r / self.cell).ceil().max(1.0) as i64;
         let (cx, cy) = self.cell_of(q);
+        let mut visit = |e: &Entry| {
+            let p = e.pos;
+            let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+            if d2 < r2 {
+                f(e.index as usize, d2);
+            }
+        };
+        if let Some(d) = &self.dense {
+            // Each row of the (2k+1)² block is one contiguous run of buckets.
+            let x0 = cx.saturating_sub(k).max(d.min.0);
+            let x1 = cx.saturating_add(k).min(d.min.0 + d.width - 1);
+            if x0 > x1 {
+                return;
+            }
+            for dy in -k..=k {
+                let Some(b0) = d.bucket((x0, cy.saturating_add(dy))) else {
+                    continue;
+                };
+                let b1 = b0 + (x1 - x0) as usize;
+                let run = self.start[b0] as usize..self.start[b1 + 1] as usize;
+                self.entries[run].iter().for_each(&mut visit);
+            }
+            return;
+        }
         for dy in -k..=k {
             for dx in -k..=k {
                 let c = (cx + dx, cy + dy);
                 let b = self.bucket(c);
-                for &j in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
-                    let j = j as usize;
-                    if self.cells[j] != c {
-                        continue;
-                    }
-                    let p = points[j];
-                    let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
-                    if d2 < r2 {
-                        f(j, d2);
+                for e in &self.entries[self.start[b] as usize..self.start[b + 1] as usize] {
+                    if e.cell == c {
+                        visit(e);
                     }
                 }
             }
@@ -185,6 +282,26 @@ mod tests {
     }
 
     #[test]
+    fn integer_floor_matches_libm() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            -0.5,
+            2.999,
+            -2.999,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+        ];
+        xs.extend((0..2000).map(|k| (k as f64 - 1000.0) * 0.37));
+        for x in xs {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+    }
+
+    #[test]
     fn radius_query_matches_brute_force() {
         let mut pts = Vec::new();
         let mut s = 12345u64;
@@ -199,10 +316,30 @@ mod tests {
             let y = (s >> 11) as f64 / (1u64 << 53) as f64 * 100.0 - 50.0;
             pts.push([x, y]);
         }
+        // Non-finite points are binned apart and never reported.
+        pts.push([f64::NAN, 1.0]);
+        pts.push([f64::INFINITY, 0.0]);
         let mut g = SpatialGrid::new();
-        for (cell, r) in [(7.0, 7.0), (3.0, 7.0), (20.0, 5.0)] {
+        // Dense layouts (coarse cells) and hashed ones (cells of 1 and 0.5 m
+        // over a 100 m square: 10⁴ and 4·10⁴ cells for 500 points), queried
+        // inside, at the edge of and outside the points' box.
+        for (cell, r, dense) in [
+            (7.0, 7.0, true),
+            (3.0, 7.0, true),
+            (20.0, 5.0, true),
+            (1.0, 2.5, false),
+            (0.5, 3.0, false),
+        ] {
             g.rebuild(&pts, cell);
-            for q in [pts[0], pts[17], [0.0, 0.0], [49.0, -49.0]] {
+            assert_eq!(g.dense.is_some(), dense, "cell {cell}");
+            for q in [
+                pts[0],
+                pts[17],
+                [0.0, 0.0],
+                [49.0, -49.0],
+                [-52.0, 10.0],
+                [300.0, 300.0],
+            ] {
                 let mut got = Vec::new();
                 g.for_each_within(&pts, q, r, |j, _| got.push(j));
                 got.sort_unstable();

@@ -63,15 +63,16 @@ pub(crate) fn each_mut<T: Send>(
     }
 }
 
-/// Agents per rayon task in [`each_pair_mut2`] (even, so pairs never
-/// straddle two tasks).
-const CHUNK: usize = 512;
+/// Rayon tasks per thread in [`each_pair_mut2`]: enough to even out a
+/// thread that falls behind, few enough that scheduling costs nothing.
+const TASKS_PER_THREAD: usize = 8;
 
 /// Runs `two(i, [&mut a[i], &mut a[i+1]], [&mut b[i], &mut b[i+1]])` over
-/// consecutive pairs and `one(i, &mut a[i], &mut b[i])` on an odd last
-/// element, in parallel (tasks of [`CHUNK`] agents) if asked. Which agents
-/// end up paired depends on the chunking, so `two` must compute exactly
-/// what two calls of `one` would.
+/// the pairs `(0, 1), (2, 3), …` and `one(i, &mut a[i], &mut b[i])` on an
+/// odd last element, in parallel (contiguous tasks of an even size,
+/// [`TASKS_PER_THREAD`] per thread) if asked, so the pairs are the same
+/// whatever the thread count. `two` must compute exactly what two calls of
+/// `one` would.
 pub(crate) fn each_pair_mut2<A: Send, B: Send>(
     a: &mut [A],
     b: &mut [B],
@@ -94,10 +95,13 @@ pub(crate) fn each_pair_mut2<A: Send, B: Send>(
         }
     };
     if parallel {
-        a.par_chunks_mut(CHUNK)
-            .zip(b.par_chunks_mut(CHUNK))
+        // An even task size, so that pairs never straddle two tasks.
+        let tasks = TASKS_PER_THREAD * rayon::current_num_threads();
+        let chunk = (a.len().div_ceil(tasks).max(2) + 1) & !1;
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
             .enumerate()
-            .for_each(|(c, (x, y))| run(c * CHUNK, x, y));
+            .for_each(|(c, (x, y))| run(c * chunk, x, y));
     } else {
         run(0, a, b);
     }
@@ -746,7 +750,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         // 2. Topology.
         match &mut w.topology {
             TopologyState::Fixed(_) => {}
-            TopologyState::Radius(r) => r.update(&w.raw, leader.pos),
+            TopologyState::Radius(r) => r.update_with(&w.raw, leader.pos, par),
             TopologyState::Maintained(m) => {
                 m.update(&w.raw, leader.pos);
             }

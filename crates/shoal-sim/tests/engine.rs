@@ -261,6 +261,75 @@ fn results_do_not_depend_on_the_thread_count() {
     assert!(p.lost > 0 && p.delivered > 0);
 }
 
+/// A large INFANTE fleet on the fused hot path (vessels stepped in pairs,
+/// the odd one alone, the fleet split between threads).
+fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64) {
+    let n = 4099; // above the parallel threshold, and odd
+    let init: Vec<([f64; 3], [f64; 3])> = (0..n)
+        .map(|k| {
+            (
+                [k as f64 * 3.0, (k % 7) as f64, 0.1 * (k % 5) as f64],
+                [1.0, 0.0, 0.0],
+            )
+        })
+        .collect();
+    let p = InfanteParams::default();
+    let marine = Marine {
+        plant: Vessel::new(p).unwrap(),
+        controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
+        k_v: 0.5,
+    };
+    let cfg = SimConfig {
+        duration: 2.0,
+        dt: 0.01,
+        h: 0.01,
+        record_interval: 0.5,
+        parallel,
+        current: [0.1, -0.05],
+        ..SimConfig::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let e = Engine::new(
+            LawB {
+                alpha: 4.0,
+                beta: 0.12,
+                gamma: 0.03,
+                sign: SignFn::Exact,
+            },
+            marine,
+            Box::new(ConstantVelocity {
+                start: [0.0, 0.0],
+                vel: [1.5, 0.2],
+            }),
+            Formation::None,
+            TopologySpec::Fixed(generators::ring(n, 0.02, vec![0.04; n]).unwrap()),
+            cfg,
+        )
+        .unwrap();
+        let mut w = e.world(&init).unwrap();
+        let mut rec = Errors::default();
+        let mut s = e.run(&mut w, &mut rec);
+        s.wall_time_s = 0.0;
+        s.agent_steps_per_s = 0.0;
+        (s, rec.checksum)
+    })
+}
+
+#[test]
+fn paired_vessel_steps_do_not_depend_on_the_thread_count() {
+    let (a, ca) = vessel_fleet_run(1, true);
+    let (b, cb) = vessel_fleet_run(2, true);
+    let (c, cc) = vessel_fleet_run(2, false);
+    assert_eq!(a.outcome, Outcome::Completed);
+    assert_eq!(a.steps, 200);
+    assert_eq!((&a, ca), (&b, cb));
+    assert_eq!((&a, ca), (&c, cc));
+}
+
 #[test]
 fn packet_loss_and_delay_are_modelled() {
     let cfg = |channel| SimConfig {
