@@ -279,6 +279,8 @@ pub struct World<S, const P: usize> {
     slots: Vec<Slot<S, P>>,
     records: Vec<AgentRecord<P>>,
     points: Vec<[f64; 2]>,
+    /// Wall time (s) spent recording frames and evaluating `λ_min(M̂)`:
+    /// observation, not simulation, so left out of the loop's speed.
     record_time: f64,
     last_record_step: Option<u64>,
     msgs: Vec<Message<P>>,
@@ -902,6 +904,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 conn.fraction_positive_definite =
                     Some(w.pd_samples as f64 / (w.samples + 1) as f64);
                 if w.samples % self.config.connectivity_every == 0 {
+                    let started = Instant::now();
                     let lmin = if !pd {
                         0.0
                     } else {
@@ -922,6 +925,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                     conn.lambda_samples += 1;
                     conn.min_lambda_min = Some(conn.min_lambda_min.map_or(lmin, |m| m.min(lmin)));
                     w.last_lambda = Some(lmin);
+                    w.record_time += started.elapsed().as_secs_f64();
                 }
             }
             TopologyState::Maintained(m) => {

@@ -146,7 +146,8 @@ pub struct Summary {
     pub samples: u64,
     /// Simulated time reached (s).
     pub t_end: f64,
-    /// Wall time of the simulation loop alone (s).
+    /// Wall time of the simulation loop alone (s): without recording
+    /// frames and without the `λ_min(M̂)` evaluations of law S.
     pub wall_time_s: f64,
     /// Followers × steps / loop wall time.
     pub agent_steps_per_s: f64,
