@@ -232,35 +232,38 @@ impl<H: Hydrodynamics> Vessel<H> {
         };
         let d = |j: usize, s: &[f64; 6], t: Trig| self.derivative_at(s, t, tau[j], current);
         let half = 0.5 * dt;
+        // As in `rk4_at`: Taylor stage trig, checked once at the end.
         let k1 = [d(0, x[0], trig[0]), d(1, x[1], trig[1])];
+        let t2 = [
+            trig[0].advanced_small(half * k1[0][2]),
+            trig[1].advanced_small(half * k1[1][2]),
+        ];
         let k2 = [
-            d(
-                0,
-                &at(x[0], &k1[0], half),
-                trig[0].advanced(half * k1[0][2]),
-            ),
-            d(
-                1,
-                &at(x[1], &k1[1], half),
-                trig[1].advanced(half * k1[1][2]),
-            ),
+            d(0, &at(x[0], &k1[0], half), t2[0].0),
+            d(1, &at(x[1], &k1[1], half), t2[1].0),
+        ];
+        let t3 = [
+            trig[0].advanced_small(half * k2[0][2]),
+            trig[1].advanced_small(half * k2[1][2]),
         ];
         let k3 = [
-            d(
-                0,
-                &at(x[0], &k2[0], half),
-                trig[0].advanced(half * k2[0][2]),
-            ),
-            d(
-                1,
-                &at(x[1], &k2[1], half),
-                trig[1].advanced(half * k2[1][2]),
-            ),
+            d(0, &at(x[0], &k2[0], half), t3[0].0),
+            d(1, &at(x[1], &k2[1], half), t3[1].0),
+        ];
+        let t4 = [
+            trig[0].advanced_small(dt * k3[0][2]),
+            trig[1].advanced_small(dt * k3[1][2]),
         ];
         let k4 = [
-            d(0, &at(x[0], &k3[0], dt), trig[0].advanced(dt * k3[0][2])),
-            d(1, &at(x[1], &k3[1], dt), trig[1].advanced(dt * k3[1][2])),
+            d(0, &at(x[0], &k3[0], dt), t4[0].0),
+            d(1, &at(x[1], &k3[1], dt), t4[1].0),
         ];
+        if !(t2[0].1 & t2[1].1 & t3[0].1 & t3[1].1 & t4[0].1 & t4[1].1) {
+            return [
+                self.rk4_at(x[0], trig[0], tau[0], dt, current),
+                self.rk4_at(x[1], trig[1], tau[1], dt, current),
+            ];
+        }
         let w = dt / 6.0;
         [
             rk4_combine(x[0], &k1[0], &k2[0], &k3[0], &k4[0], w),
