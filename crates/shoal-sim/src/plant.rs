@@ -10,6 +10,9 @@
 //!
 //! The inner loops (velocity loop, computed torque) run at `dt` from the
 //! vehicle's own state, holding the consensus command between samples.
+//! Vessels carry their heading's sine and cosine in [`VesselState`], so a
+//! step needs no libm call in the common case (see [`Trig`]), and
+//! [`Plant::step_pair`] steps two of them side by side.
 
 use crate::SimError;
 use shoal_consensus::LawKind;

@@ -453,3 +453,37 @@ fn divergence_stops_the_run_without_non_finite_output() {
     assert!(rec.all_finite, "a recorded frame held a non-finite value");
     assert!(s.overall.rms_error.is_finite() || s.overall.rms_error.is_infinite());
 }
+
+#[test]
+fn advance_takes_the_steps_asked_and_stops_at_the_end() {
+    let e = Engine::new(
+        ring_law_b(),
+        PointMass2::default(),
+        Box::new(ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [1.0, 0.0],
+        }),
+        Formation::None,
+        TopologySpec::Fixed(ring()),
+        SimConfig {
+            duration: 1.0,
+            dt: 0.01,
+            h: 0.05,
+            ..SimConfig::default()
+        },
+    )
+    .unwrap();
+    let init: Vec<([f64; 2], [f64; 2])> = (0..5).map(|k| ([k as f64, 0.0], [0.0, 0.0])).collect();
+    let mut w = e.world(&init).unwrap();
+    assert!(e.advance(&mut w, &mut (), 37));
+    assert_eq!(w.steps(), 37);
+    assert!(!e.advance(&mut w, &mut (), 1000));
+    assert_eq!(w.steps(), e.total_steps());
+    assert!(!e.advance(&mut w, &mut (), 5));
+    assert_eq!(w.steps(), 100);
+    // The same as stepping one by one.
+    let mut v = e.world(&init).unwrap();
+    while e.step(&mut v, &mut ()) {}
+    let (a, b) = (e.summary(&w, 1.0), e.summary(&v, 1.0));
+    assert_eq!(a, b);
+}
