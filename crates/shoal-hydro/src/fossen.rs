@@ -159,6 +159,51 @@ impl<H: Hydrodynamics> Vessel<H> {
         [xd, yd, r, nd[0], nd[1], nd[2]]
     }
 
+    /// One RK4 stage: the derivative at `x + c·k`, whose heading's trig is
+    /// `trig` advanced by `c·k_ψ`, with whether that increment was in the
+    /// Taylor range (always `true` when `TAYLOR_ONLY` is off: libm then
+    /// takes the large increments).
+    #[inline(always)]
+    fn stage<const TAYLOR_ONLY: bool>(
+        &self,
+        x: &[f64; 6],
+        k: &[f64; 6],
+        c: f64,
+        trig: Trig,
+        tau: &[f64; 3],
+        current: [f64; 2],
+    ) -> ([f64; 6], bool) {
+        let (t, ok) = if TAYLOR_ONLY {
+            trig.advanced_small(c * k[2])
+        } else {
+            (trig.advanced(c * k[2]), true)
+        };
+        let s = std::array::from_fn(|i| x[i] + c * k[i]);
+        (self.derivative_at(&s, t, tau, current), ok)
+    }
+
+    /// The four stages and the update, with whether every stage stayed in
+    /// the Taylor range.
+    #[inline(always)]
+    fn rk4_stages<const TAYLOR_ONLY: bool>(
+        &self,
+        x: &[f64; 6],
+        trig: Trig,
+        tau: &[f64; 3],
+        dt: f64,
+        current: [f64; 2],
+    ) -> ([f64; 6], bool) {
+        let half = 0.5 * dt;
+        let k1 = self.derivative_at(x, trig, tau, current);
+        let (k2, ok2) = self.stage::<TAYLOR_ONLY>(x, &k1, half, trig, tau, current);
+        let (k3, ok3) = self.stage::<TAYLOR_ONLY>(x, &k2, half, trig, tau, current);
+        let (k4, ok4) = self.stage::<TAYLOR_ONLY>(x, &k3, dt, trig, tau, current);
+        (
+            rk4_combine(x, &k1, &k2, &k3, &k4, dt / 6.0),
+            ok2 & ok3 & ok4,
+        )
+    }
+
     /// One classical RK4 step of length `dt` with `τ` held, from state `x`
     /// whose heading has trig `trig`. The stage headings' trig comes from
     /// [`Trig::advanced`] (no libm call for ordinary steps), so this is the
@@ -177,19 +222,10 @@ impl<H: Hydrodynamics> Vessel<H> {
         // checks afterwards that all three increments were in its range; a
         // step that turned too far is redone with libm (out of line, so the
         // rarely taken call does not cost the common path register spills).
-        let at = |k: &[f64; 6], c: f64| -> [f64; 6] { std::array::from_fn(|i| x[i] + c * k[i]) };
-        let half = 0.5 * dt;
-        let k1 = self.derivative_at(x, trig, tau, current);
-        let (t2, ok2) = trig.advanced_small(half * k1[2]);
-        let k2 = self.derivative_at(&at(&k1, half), t2, tau, current);
-        let (t3, ok3) = trig.advanced_small(half * k2[2]);
-        let k3 = self.derivative_at(&at(&k2, half), t3, tau, current);
-        let (t4, ok4) = trig.advanced_small(dt * k3[2]);
-        let k4 = self.derivative_at(&at(&k3, dt), t4, tau, current);
-        if !(ok2 & ok3 & ok4) {
-            return self.rk4_large_turn(x, trig, tau, dt, current);
+        match self.rk4_stages::<true>(x, trig, tau, dt, current) {
+            (next, true) => next,
+            _ => self.rk4_large_turn(x, trig, tau, dt, current),
         }
-        rk4_combine(x, &k1, &k2, &k3, &k4, dt / 6.0)
     }
 
     /// [`Vessel::rk4_at`] when a stage turns the heading by more than the
@@ -204,13 +240,7 @@ impl<H: Hydrodynamics> Vessel<H> {
         dt: f64,
         current: [f64; 2],
     ) -> [f64; 6] {
-        let at = |k: &[f64; 6], c: f64| -> [f64; 6] { std::array::from_fn(|i| x[i] + c * k[i]) };
-        let half = 0.5 * dt;
-        let k1 = self.derivative_at(x, trig, tau, current);
-        let k2 = self.derivative_at(&at(&k1, half), trig.advanced(half * k1[2]), tau, current);
-        let k3 = self.derivative_at(&at(&k2, half), trig.advanced(half * k2[2]), tau, current);
-        let k4 = self.derivative_at(&at(&k3, dt), trig.advanced(dt * k3[2]), tau, current);
-        rk4_combine(x, &k1, &k2, &k3, &k4, dt / 6.0)
+        self.rk4_stages::<false>(x, trig, tau, dt, current).0
     }
 
     /// [`Vessel::rk4_at`] for two independent vehicles at once, each stage
@@ -227,38 +257,18 @@ impl<H: Hydrodynamics> Vessel<H> {
         dt: f64,
         current: [f64; 2],
     ) -> [[f64; 6]; 2] {
-        let at = |x: &[f64; 6], k: &[f64; 6], c: f64| -> [f64; 6] {
-            std::array::from_fn(|i| x[i] + c * k[i])
-        };
-        let d = |j: usize, s: &[f64; 6], t: Trig| self.derivative_at(s, t, tau[j], current);
         let half = 0.5 * dt;
-        // As in `rk4_at`: Taylor stage trig, checked once at the end.
-        let k1 = [d(0, x[0], trig[0]), d(1, x[1], trig[1])];
-        let t2 = [
-            trig[0].advanced_small(half * k1[0][2]),
-            trig[1].advanced_small(half * k1[1][2]),
+        let st = |j: usize, k: &[f64; 6], c: f64| {
+            self.stage::<true>(x[j], k, c, trig[j], tau[j], current)
+        };
+        let k1 = [
+            self.derivative_at(x[0], trig[0], tau[0], current),
+            self.derivative_at(x[1], trig[1], tau[1], current),
         ];
-        let k2 = [
-            d(0, &at(x[0], &k1[0], half), t2[0].0),
-            d(1, &at(x[1], &k1[1], half), t2[1].0),
-        ];
-        let t3 = [
-            trig[0].advanced_small(half * k2[0][2]),
-            trig[1].advanced_small(half * k2[1][2]),
-        ];
-        let k3 = [
-            d(0, &at(x[0], &k2[0], half), t3[0].0),
-            d(1, &at(x[1], &k2[1], half), t3[1].0),
-        ];
-        let t4 = [
-            trig[0].advanced_small(dt * k3[0][2]),
-            trig[1].advanced_small(dt * k3[1][2]),
-        ];
-        let k4 = [
-            d(0, &at(x[0], &k3[0], dt), t4[0].0),
-            d(1, &at(x[1], &k3[1], dt), t4[1].0),
-        ];
-        if !(t2[0].1 & t2[1].1 & t3[0].1 & t3[1].1 & t4[0].1 & t4[1].1) {
+        let [(k2a, ok2a), (k2b, ok2b)] = [st(0, &k1[0], half), st(1, &k1[1], half)];
+        let [(k3a, ok3a), (k3b, ok3b)] = [st(0, &k2a, half), st(1, &k2b, half)];
+        let [(k4a, ok4a), (k4b, ok4b)] = [st(0, &k3a, dt), st(1, &k3b, dt)];
+        if !(ok2a & ok2b & ok3a & ok3b & ok4a & ok4b) {
             return [
                 self.rk4_at(x[0], trig[0], tau[0], dt, current),
                 self.rk4_at(x[1], trig[1], tau[1], dt, current),
@@ -266,8 +276,8 @@ impl<H: Hydrodynamics> Vessel<H> {
         }
         let w = dt / 6.0;
         [
-            rk4_combine(x[0], &k1[0], &k2[0], &k3[0], &k4[0], w),
-            rk4_combine(x[1], &k1[1], &k2[1], &k3[1], &k4[1], w),
+            rk4_combine(x[0], &k1[0], &k2a, &k3a, &k4a, w),
+            rk4_combine(x[1], &k1[1], &k2b, &k3b, &k4b, w),
         ]
     }
 }
