@@ -1,11 +1,12 @@
 //! Vehicles, channel, determinism and divergence reporting.
 
 use shoal_consensus::trajectory::{Circle, ConstantVelocity, Sinusoid};
-use shoal_consensus::{Formation, LawB, LawS, SignFn};
+use shoal_consensus::{Formation, Law, LawB, LawS, SignFn};
 use shoal_graph::generators;
 use shoal_hydro::{ActuatorLimits, ComputedTorque, InfanteParams, Vessel};
 use shoal_sim::{
-    ChannelConfig, Engine, Frame, Marine, Observer, Outcome, PointMass2, SimConfig, TopologySpec,
+    ChannelConfig, Engine, Frame, Marine, Observer, Outcome, Plant, PointMass2, SimConfig,
+    TopologySpec,
 };
 
 /// Keeps every agent's planar error per frame.
@@ -225,21 +226,34 @@ fn swarm_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64) {
         start: [280.0, 0.0],
         vel: [1.0, 0.0],
     };
+    let e = Engine::new(
+        law,
+        PointMass2::default(),
+        Box::new(leader),
+        Formation::None,
+        topo,
+        cfg,
+    )
+    .unwrap();
+    run_on_threads(threads, &e, &init)
+}
+
+/// A whole run on a pool of `threads`, with the timing figures zeroed so
+/// summaries compare bit for bit, and a checksum of every recorded frame.
+fn run_on_threads<const P: usize, L: Law<P>, Pl: Plant<P>>(
+    threads: usize,
+    e: &Engine<P, L, Pl>,
+    init: &[([f64; P], [f64; P])],
+) -> (shoal_sim::Summary, u64)
+where
+    Pl::State: Send,
+{
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let e = Engine::new(
-            law,
-            PointMass2::default(),
-            Box::new(leader),
-            Formation::None,
-            topo,
-            cfg,
-        )
-        .unwrap();
-        let mut w = e.world(&init).unwrap();
+        let mut w = e.world(init).unwrap();
         let mut rec = Errors::default();
         let mut s = e.run(&mut w, &mut rec);
         s.wall_time_s = 0.0;
@@ -288,35 +302,24 @@ fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64)
         current: [0.1, -0.05],
         ..SimConfig::default()
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
-        let e = Engine::new(
-            LawB {
-                alpha: 4.0,
-                beta: 0.12,
-                gamma: 0.03,
-                sign: SignFn::Exact,
-            },
-            marine,
-            Box::new(ConstantVelocity {
-                start: [0.0, 0.0],
-                vel: [1.5, 0.2],
-            }),
-            Formation::None,
-            TopologySpec::Fixed(generators::ring(n, 0.02, vec![0.04; n]).unwrap()),
-            cfg,
-        )
-        .unwrap();
-        let mut w = e.world(&init).unwrap();
-        let mut rec = Errors::default();
-        let mut s = e.run(&mut w, &mut rec);
-        s.wall_time_s = 0.0;
-        s.agent_steps_per_s = 0.0;
-        (s, rec.checksum)
-    })
+    let e = Engine::new(
+        LawB {
+            alpha: 4.0,
+            beta: 0.12,
+            gamma: 0.03,
+            sign: SignFn::Exact,
+        },
+        marine,
+        Box::new(ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [1.5, 0.2],
+        }),
+        Formation::None,
+        TopologySpec::Fixed(generators::ring(n, 0.02, vec![0.04; n]).unwrap()),
+        cfg,
+    )
+    .unwrap();
+    run_on_threads(threads, &e, &init)
 }
 
 #[test]
