@@ -320,42 +320,21 @@ fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Su
         Vehicle::DoubleIntegrator { k_v } => {
             with_law::<2, _>(sc, PointMass2 { k_v: *k_v }, rec, quiet)
         }
+        // The two vessel models differ only in their parameter type.
         Vehicle::Infante {
-            params,
-            model_error,
-            limits,
+            params: p,
+            model_error: e,
+            limits: l,
             k_v,
-            current_estimate,
-        } => with_law::<3, _>(
-            sc,
-            marine(
-                *params,
-                params.scaled(*model_error),
-                *limits,
-                *k_v,
-                *current_estimate,
-            )?,
-            rec,
-            quiet,
-        ),
+            current_estimate: c,
+        } => with_law::<3, _>(sc, marine(*p, p.scaled(*e), *l, *k_v, *c)?, rec, quiet),
         Vehicle::Fossen {
-            params,
-            model_error,
-            limits,
+            params: p,
+            model_error: e,
+            limits: l,
             k_v,
-            current_estimate,
-        } => with_law::<3, _>(
-            sc,
-            marine(
-                *params,
-                params.scaled(*model_error),
-                *limits,
-                *k_v,
-                *current_estimate,
-            )?,
-            rec,
-            quiet,
-        ),
+            current_estimate: c,
+        } => with_law::<3, _>(sc, marine(*p, p.scaled(*e), *l, *k_v, *c)?, rec, quiet),
     }
 }
 
