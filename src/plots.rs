@@ -87,6 +87,18 @@ const COLORS: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
+/// The legend box every panel uses.
+fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+}
+
 fn color(i: usize) -> RGBColor {
     COLORS[i % COLORS.len()]
 }
@@ -200,12 +212,7 @@ drawer!(Trajectories, |root, d: &'a PlotData, title: &'a str| {
         chart.draw_series([Circle::new((a[0], a[1]), 5, BLACK.stroke_width(1))])?;
         chart.draw_series([Circle::new((b[0], b[1]), 5, BLACK.filled())])?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()?;
+    legend(&mut chart)?;
     Ok(())
 });
 
@@ -261,12 +268,7 @@ drawer!(TimeSeries, |root,
         }
     }
     if series.len() <= 10 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()?;
+        legend(&mut chart)?;
     }
     Ok(())
 });
@@ -322,12 +324,7 @@ drawer!(BoundPlot, |root, d: &'a PlotData, k1: f64, k2: f64| {
         ))?
         .label(format!("k1 exp(-k2 t), k1 = {k1:.3}, k2 = {k2:.3e}"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(1)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()?;
+    legend(&mut chart)?;
     Ok(())
 });
 
