@@ -167,7 +167,7 @@ fn law_b_infante(c: &mut Criterion) {
 }
 
 /// The INFANTE plant step alone (computed torque + RK4), one vehicle at a
-/// time and two side by side, to separate the vehicle's cost from the
+/// time and four side by side, to separate the vehicle's cost from the
 /// engine's.
 fn infante_plant_step(c: &mut Criterion) {
     let p = InfanteParams::default();
@@ -191,14 +191,16 @@ fn infante_plant_step(c: &mut Criterion) {
             }
         })
     });
-    g.bench_function("pair", |b| {
+    g.bench_function("quad", |b| {
         let mut s = states.clone();
+        let cmds = [&cmd; 4];
         b.iter(|| {
-            for x in s.chunks_exact_mut(2) {
-                let [(a, _), (b, _)] =
-                    plant.step_pair([&x[0], &x[1]], [&cmd, &cmd], false, 0.01, [0.0, 0.0]);
-                x[0] = a;
-                x[1] = b;
+            for x in s.chunks_exact_mut(4) {
+                let out =
+                    plant.step_quad([&x[0], &x[1], &x[2], &x[3]], cmds, false, 0.01, [0.0; 2]);
+                for (x, (next, _)) in x.iter_mut().zip(out) {
+                    *x = next;
+                }
             }
         })
     });

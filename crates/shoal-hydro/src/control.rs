@@ -15,8 +15,8 @@
 
 use crate::fossen::{Hydrodynamics, Vessel};
 use crate::kinematics::Trig;
+use crate::lanes::Lanes;
 use crate::HydroError;
-use nalgebra::Vector3;
 
 /// Symmetric force limits `|τ_k| ≤ τ_max,k` (N, N, N·m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,25 +56,43 @@ impl ActuatorLimits {
     /// as saturated (never propagates NaN into the plant).
     #[inline]
     pub fn saturate(&self, tau: [f64; 3]) -> ([f64; 3], bool) {
-        let mut sat = false;
+        match self.saturate_lanes(tau) {
+            Some((out, mask)) => (out, mask != 0),
+            None => self.saturate_non_finite(tau),
+        }
+    }
+
+    /// [`ActuatorLimits::saturate`] for one vehicle per lane, when every
+    /// component is finite (`None` otherwise: saturate each vehicle on its
+    /// own). Bit `k` of the mask is set when vehicle `k` saturated.
+    #[inline(always)]
+    pub fn saturate_lanes<L: Lanes>(&self, tau: [L; 3]) -> Option<([L; 3], u32)> {
+        if !(tau[0].all_finite() & tau[1].all_finite() & tau[2].all_finite()) {
+            return None;
+        }
+        let m = self.tau_max;
+        let out = std::array::from_fn(|k| tau[k].clamp_abs(m[k]));
+        let mask = tau[0].abs_gt_mask(m[0]) | tau[1].abs_gt_mask(m[1]) | tau[2].abs_gt_mask(m[2]);
+        Some((out, mask))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn saturate_non_finite(&self, tau: [f64; 3]) -> ([f64; 3], bool) {
         let out = std::array::from_fn(|k| {
             let t = tau[k];
-            if !t.is_finite() {
-                sat = true;
-                return if t.is_nan() {
-                    0.0
-                } else {
-                    t.signum() * self.tau_max[k].min(f64::MAX)
-                };
-            }
-            if t.abs() > self.tau_max[k] {
-                sat = true;
-                t.signum() * self.tau_max[k]
+            let m = self.tau_max[k].min(f64::MAX);
+            if t.is_nan() {
+                0.0
+            } else if t > m {
+                m
+            } else if t < -m {
+                -m
             } else {
                 t
             }
         });
-        (out, sat)
+        (out, true)
     }
 }
 
@@ -128,20 +146,7 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
     /// caller (`trig` = [`Trig::of`]`(state[2])`).
     #[inline(always)]
     pub fn forces_at(&self, state: &[f64; 6], trig: Trig, a: [f64; 3]) -> ForceCommand {
-        let (u, v, r) = (state[3], state[4], state[5]);
-        let [bx, by] = trig.to_body([a[0], a[1]]);
-        // ν̇_d = R(ψ)ᵀa − S(r)ν, with S(r)ν = [−r v, r u, 0] written out.
-        let nu_dot_d = Vector3::new(bx + r * v, by - r * u, a[2]);
-        let tau = if self.current_estimate == [0.0, 0.0] {
-            self.model.mass_times(&nu_dot_d) - self.model.model().forces(&Vector3::new(u, v, r))
-        } else {
-            // ν_r = ν − ν̂_c, ν̇_r,d = ν̇_d + S(r)ν̂_c.
-            let [cu, cv] = trig.to_body(self.current_estimate);
-            let nu_r_dot_d = nu_dot_d + Vector3::new(-r * cv, r * cu, 0.0);
-            self.model.mass_times(&nu_r_dot_d)
-                - self.model.model().forces(&Vector3::new(u - cu, v - cv, r))
-        };
-        let tau_unsaturated = [tau[0], tau[1], tau[2]];
+        let tau_unsaturated = self.torque_lanes(state, trig, a);
         let (tau, saturated) = self.limits.saturate(tau_unsaturated);
         ForceCommand {
             tau,
@@ -149,12 +154,36 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
             saturated,
         }
     }
+
+    /// The forces before saturation, for one vehicle per lane (then
+    /// [`ActuatorLimits::saturate_lanes`]); each lane is bit-identical to
+    /// [`ComputedTorque::forces_at`]'s `tau_unsaturated` for that vehicle.
+    #[inline(always)]
+    pub fn torque_lanes<L: Lanes>(&self, state: &[L; 6], trig: Trig<L>, a: [L; 3]) -> [L; 3] {
+        let (u, v, r) = (state[3], state[4], state[5]);
+        let [bx, by] = trig.to_body([a[0], a[1]]);
+        // ν̇_d = R(ψ)ᵀa − S(r)ν, with S(r)ν = [−r v, r u, 0] written out.
+        let nu_dot_d = [bx + r * v, by - r * u, a[2]];
+        let (acc, nu_r) = if self.current_estimate == [0.0, 0.0] {
+            (nu_dot_d, [u, v, r])
+        } else {
+            // ν_r = ν − ν̂_c, ν̇_r,d = ν̇_d + S(r)ν̂_c.
+            let [cu, cv] = trig.to_body(self.current_estimate.map(L::splat));
+            (
+                [nu_dot_d[0] - r * cv, nu_dot_d[1] + r * cu, nu_dot_d[2]],
+                [u - cu, v - cv, r],
+            )
+        };
+        let m = self.model.mass_times_lanes(acc);
+        let f = self.model.model().forces_lanes(nu_r);
+        std::array::from_fn(|k| m[k] - f[k])
+    }
 }
 
 /// The velocity loop `a = k_v (u − η̇)` (1/s) for first-order commands.
 #[inline]
-pub fn velocity_loop<const P: usize>(k_v: f64, u: [f64; P], eta_dot: [f64; P]) -> [f64; P] {
-    std::array::from_fn(|k| k_v * (u[k] - eta_dot[k]))
+pub fn velocity_loop<const P: usize, L: Lanes>(k_v: f64, u: [L; P], eta_dot: [L; P]) -> [L; P] {
+    std::array::from_fn(|k| L::splat(k_v) * (u[k] - eta_dot[k]))
 }
 
 #[cfg(test)]
@@ -163,6 +192,7 @@ mod tests {
     use crate::infante::InfanteParams;
     use crate::kinematics::{rotation, skew};
     use crate::Vehicle;
+    use nalgebra::Vector3;
     use proptest::prelude::*;
 
     fn earth_accel(

@@ -32,6 +32,7 @@
 //! tested.)
 
 use crate::kinematics::{rotation, skew, to_body, Trig};
+use crate::lanes::Lanes;
 use crate::{HydroError, Vehicle};
 use nalgebra::{Matrix3, Vector3};
 
@@ -42,6 +43,23 @@ pub trait Hydrodynamics: Send + Sync + Clone + core::fmt::Debug {
     /// `f(ν) = −C(ν)ν − D(ν)ν`: Coriolis, centripetal and damping forces
     /// (N, N, N·m) at body velocity `ν` (relative to the water).
     fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64>;
+
+    /// `f(ν)` for one vehicle per lane. Must equal [`Hydrodynamics::forces`]
+    /// lane by lane, bit for bit; the default calls it once per lane, and
+    /// models on the hot path (INFANTE) write their arithmetic once,
+    /// generically, and derive `forces` from this.
+    #[inline(always)]
+    fn forces_lanes<L: Lanes>(&self, nu: [L; 3]) -> [L; 3] {
+        L::map3(nu, |n| self.forces(&Vector3::from(n)).into())
+    }
+}
+
+/// `m v` with the products summed in column order (the same for every
+/// lane type).
+#[inline(always)]
+fn mat_vec<L: Lanes>(m: &Matrix3<f64>, v: [L; 3]) -> [L; 3] {
+    let c = |i: usize, j: usize| L::splat(m[(i, j)]);
+    std::array::from_fn(|i| c(i, 0) * v[0] + c(i, 1) * v[1] + c(i, 2) * v[2])
 }
 
 /// A vessel: a hydrodynamic model with its mass matrix inverted once.
@@ -86,18 +104,30 @@ impl<H: Hydrodynamics> Vessel<H> {
     /// `M v`.
     #[inline(always)]
     pub fn mass_times(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        match &self.diagonal {
-            Some((d, _)) => Vector3::new(d[0] * v[0], d[1] * v[1], d[2] * v[2]),
-            None => self.mass * v,
-        }
+        self.mass_times_lanes([v[0], v[1], v[2]]).into()
     }
 
     /// `M⁻¹ v`.
     #[inline(always)]
     pub fn mass_inv_times(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        self.mass_inv_times_lanes([v[0], v[1], v[2]]).into()
+    }
+
+    /// `M v`, one vehicle per lane.
+    #[inline(always)]
+    pub fn mass_times_lanes<L: Lanes>(&self, v: [L; 3]) -> [L; 3] {
         match &self.diagonal {
-            Some((_, d)) => Vector3::new(d[0] * v[0], d[1] * v[1], d[2] * v[2]),
-            None => self.mass_inv * v,
+            Some((d, _)) => std::array::from_fn(|k| L::splat(d[k]) * v[k]),
+            None => mat_vec(&self.mass, v),
+        }
+    }
+
+    /// `M⁻¹ v`, one vehicle per lane.
+    #[inline(always)]
+    pub fn mass_inv_times_lanes<L: Lanes>(&self, v: [L; 3]) -> [L; 3] {
+        match &self.diagonal {
+            Some((_, d)) => std::array::from_fn(|k| L::splat(d[k]) * v[k]),
+            None => mat_vec(&self.mass_inv, v),
         }
     }
 
@@ -144,62 +174,70 @@ impl<H: Hydrodynamics> Vessel<H> {
         tau: &[f64; 3],
         current: [f64; 2],
     ) -> [f64; 6] {
+        self.derivative_lanes(x, trig, tau, current)
+    }
+
+    /// [`Vessel::derivative_at`] for one vehicle per lane.
+    #[inline(always)]
+    pub fn derivative_lanes<L: Lanes>(
+        &self,
+        x: &[L; 6],
+        trig: Trig<L>,
+        tau: &[L; 3],
+        current: [f64; 2],
+    ) -> [L; 6] {
         let (u, v, r) = (x[3], x[4], x[5]);
-        let tau = Vector3::from(*tau);
         let nd = if current == [0.0, 0.0] {
-            self.mass_inv_times(&(self.model.forces(&Vector3::new(u, v, r)) + tau))
+            let f = self.model.forces_lanes([u, v, r]);
+            self.mass_inv_times_lanes(std::array::from_fn(|k| f[k] + tau[k]))
         } else {
-            let [cu, cv] = trig.to_body(current);
-            let nu_c = Vector3::new(cu, cv, 0.0);
-            let nu = Vector3::new(u, v, r);
-            let nu_r_dot = self.mass_inv_times(&(self.model.forces(&(nu - nu_c)) + tau));
-            nu_r_dot - skew(r) * nu_c
+            // ν_r = ν − ν_c, ν̇ = ν̇_r − S(r)ν_c with S(r)ν_c = [−r c_v, r c_u, 0].
+            let [cu, cv] = trig.to_body(current.map(L::splat));
+            let f = self.model.forces_lanes([u - cu, v - cv, r]);
+            let d = self.mass_inv_times_lanes(std::array::from_fn(|k| f[k] + tau[k]));
+            [d[0] + r * cv, d[1] - r * cu, d[2]]
         };
         let [xd, yd] = trig.to_earth([u, v]);
         [xd, yd, r, nd[0], nd[1], nd[2]]
     }
 
     /// One RK4 stage: the derivative at `x + c·k`, whose heading's trig is
-    /// `trig` advanced by `c·k_ψ`, with whether that increment was in the
-    /// Taylor range (always `true` when `TAYLOR_ONLY` is off: libm then
-    /// takes the large increments).
+    /// `trig` advanced by `c·k_ψ` (by `advance`, which also says whether the
+    /// increment was in its range).
     #[inline(always)]
-    fn stage<const TAYLOR_ONLY: bool>(
+    fn stage<L: Lanes>(
         &self,
-        x: &[f64; 6],
-        k: &[f64; 6],
-        c: f64,
-        trig: Trig,
-        tau: &[f64; 3],
-        current: [f64; 2],
-    ) -> ([f64; 6], bool) {
-        let (t, ok) = if TAYLOR_ONLY {
-            trig.advanced_small(c * k[2])
-        } else {
-            (trig.advanced(c * k[2]), true)
-        };
+        x: &[L; 6],
+        k: &[L; 6],
+        c: L,
+        (trig, tau, current): (Trig<L>, &[L; 3], [f64; 2]),
+        advance: impl Fn(&Trig<L>, L) -> (Trig<L>, bool),
+    ) -> ([L; 6], bool) {
+        let (t, ok) = advance(&trig, c * k[2]);
         let s = std::array::from_fn(|i| x[i] + c * k[i]);
-        (self.derivative_at(&s, t, tau, current), ok)
+        (self.derivative_lanes(&s, t, tau, current), ok)
     }
 
-    /// The four stages and the update, with whether every stage stayed in
-    /// the Taylor range.
+    /// The four stages and the update, with whether every stage's heading
+    /// increment was in `advance`'s range.
     #[inline(always)]
-    fn rk4_stages<const TAYLOR_ONLY: bool>(
+    fn rk4_stages<L: Lanes>(
         &self,
-        x: &[f64; 6],
-        trig: Trig,
-        tau: &[f64; 3],
+        x: &[L; 6],
+        trig: Trig<L>,
+        tau: &[L; 3],
         dt: f64,
         current: [f64; 2],
-    ) -> ([f64; 6], bool) {
-        let half = 0.5 * dt;
-        let k1 = self.derivative_at(x, trig, tau, current);
-        let (k2, ok2) = self.stage::<TAYLOR_ONLY>(x, &k1, half, trig, tau, current);
-        let (k3, ok3) = self.stage::<TAYLOR_ONLY>(x, &k2, half, trig, tau, current);
-        let (k4, ok4) = self.stage::<TAYLOR_ONLY>(x, &k3, dt, trig, tau, current);
+        advance: impl Fn(&Trig<L>, L) -> (Trig<L>, bool) + Copy,
+    ) -> ([L; 6], bool) {
+        let (half, full) = (L::splat(0.5 * dt), L::splat(dt));
+        let at = (trig, tau, current);
+        let k1 = self.derivative_lanes(x, trig, tau, current);
+        let (k2, ok2) = self.stage(x, &k1, half, at, advance);
+        let (k3, ok3) = self.stage(x, &k2, half, at, advance);
+        let (k4, ok4) = self.stage(x, &k3, full, at, advance);
         (
-            rk4_combine(x, &k1, &k2, &k3, &k4, dt / 6.0),
+            rk4_combine(x, &k1, &k2, &k3, &k4, L::splat(dt / 6.0)),
             ok2 & ok3 & ok4,
         )
     }
@@ -222,9 +260,29 @@ impl<H: Hydrodynamics> Vessel<H> {
         // checks afterwards that all three increments were in its range; a
         // step that turned too far is redone with libm (out of line, so the
         // rarely taken call does not cost the common path register spills).
-        match self.rk4_stages::<true>(x, trig, tau, dt, current) {
-            (next, true) => next,
-            _ => self.rk4_large_turn(x, trig, tau, dt, current),
+        match self.rk4_lanes(x, trig, tau, dt, current) {
+            Some(next) => next,
+            None => self.rk4_large_turn(x, trig, tau, dt, current),
+        }
+    }
+
+    /// [`Vessel::rk4_at`] for one vehicle per lane, on its common path only:
+    /// `None` when a stage of some lane turns the heading by more than the
+    /// Taylor range of [`Trig::advanced`] (then step each vehicle with
+    /// `rk4_at`). Each lane's result is bit-identical to `rk4_at` on that
+    /// vehicle (same operations in the same order; tested).
+    #[inline(always)]
+    pub fn rk4_lanes<L: Lanes>(
+        &self,
+        x: &[L; 6],
+        trig: Trig<L>,
+        tau: &[L; 3],
+        dt: f64,
+        current: [f64; 2],
+    ) -> Option<[L; 6]> {
+        match self.rk4_stages(x, trig, tau, dt, current, |t, d| t.advanced_small(d)) {
+            (next, true) => Some(next),
+            _ => None,
         }
     }
 
@@ -240,63 +298,23 @@ impl<H: Hydrodynamics> Vessel<H> {
         dt: f64,
         current: [f64; 2],
     ) -> [f64; 6] {
-        self.rk4_stages::<false>(x, trig, tau, dt, current).0
-    }
-
-    /// [`Vessel::rk4_at`] for two independent vehicles at once, each stage
-    /// written for both before the next. An RK4 step is one long chain of
-    /// dependent operations; two chains side by side let the processor
-    /// overlap them. Each result is bit-identical to [`Vessel::rk4_at`] on
-    /// its own (same operations, same order; tested).
-    #[inline]
-    pub fn rk4_at_pair(
-        &self,
-        x: [&[f64; 6]; 2],
-        trig: [Trig; 2],
-        tau: [&[f64; 3]; 2],
-        dt: f64,
-        current: [f64; 2],
-    ) -> [[f64; 6]; 2] {
-        let half = 0.5 * dt;
-        let st = |j: usize, k: &[f64; 6], c: f64| {
-            self.stage::<true>(x[j], k, c, trig[j], tau[j], current)
-        };
-        let k1 = [
-            self.derivative_at(x[0], trig[0], tau[0], current),
-            self.derivative_at(x[1], trig[1], tau[1], current),
-        ];
-        let [(k2a, ok2a), (k2b, ok2b)] = [st(0, &k1[0], half), st(1, &k1[1], half)];
-        let [(k3a, ok3a), (k3b, ok3b)] = [st(0, &k2a, half), st(1, &k2b, half)];
-        let [(k4a, ok4a), (k4b, ok4b)] = [st(0, &k3a, dt), st(1, &k3b, dt)];
-        if !(ok2a & ok2b & ok3a & ok3b & ok4a & ok4b) {
-            return [
-                self.rk4_at(x[0], trig[0], tau[0], dt, current),
-                self.rk4_at(x[1], trig[1], tau[1], dt, current),
-            ];
-        }
-        let w = dt / 6.0;
-        [
-            rk4_combine(x[0], &k1[0], &k2a, &k3a, &k4a, w),
-            rk4_combine(x[1], &k1[1], &k2b, &k3b, &k4b, w),
-        ]
+        self.rk4_stages(x, trig, tau, dt, current, |t, d| (t.advanced(d), true))
+            .0
     }
 }
 
 /// `x + w (k₁ + 2k₂ + 2k₃ + k₄)`, the RK4 update (`w = dt/6`).
 #[inline(always)]
-fn rk4_combine(
-    x: &[f64; 6],
-    k1: &[f64; 6],
-    k2: &[f64; 6],
-    k3: &[f64; 6],
-    k4: &[f64; 6],
-    w: f64,
-) -> [f64; 6] {
-    let mut out = [0.0; 6];
-    for i in 0..6 {
-        out[i] = x[i] + w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    out
+fn rk4_combine<L: Lanes>(
+    x: &[L; 6],
+    k1: &[L; 6],
+    k2: &[L; 6],
+    k3: &[L; 6],
+    k4: &[L; 6],
+    w: L,
+) -> [L; 6] {
+    let two = L::splat(2.0);
+    std::array::from_fn(|i| x[i] + w * (k1[i] + two * k2[i] + two * k3[i] + k4[i]))
 }
 
 impl<H: Hydrodynamics> Vehicle for Vessel<H> {
@@ -553,13 +571,48 @@ mod tests {
                 prop_assert!((got[i] - want[i]).abs() <= 1e-12 * (1.0 + want[i].abs()),
                     "component {}: {:?} vs {:?}", i, got, want);
             }
-            // The paired step gives each vehicle exactly its own step.
+            // Four side by side in SIMD lanes: each gets exactly its own step.
             let y = [x[0], x[1], 0.7 - psi, -nu[1], nu[0], 0.5 * nu[2]];
             let tau_y = [-tau[1], tau[0], 0.3 * tau[2]];
-            let pair = vessel.rk4_at_pair([&x, &y], [Trig::of(x[2]), Trig::of(y[2])],
-                [&tau, &tau_y], dt, cur);
-            prop_assert_eq!(pair[0], got);
-            prop_assert_eq!(pair[1], vessel.rk4_at(&y, Trig::of(y[2]), &tau_y, dt, cur));
+            lanes_match_one_at_a_time(&vessel, [x, y, x, y], [tau, tau_y, tau_y, tau], dt, cur);
+            let infante = Vessel::new(crate::InfanteParams::default()).unwrap();
+            let tau_i = tau.map(|t| 2.0 * t);
+            lanes_match_one_at_a_time(&infante, [y, x, y, x], [tau_i, tau, tau_y, tau_i], dt, cur);
+        }
+    }
+
+    /// `rk4_lanes` over four vehicles equals `rk4_at` on each, bit for bit,
+    /// and declines only steps that turn beyond the Taylor range.
+    fn lanes_match_one_at_a_time<H: Hydrodynamics>(
+        vessel: &Vessel<H>,
+        x: [[f64; 6]; 4],
+        tau: [[f64; 3]; 4],
+        dt: f64,
+        cur: [f64; 2],
+    ) {
+        use crate::lanes::{f64x4, pack, unpack};
+        let trig = Trig {
+            sin: f64x4::new(x.map(|s| Trig::of(s[2]).sin)),
+            cos: f64x4::new(x.map(|s| Trig::of(s[2]).cos)),
+        };
+        let got = vessel.rk4_lanes(
+            &pack([&x[0], &x[1], &x[2], &x[3]]),
+            trig,
+            &pack([&tau[0], &tau[1], &tau[2], &tau[3]]),
+            dt,
+            cur,
+        );
+        match got {
+            Some(v) => {
+                for (k, lane) in unpack(&v).iter().enumerate() {
+                    assert_eq!(
+                        *lane,
+                        vessel.rk4_at(&x[k], Trig::of(x[k][2]), &tau[k], dt, cur)
+                    );
+                }
+            }
+            // |r| ≤ 1 rad/s and small forces: at 10 ms no stage turns 1/64 rad.
+            None => assert!(dt > 0.01, "lanes declined an ordinary step"),
         }
     }
 

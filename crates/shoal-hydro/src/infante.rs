@@ -32,6 +32,7 @@
 
 use crate::control::ActuatorLimits;
 use crate::fossen::Hydrodynamics;
+use crate::lanes::Lanes;
 use crate::HydroError;
 use nalgebra::{Matrix3, Vector3};
 
@@ -171,16 +172,21 @@ impl Hydrodynamics for InfanteParams {
 
     #[inline]
     fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64> {
-        let (u, v, r) = (nu[0], nu[1], nu[2]);
+        self.forces_lanes([nu[0], nu[1], nu[2]]).into()
+    }
+
+    #[inline(always)]
+    fn forces_lanes<L: Lanes>(&self, [u, v, r]: [L; 3]) -> [L; 3] {
+        let c = L::splat;
         // Each product of two velocities once; the rigid-body terms `±m v r`,
         // `∓m u r` folded into the coefficients of `v r` and `u r`.
         let (vr, ur, uv) = (v * r, u * r, u * v);
         let (uu, vv, rr) = (u * u.abs(), v * v.abs(), r * r.abs());
-        Vector3::new(
-            (self.m + self.x_vr) * vr + self.x_uu * uu,
-            (self.y_ur - self.m) * ur + self.y_vv * vv + self.y_uv * uv,
-            self.n_rr * rr + self.n_vv * vv + self.n_uv * uv + self.n_ur * ur,
-        )
+        [
+            c(self.m + self.x_vr) * vr + c(self.x_uu) * uu,
+            c(self.y_ur - self.m) * ur + c(self.y_vv) * vv + c(self.y_uv) * uv,
+            c(self.n_rr) * rr + c(self.n_vv) * vv + c(self.n_uv) * uv + c(self.n_ur) * ur,
+        ]
     }
 }
 
@@ -236,6 +242,21 @@ mod tests {
     }
 
     proptest! {
+        /// Four vehicles' forces in SIMD lanes are each vehicle's own, bit
+        /// for bit.
+        #[test]
+        fn forces_in_lanes_equal_forces_one_at_a_time(
+                nu in prop::array::uniform4((-3.0f64..3.0, -2.0f64..2.0, -1.0f64..1.0))) {
+            use crate::lanes::{f64x4, pack, unpack};
+            let p = InfanteParams::default();
+            let rows = nu.map(|(u, v, r)| [u, v, r]);
+            let got = unpack(&p.forces_lanes::<f64x4>(pack([&rows[0], &rows[1], &rows[2], &rows[3]])));
+            for k in 0..4 {
+                let want = p.forces(&Vector3::from(rows[k]));
+                prop_assert_eq!(got[k], [want[0], want[1], want[2]]);
+            }
+        }
+
         /// Going ahead (or with u = 0) the unforced kinetic energy never
         /// increases.
         #[test]

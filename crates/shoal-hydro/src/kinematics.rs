@@ -1,5 +1,6 @@
 //! Planar kinematics: `R(ψ)` (paper eq. 8) and `S(r)`.
 
+use crate::lanes::Lanes;
 use nalgebra::{Matrix3, Vector3};
 
 /// `R(ψ) = [[cψ, −sψ, 0], [sψ, cψ, 0], [0, 0, 1]]`: body → earth, `η̇ = R(ψ)ν`
@@ -25,13 +26,14 @@ pub fn to_body(psi: f64, c: [f64; 2]) -> Vector3<f64> {
 }
 
 /// `sin ψ`, `cos ψ` of a heading, carried along so that integrators and
-/// controllers need not call `sin_cos` again for the same angle.
+/// controllers need not call `sin_cos` again for the same angle. `T` is
+/// `f64` for one vehicle or a [`Lanes`] vector for several side by side.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Trig {
+pub struct Trig<T = f64> {
     /// `sin ψ`.
-    pub sin: f64,
+    pub sin: T,
     /// `cos ψ`.
-    pub cos: f64,
+    pub cos: T,
 }
 
 /// `x.sin_cos()` behind a call the optimiser cannot hoist: libm's sine and
@@ -46,7 +48,7 @@ fn libm_sin_cos(x: f64) -> (f64, f64) {
 /// Increments up to this size (rad) take the Taylor path in
 /// [`Trig::advanced`]: the first omitted terms there, `δ⁷/7!` and `δ⁸/8!`,
 /// are below `4.6e-17`, under half an ulp of a unit-size result.
-const TAYLOR_LIMIT: f64 = 1.0 / 64.0;
+pub const TAYLOR_LIMIT: f64 = 1.0 / 64.0;
 
 impl Trig {
     /// `sin ψ`, `cos ψ` by libm.
@@ -69,25 +71,34 @@ impl Trig {
             _ => self.rotated(libm_sin_cos(delta)),
         }
     }
+}
+
+impl<L: Lanes> Trig<L> {
+    /// Lane `k` (one vehicle's trig).
+    #[inline(always)]
+    pub fn lane(&self, k: usize) -> Trig {
+        Trig {
+            sin: self.sin.lane(k),
+            cos: self.cos.lane(k),
+        }
+    }
 
     /// The Taylor path of [`Trig::advanced`] alone, with whether `δ` was in
-    /// its range (`false`: the result is meaningless; call `advanced`).
-    /// Branch-free, so hot loops can test once for several increments.
+    /// its range in every lane (`false`: the result is meaningless; call
+    /// `advanced`). Branch-free, so hot loops can test once for several
+    /// increments.
     #[inline(always)]
-    pub fn advanced_small(&self, delta: f64) -> (Self, bool) {
+    pub fn advanced_small(&self, delta: L) -> (Self, bool) {
         // Horner in δ² with the coefficients as constants (no divisions).
-        const S3: f64 = -1.0 / 6.0;
-        const S5: f64 = 1.0 / 120.0;
-        const C4: f64 = 1.0 / 24.0;
-        const C6: f64 = -1.0 / 720.0;
+        let c = L::splat;
         let d2 = delta * delta;
-        let sd = delta + delta * d2 * (S3 + d2 * S5);
-        let cd = 1.0 + d2 * (-0.5 + d2 * (C4 + d2 * C6));
-        (self.rotated((sd, cd)), delta.abs() <= TAYLOR_LIMIT)
+        let sd = delta + delta * d2 * (c(-1.0 / 6.0) + d2 * c(1.0 / 120.0));
+        let cd = c(1.0) + d2 * (c(-0.5) + d2 * (c(1.0 / 24.0) + d2 * c(-1.0 / 720.0)));
+        (self.rotated((sd, cd)), delta.all_abs_le(TAYLOR_LIMIT))
     }
 
     #[inline(always)]
-    fn rotated(&self, (sd, cd): (f64, f64)) -> Self {
+    fn rotated(&self, (sd, cd): (L, L)) -> Self {
         Self {
             sin: self.sin * cd + self.cos * sd,
             cos: self.cos * cd - self.sin * sd,
@@ -95,8 +106,8 @@ impl Trig {
     }
 
     /// `R(ψ) [b_x, b_y]`: a planar body-frame vector in the earth frame.
-    #[inline]
-    pub fn to_earth(&self, b: [f64; 2]) -> [f64; 2] {
+    #[inline(always)]
+    pub fn to_earth(&self, b: [L; 2]) -> [L; 2] {
         [
             self.cos * b[0] - self.sin * b[1],
             self.sin * b[0] + self.cos * b[1],
@@ -104,8 +115,8 @@ impl Trig {
     }
 
     /// `R(ψ)ᵀ [c_x, c_y]`: a planar earth-frame vector in the body frame.
-    #[inline]
-    pub fn to_body(&self, c: [f64; 2]) -> [f64; 2] {
+    #[inline(always)]
+    pub fn to_body(&self, c: [L; 2]) -> [L; 2] {
         [
             self.cos * c[0] + self.sin * c[1],
             -self.sin * c[0] + self.cos * c[1],

@@ -11,7 +11,9 @@
 //! * [`infante`]: the INFANTE AUV of the paper's Table 1;
 //! * [`control`]: actuator limits and saturation, the controller side's
 //!   inverse dynamics (computed torque) with its own — possibly mismatched —
-//!   model, and the velocity loop for first-order commands.
+//!   model, and the velocity loop for first-order commands;
+//! * [`lanes`]: the number types the vessel arithmetic is generic over, one
+//!   vehicle (`f64`) or four side by side in SIMD lanes, bit-identical.
 //!
 //! Every model implements [`Vehicle`]: a state layout, an input, and the
 //! state derivative given that input and a constant earth-frame ocean
@@ -23,11 +25,13 @@ pub mod control;
 pub mod fossen;
 pub mod infante;
 pub mod kinematics;
+pub mod lanes;
 pub mod point;
 
 pub use control::{ActuatorLimits, ComputedTorque};
 pub use fossen::{FossenParams, Hydrodynamics, Vessel};
 pub use infante::InfanteParams;
+pub use lanes::Lanes;
 pub use point::{DoubleIntegrator, SingleIntegrator};
 
 /// A vehicle model: state layout and dynamics (one required method).

@@ -67,37 +67,39 @@ pub(crate) fn each_mut<T: Send>(
 /// thread that falls behind, few enough that scheduling costs nothing.
 const TASKS_PER_THREAD: usize = 8;
 
-/// Runs `two(i, [&mut a[i], &mut a[i+1]], [&mut b[i], &mut b[i+1]])` over
-/// the pairs `(0, 1), (2, 3), …` and `one(i, &mut a[i], &mut b[i])` on an
-/// odd last element, in parallel (contiguous tasks of an even size,
-/// [`TASKS_PER_THREAD`] per thread) if asked, so the pairs are the same
-/// whatever the thread count. `two` must compute exactly what two calls of
-/// `one` would.
-pub(crate) fn each_pair_mut2<A: Send, B: Send>(
+/// Runs `group(i, [&mut a[i], …, &mut a[i+G-1]], [&mut b[i], …])` over the
+/// groups `(0‥G−1), (G‥2G−1), …` and `one(i, &mut a[i], &mut b[i])` on the
+/// last `len % G` elements, in parallel (contiguous tasks of a multiple of
+/// `G` elements, [`TASKS_PER_THREAD`] per thread) if asked, so the groups are
+/// the same whatever the thread count. `group` must compute exactly what
+/// `G` calls of `one` would.
+pub(crate) fn each_group_mut2<const G: usize, A: Send, B: Send>(
     a: &mut [A],
     b: &mut [B],
     parallel: bool,
     one: impl Fn(usize, &mut A, &mut B) + Sync + Send,
-    two: impl Fn(usize, [&mut A; 2], [&mut B; 2]) + Sync + Send,
+    group: impl Fn(usize, [&mut A; G], [&mut B; G]) + Sync + Send,
 ) {
     let run = |i0: usize, a: &mut [A], b: &mut [B]| {
-        let mut pa = a.chunks_exact_mut(2);
-        let mut pb = b.chunks_exact_mut(2);
+        let mut ga = a.chunks_exact_mut(G);
+        let mut gb = b.chunks_exact_mut(G);
         let mut i = i0;
-        for (x, y) in (&mut pa).zip(&mut pb) {
-            if let ([x0, x1], [y0, y1]) = (x, y) {
-                two(i, [x0, x1], [y0, y1]);
+        for (x, y) in (&mut ga).zip(&mut gb) {
+            if let (Ok(x), Ok(y)) = (<&mut [A; G]>::try_from(x), <&mut [B; G]>::try_from(y)) {
+                group(i, x.each_mut(), y.each_mut());
             }
-            i += 2;
+            i += G;
         }
-        for (x, y) in pa.into_remainder().iter_mut().zip(pb.into_remainder()) {
+        for (x, y) in ga.into_remainder().iter_mut().zip(gb.into_remainder()) {
             one(i, x, y);
+            i += 1;
         }
     };
     if parallel {
-        // An even task size, so that pairs never straddle two tasks.
+        // A task size that is a multiple of G, so that groups never
+        // straddle two tasks.
         let tasks = TASKS_PER_THREAD * rayon::current_num_threads();
-        let chunk = (a.len().div_ceil(tasks).max(2) + 1) & !1;
+        let chunk = a.len().div_ceil(tasks).max(G).next_multiple_of(G);
         a.par_chunks_mut(chunk)
             .zip(b.par_chunks_mut(chunk))
             .enumerate()
@@ -633,7 +635,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
 
     /// The held command of follower `i` (law output plus formation
     /// feed-forward), accumulating the chattering metric.
-    #[inline]
+    #[inline(always)]
     fn hold<I: Inbox<P>>(
         &self,
         i: usize,
@@ -669,8 +671,10 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         self.account(i, slot, s, act, k);
     }
 
-    /// [`Engine::integrate`] for followers `i` and `i + 1` (the plant steps
-    /// them side by side; same results).
+    /// [`Engine::integrate`] for followers `i` and `i + 1`, for plants that
+    /// do not step in lanes: the same results as one at a time, but the two
+    /// dependency chains side by side let the processor overlap them (and
+    /// this exact shape measured fastest for the double integrator).
     #[inline]
     fn integrate_pair(&self, i: usize, slots: [&mut Slot<Pl::State, P>; 2], k: &StepConsts<'_, P>) {
         let [a, b] = slots;
@@ -683,6 +687,58 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         );
         self.account(i, a, sa, aa, k);
         self.account(i + 1, b, sb, ab, k);
+    }
+
+    /// Step 2 of a plant step over the whole fleet for plants that step four
+    /// vehicles in SIMD lanes ([`Plant::STEPS_IN_LANES`]): `command` (on the
+    /// fused fast path, each follower's new command), the plant steps four at
+    /// a time, the metrics, and the next broadcasts when `next_sample`.
+    fn integrate_quads(
+        &self,
+        slots: &mut [Slot<Pl::State, P>],
+        msgs_next: &mut [Message<P>],
+        command: impl Fn(usize, &mut Slot<Pl::State, P>) + Sync + Send + Copy,
+        k: &StepConsts<'_, P>,
+        next_sample: bool,
+        par: bool,
+    ) {
+        each_group_mut2::<4, _, _>(
+            slots,
+            msgs_next,
+            par,
+            |i, slot, next| {
+                command(i, slot);
+                self.integrate(i, slot, k);
+                if next_sample {
+                    *next = self.message(i, &slot.state, k.leader);
+                }
+            },
+            |i, group, next| {
+                let [a, b, c, d] = group;
+                command(i, a);
+                command(i + 1, b);
+                command(i + 2, c);
+                command(i + 3, d);
+                let [(sa, aa), (sb, ab), (sc, ac), (sd, ad)] = self.plant.step_quad(
+                    [&a.state, &b.state, &c.state, &d.state],
+                    [&a.held, &b.held, &c.held, &d.held],
+                    k.first_order,
+                    k.dt,
+                    k.current,
+                );
+                self.account(i, a, sa, aa, k);
+                self.account(i + 1, b, sb, ab, k);
+                self.account(i + 2, c, sc, ac, k);
+                self.account(i + 3, d, sd, ad, k);
+                if next_sample {
+                    let [na, nb, nc, nd] = next;
+                    *na = self.message(i, &a.state, k.leader);
+                    *nb = self.message(i + 1, &b.state, k.leader);
+                    *nc = self.message(i + 2, &c.state, k.leader);
+                    *nd = self.message(i + 3, &d.state, k.leader);
+                }
+            },
+        );
     }
 
     /// Stores follower `i`'s new state and updates its error metrics and
@@ -1072,29 +1128,39 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                         raw: leader_now.pos,
                     },
                 };
-                each_pair_mut2(
-                    slots,
-                    msgs_next,
-                    par,
-                    |i, slot, next| {
-                        self.hold(i, &inbox, slot, &leader_now, first_sample);
-                        self.integrate(i, slot, &consts);
-                        if next_sample {
-                            *next = self.message(i, &slot.state, &leader);
-                        }
-                    },
-                    |i, [a, b], [na, nb]| {
-                        self.hold(i, &inbox, a, &leader_now, first_sample);
-                        self.hold(i + 1, &inbox, b, &leader_now, first_sample);
-                        self.integrate_pair(i, [a, b], &consts);
-                        if next_sample {
-                            *na = self.message(i, &a.state, &leader);
-                            *nb = self.message(i + 1, &b.state, &leader);
-                        }
-                    },
-                );
+                if Pl::STEPS_IN_LANES {
+                    let command = |i: usize, slot: &mut Slot<Pl::State, P>| {
+                        self.hold(i, &inbox, slot, &leader_now, first_sample)
+                    };
+                    self.integrate_quads(slots, msgs_next, command, &consts, next_sample, par);
+                } else {
+                    each_group_mut2::<2, _, _>(
+                        slots,
+                        msgs_next,
+                        par,
+                        |i, slot, next| {
+                            self.hold(i, &inbox, slot, &leader_now, first_sample);
+                            self.integrate(i, slot, &consts);
+                            if next_sample {
+                                *next = self.message(i, &slot.state, &leader);
+                            }
+                        },
+                        |i, [a, b], [na, nb]| {
+                            self.hold(i, &inbox, a, &leader_now, first_sample);
+                            self.hold(i + 1, &inbox, b, &leader_now, first_sample);
+                            self.integrate_pair(i, [a, b], &consts);
+                            if next_sample {
+                                *na = self.message(i, &a.state, &leader);
+                                *nb = self.message(i + 1, &b.state, &leader);
+                            }
+                        },
+                    );
+                }
             }
-            _ => each_pair_mut2(
+            _ if Pl::STEPS_IN_LANES => {
+                self.integrate_quads(slots, msgs_next, |_, _| {}, &consts, next_sample, par)
+            }
+            _ => each_group_mut2::<2, _, _>(
                 slots,
                 msgs_next,
                 par,

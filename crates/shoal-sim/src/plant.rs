@@ -12,12 +12,13 @@
 //! vehicle's own state, holding the consensus command between samples.
 //! Vessels carry their heading's sine and cosine in [`VesselState`], so a
 //! step needs no libm call in the common case (see [`Trig`]), and
-//! [`Plant::step_pair`] steps two of them side by side.
+//! [`Plant::step_quad`] steps four of them side by side in SIMD lanes.
 
 use crate::SimError;
 use shoal_consensus::LawKind;
 use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand};
 use shoal_hydro::kinematics::Trig;
+use shoal_hydro::lanes::{f64x4, pack, unpack, Lanes};
 use shoal_hydro::{Hydrodynamics, SingleIntegrator, Vehicle, Vessel};
 
 /// Arithmetic RK4 needs on a state.
@@ -88,6 +89,12 @@ impl VesselState {
     /// The state after a step from `self` to coordinates `x` under `tau`.
     #[inline]
     fn stepped(&self, x: [f64; 6], tau: [f64; 3]) -> Self {
+        self.stepped_to(x, self.trig.advanced(x[2] - self.x[2]), tau)
+    }
+    /// [`VesselState::stepped`] with the advanced trig supplied (used unless
+    /// this step resynchronises).
+    #[inline(always)]
+    fn stepped_to(&self, x: [f64; 6], trig: Trig, tau: [f64; 3]) -> Self {
         if self.age + 1 >= Self::RESYNC_STEPS {
             return Self {
                 tau,
@@ -96,7 +103,7 @@ impl VesselState {
         }
         Self {
             x,
-            trig: self.trig.advanced(x[2] - self.x[2]),
+            trig,
             tau,
             age: self.age + 1,
         }
@@ -176,10 +183,13 @@ pub trait Plant<const P: usize>: Sync {
         current: [f64; 2],
     ) -> (Self::State, Actuation);
 
-    /// Two independent [`Plant::step`]s. Must equal two calls to `step` bit
-    /// for bit; plants whose step is one long chain of dependent operations
-    /// (vessels: computed torque, then four RK4 stages) override it to
-    /// interleave the two chains, which the processor then overlaps.
+    /// Whether [`Plant::step_quad`] is faster than four [`Plant::step`]s
+    /// (it runs them in SIMD lanes); the engine then steps followers four
+    /// at a time, otherwise one at a time.
+    const STEPS_IN_LANES: bool = false;
+
+    /// Two independent [`Plant::step`]s (the engine's pairs for plants that
+    /// do not step in lanes). Must equal two calls to `step` bit for bit.
     #[inline]
     fn step_pair(
         &self,
@@ -193,6 +203,23 @@ pub trait Plant<const P: usize>: Sync {
             self.step(s[0], cmd[0], first_order, dt, current),
             self.step(s[1], cmd[1], first_order, dt, current),
         ]
+    }
+
+    /// Four independent [`Plant::step`]s. Must equal four calls to `step`
+    /// bit for bit; plants whose step is one long chain of dependent
+    /// operations (vessels: computed torque, then four RK4 stages) override
+    /// it to run the four in the lanes of SIMD vectors.
+    #[inline]
+    fn step_quad(
+        &self,
+        s: [&Self::State; 4],
+        cmd: [&[f64; P]; 4],
+        first_order: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> [(Self::State, Actuation); 4] {
+        let one = |k: usize| self.step(s[k], cmd[k], first_order, dt, current);
+        [one(0), one(1), one(2), one(3)]
     }
 }
 
@@ -319,6 +346,7 @@ pub struct Marine<H: Hydrodynamics> {
 
 impl<H: Hydrodynamics> Plant<3> for Marine<H> {
     type State = VesselState;
+    const STEPS_IN_LANES: bool = true;
     fn accepts(&self, _law: LawKind) -> Result<(), SimError> {
         Ok(())
     }
@@ -349,33 +377,73 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
         (s.stepped(next, f.tau), actuation(&f))
     }
     #[inline]
-    fn step_pair(
+    fn step_quad(
         &self,
-        s: [&VesselState; 2],
-        cmd: [&[f64; 3]; 2],
+        s: [&VesselState; 4],
+        cmd: [&[f64; 3]; 4],
         first: bool,
         dt: f64,
         current: [f64; 2],
-    ) -> [(VesselState, Actuation); 2] {
-        let f = [
-            self.forces(s[0], cmd[0], first),
-            self.forces(s[1], cmd[1], first),
-        ];
-        let next = self.plant.rk4_at_pair(
-            [&s[0].x, &s[1].x],
-            [s[0].trig, s[1].trig],
-            [&f[0].tau, &f[1].tau],
-            dt,
-            current,
-        );
-        [
-            (s[0].stepped(next[0], f[0].tau), actuation(&f[0])),
-            (s[1].stepped(next[1], f[1].tau), actuation(&f[1])),
-        ]
+    ) -> [(VesselState, Actuation); 4] {
+        match self.step_lanes(s, cmd, first, dt, current) {
+            Some(out) => out,
+            None => {
+                let one = |k: usize| self.step(s[k], cmd[k], first, dt, current);
+                [one(0), one(1), one(2), one(3)]
+            }
+        }
     }
 }
 
 impl<H: Hydrodynamics> Marine<H> {
+    /// [`Plant::step`] for four vessels in SIMD lanes, on the common path
+    /// only: `None` if a force is not finite or a heading turns beyond the
+    /// Taylor range of [`Trig::advanced`] in some lane (then step each on
+    /// its own). The same generic arithmetic as `step`, so each vessel's
+    /// result is bit-identical to its own step (tested).
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        s: [&VesselState; 4],
+        cmd: [&[f64; 3]; 4],
+        first: bool,
+        dt: f64,
+        current: [f64; 2],
+    ) -> Option<[(VesselState, Actuation); 4]> {
+        let x = pack(s.map(|s| &s.x));
+        let trig = Trig {
+            sin: f64x4::new(s.map(|s| s.trig.sin)),
+            cos: f64x4::new(s.map(|s| s.trig.cos)),
+        };
+        let held = pack(cmd);
+        let a = if first {
+            let [xd, yd] = trig.to_earth([x[3], x[4]]);
+            velocity_loop(self.k_v, held, [xd, yd, x[5]])
+        } else {
+            held
+        };
+        let torque = self.controller.torque_lanes(&x, trig, a);
+        let (tau, saturated) = self.controller.limits().saturate_lanes(torque)?;
+        let next = self.plant.rk4_lanes(&x, trig, &tau, dt, current)?;
+        let (next_trig, ok) = trig.advanced_small(next[2] - x[2]);
+        if !ok {
+            return None;
+        }
+        let effort = effort(&tau);
+        let (next, tau) = (unpack(&next), unpack(&tau));
+        let out = |k: usize| {
+            let state = s[k].stepped_to(next[k], next_trig.lane(k), tau[k]);
+            let act = Actuation {
+                effort: effort.lane(k),
+                saturated: saturated & (1 << k) != 0,
+            };
+            (state, act)
+        };
+        // Written out rather than `array::from_fn`, whose closure LLVM
+        // left out of line here.
+        Some([out(0), out(1), out(2), out(3)])
+    }
+
     /// The computed torque for a held command (through the velocity loop
     /// for first-order laws).
     #[inline(always)]
@@ -393,9 +461,15 @@ impl<H: Hydrodynamics> Marine<H> {
 #[inline(always)]
 fn actuation(f: &ForceCommand) -> Actuation {
     Actuation {
-        effort: norm(&f.tau),
+        effort: effort(&f.tau),
         saturated: f.saturated,
     }
+}
+
+/// `‖τ‖` (N), per lane.
+#[inline(always)]
+fn effort<L: Lanes>(tau: &[L; 3]) -> L {
+    (tau[0] * tau[0] + tau[1] * tau[1] + tau[2] * tau[2]).sqrt()
 }
 
 #[cfg(test)]
@@ -480,12 +554,20 @@ mod tests {
             let exact = Trig::of(s.coords()[2]);
             assert!((s.trig().sin - exact.sin).abs() < 1e-13);
             assert!((s.trig().cos - exact.cos).abs() < 1e-13);
-            // Paired with another vessel, each gets exactly its own step.
+            // Four side by side, each gets exactly its own step, whether
+            // first- or second-order, and whatever the others do.
             let other = m.state_at([5.0, 1.0, -1.0], [0.3, 1.0, -0.1]);
-            let [(a, fa), (b, fb)] =
-                m.step_pair([&s, &other], [&cmd, &[0.0, 0.01, 0.0]], false, dt, cur);
-            assert_eq!((a, fa), m.step(&s, &cmd, false, dt, cur));
-            assert_eq!((b, fb), m.step(&other, &[0.0, 0.01, 0.0], false, dt, cur));
+            let still = m.state_at([0.0, 9.0, 2.0], [0.0, 0.0, 0.0]);
+            let group = [&s, &other, &still, &s];
+            let cmds = [&cmd, &[0.0, 0.01, 0.0], &[5.0, -3.0, 1.0], &[0.0; 3]];
+            for first in [false, true] {
+                // (and by the lanes, not the one-at-a-time fallback)
+                assert!(m.step_lanes(group, cmds, first, dt, cur).is_some());
+                let quad = m.step_quad(group, cmds, first, dt, cur);
+                for k in 0..4 {
+                    assert_eq!(quad[k], m.step(group[k], cmds[k], first, dt, cur));
+                }
+            }
         }
         for k in 0..6 {
             assert!(
