@@ -96,16 +96,24 @@ impl VesselState {
     #[inline(always)]
     fn stepped_to(&self, x: [f64; 6], trig: Trig, tau: [f64; 3]) -> Self {
         if self.age + 1 >= Self::RESYNC_STEPS {
-            return Self {
-                tau,
-                ..Self::new(x)
-            };
+            return Self::resynced(x, tau);
         }
         Self {
             x,
             trig,
             tau,
             age: self.age + 1,
+        }
+    }
+    /// A state with its trig recomputed by libm. Out of line, because
+    /// libm's sine and cosine are pure and LLVM may otherwise evaluate them
+    /// on every step and select the result (see [`Trig::advanced`]).
+    #[cold]
+    #[inline(never)]
+    fn resynced(x: [f64; 6], tau: [f64; 3]) -> Self {
+        Self {
+            tau,
+            ..Self::new(x)
         }
     }
     /// `[x, y, ψ, u, v, r]`.
