@@ -61,6 +61,9 @@ pub struct RadiusNeighbours {
     row_ptr: Vec<usize>,
     col: Vec<u32>,
     leader_link: Vec<bool>,
+    /// The previous update's links, to tell whether they changed (and, as
+    /// a double buffer, to keep the update free of allocations).
+    prev: (Vec<usize>, Vec<u32>, Vec<bool>),
     /// Per-task rows of a parallel update, kept to be reused.
     parts: Vec<RowsPart>,
 }
@@ -87,6 +90,7 @@ impl RadiusNeighbours {
             row_ptr: vec![0],
             col: Vec::new(),
             leader_link: Vec::new(),
+            prev: Default::default(),
             parts: Vec::new(),
         }
     }
@@ -96,17 +100,34 @@ impl RadiusNeighbours {
         self.radius
     }
 
-    /// Recomputes `N_i` for every follower from planar positions.
-    pub fn update(&mut self, positions: &[[f64; 2]], leader: [f64; 2]) {
-        self.update_with(positions, leader, false);
+    /// Recomputes `N_i` for every follower from planar positions; returns
+    /// whether any link (follower–follower or leader) changed since the
+    /// previous update (always `true` on the first).
+    pub fn update(&mut self, positions: &[[f64; 2]], leader: [f64; 2]) -> bool {
+        self.update_with(positions, leader, false)
     }
 
     /// [`RadiusNeighbours::update`], building the rows on rayon's threads
     /// when `parallel` (in tasks of 1024 followers whose rows are then
-    /// concatenated in order, so the result is the same either way). The
-    /// grid itself is rebuilt on the calling thread.
-    pub fn update_with(&mut self, positions: &[[f64; 2]], leader: [f64; 2], parallel: bool) {
+    /// concatenated in order, so the result is the same either way), with
+    /// the same answer to whether the links changed. The grid itself is
+    /// rebuilt on the calling thread.
+    pub fn update_with(
+        &mut self,
+        positions: &[[f64; 2]],
+        leader: [f64; 2],
+        parallel: bool,
+    ) -> bool {
+        self.build(positions, leader, parallel);
+        let (row_ptr, col, leader_link) = &self.prev;
+        *row_ptr != self.row_ptr || *col != self.col || *leader_link != self.leader_link
+    }
+
+    fn build(&mut self, positions: &[[f64; 2]], leader: [f64; 2], parallel: bool) {
         use rayon::prelude::*;
+        std::mem::swap(&mut self.prev.0, &mut self.row_ptr);
+        std::mem::swap(&mut self.prev.1, &mut self.col);
+        std::mem::swap(&mut self.prev.2, &mut self.leader_link);
         let n = positions.len();
         self.grid.rebuild(positions, self.radius);
         let r2 = self.radius * self.radius;
@@ -393,6 +414,25 @@ mod tests {
         assert_eq!(g, want);
         assert_eq!(g.leader()[0], 2.0);
         assert_eq!(g.leader()[39], 0.0);
+    }
+
+    #[test]
+    fn updates_tell_whether_the_links_changed() {
+        let mut pts: Vec<[f64; 2]> = (0..30).map(|k| [k as f64 * 2.0, 0.0]).collect();
+        for parallel in [false, true] {
+            let mut rn = RadiusNeighbours::new(3.0, 1.0, 1.0);
+            assert!(rn.update_with(&pts, [0.0, 0.0], parallel), "first update");
+            // Moving without crossing the radius changes no link.
+            pts[10][1] = 0.5;
+            assert!(!rn.update_with(&pts, [0.0, 0.0], parallel));
+            // Follower 10 leaves its neighbours: 9–10 and 10–11 break.
+            pts[10][1] = 5.0;
+            assert!(rn.update_with(&pts, [0.0, 0.0], parallel));
+            assert!(!rn.update_with(&pts, [0.0, 0.0], parallel));
+            // Only the leader moves: the leader links change.
+            assert!(rn.update_with(&pts, [20.0, 0.0], parallel));
+            pts[10][1] = 0.0;
+        }
     }
 
     #[test]

@@ -109,6 +109,35 @@ pub(crate) fn each_group_mut2<const G: usize, A: Send, B: Send>(
     }
 }
 
+/// Whether `M̂ > 0` on radius neighbourhoods: every follower is reachable
+/// from a leader-linked one along the links (a depth-first search; `bfs`
+/// and `stack` are reused buffers).
+fn leader_reaches_all(r: &RadiusNeighbours, bfs: &mut Vec<bool>, stack: &mut Vec<usize>) -> bool {
+    let n = r.n();
+    bfs.clear();
+    bfs.resize(n, false);
+    stack.clear();
+    for i in 0..n {
+        r.for_each_link(i, |l: Link| {
+            if l.from == LEADER {
+                stack.push(i);
+            }
+        });
+    }
+    for &i in stack.iter() {
+        bfs[i] = true;
+    }
+    while let Some(i) = stack.pop() {
+        r.for_each_link(i, |l: Link| {
+            if l.from != LEADER && !bfs[l.from as usize] {
+                bfs[l.from as usize] = true;
+                stack.push(l.from as usize);
+            }
+        });
+    }
+    bfs.iter().all(|&b| b)
+}
+
 /// Run configuration. Times in seconds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
@@ -303,6 +332,9 @@ pub struct World<S, const P: usize> {
     grid: SpatialGrid,
     bfs: Vec<bool>,
     stack: Vec<usize>,
+    /// Whether `M̂ > 0` at the last sample (radius neighbourhoods), reused
+    /// while the links stay the same.
+    last_pd: Option<bool>,
     outcome: Outcome,
 }
 
@@ -599,6 +631,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             grid: SpatialGrid::new(),
             bfs: vec![false; n],
             stack: Vec::new(),
+            last_pd: None,
             outcome: Outcome::Completed,
         })
     }
@@ -801,18 +834,18 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         // 1. Broadcast.
         self.broadcast(w, &leader);
         if !matches!(w.topology, TopologyState::Fixed(_)) {
-            for (r, m) in w.raw.iter_mut().zip(&w.msgs) {
-                *r = m.raw;
-            }
+            let msgs = &w.msgs;
+            each_mut(&mut w.raw, par, |i, r| *r = msgs[i].raw);
         }
         // 2. Topology.
-        match &mut w.topology {
-            TopologyState::Fixed(_) => {}
+        let links_changed = match &mut w.topology {
+            TopologyState::Fixed(_) => false,
             TopologyState::Radius(r) => r.update_with(&w.raw, leader.pos, par),
             TopologyState::Maintained(m) => {
                 m.update(&w.raw, leader.pos);
+                true
             }
-        }
+        };
         // 3–5. Channel, signs, commands.
         let first_sample = k == 0;
         let World {
@@ -821,6 +854,10 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             msgs,
             channel,
             signs,
+            bfs,
+            stack,
+            connectivity,
+            last_pd,
             ..
         } = w;
         // One monomorphised `decide` per topology kind.
@@ -840,13 +877,31 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 )
             };
         }
-        match &*topology {
+        let mut decide = || match &*topology {
             TopologyState::Fixed(g) => on_topology!(g),
             TopologyState::Radius(r) => on_topology!(r),
             TopologyState::Maintained(m) => on_topology!(m),
-        }
-        // 6. Connectivity.
-        self.connectivity(w, leader.pos);
+        };
+        // 6. Connectivity: whether M̂ > 0 on radius neighbourhoods. M̂
+        // depends on the links only, so the answer is reused while they stay
+        // the same (most samples: neighbours change rarely at h); otherwise a
+        // serial graph search that reads only the topology, which a parallel
+        // run does beside the command passes.
+        let known = if links_changed { None } else { *last_pd };
+        let mut test = || match (&*topology, connectivity.is_some()) {
+            (TopologyState::Radius(r), true) => {
+                Some(known.unwrap_or_else(|| leader_reaches_all(r, bfs, stack)))
+            }
+            _ => None,
+        };
+        let positive_definite = if par {
+            rayon::join(test, decide).0
+        } else {
+            decide();
+            test()
+        };
+        w.last_pd = positive_definite;
+        self.connectivity(w, leader.pos, positive_definite);
         w.samples += 1;
     }
 
@@ -876,9 +931,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                     };
                     each_mut(signs, par, |i, s| *s = self.law.sign(i, &inbox));
                 }
-                for (m, s) in msgs.iter_mut().zip(signs.iter()) {
-                    m.sign = *s;
-                }
+                each_mut(msgs, par, |i, m| m.sign = signs[i]);
                 ch.store_signs(k, msgs, par);
             }
             let inbox = ChannelInbox {
@@ -896,9 +949,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                     };
                     each_mut(signs, par, |i, s| *s = self.law.sign(i, &inbox));
                 }
-                for (m, s) in msgs.iter_mut().zip(signs.iter()) {
-                    m.sign = *s;
-                }
+                each_mut(msgs, par, |i, m| m.sign = signs[i]);
             }
             let inbox = SnapshotInbox {
                 topology: topo,
@@ -922,38 +973,22 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         });
     }
 
-    fn connectivity(&self, w: &mut World<Pl::State, P>, leader: [f64; 2]) {
+    /// Step 6 of a sample: the connectivity metrics, given on radius
+    /// neighbourhoods whether `M̂ > 0` ([`leader_reaches_all`]).
+    fn connectivity(
+        &self,
+        w: &mut World<Pl::State, P>,
+        leader: [f64; 2],
+        positive_definite: Option<bool>,
+    ) {
         let t = w.t;
-        let n = w.slots.len();
         let Some(conn) = w.connectivity.as_mut() else {
             return;
         };
         match &w.topology {
             TopologyState::Fixed(_) => {}
             TopologyState::Radius(r) => {
-                // M̂ > 0 ⇔ every follower is reachable from a leader-linked one.
-                w.bfs.iter_mut().for_each(|b| *b = false);
-                w.stack.clear();
-                for i in 0..n {
-                    r.for_each_link(i, |l: Link| {
-                        if l.from == LEADER {
-                            w.stack.push(i);
-                        }
-                    });
-                }
-                for &i in &w.stack {
-                    w.bfs[i] = true;
-                }
-                while let Some(i) = w.stack.pop() {
-                    let (bfs, stack) = (&mut w.bfs, &mut w.stack);
-                    r.for_each_link(i, |l: Link| {
-                        if l.from != LEADER && !bfs[l.from as usize] {
-                            bfs[l.from as usize] = true;
-                            stack.push(l.from as usize);
-                        }
-                    });
-                }
-                let pd = w.bfs.iter().all(|&b| b);
+                let pd = positive_definite.unwrap_or(false);
                 if pd {
                     w.pd_samples += 1;
                 }
@@ -1297,5 +1332,97 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             connectivity,
             packets: w.channel.as_ref().map(|c| c.stats()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PointMass2;
+    use shoal_consensus::trajectory::ConstantVelocity;
+    use shoal_consensus::{LawS, SignFn};
+
+    /// The `M̂ > 0` answer reused while the links stay the same equals a
+    /// fresh search at every sample, through links breaking and forming.
+    #[test]
+    fn reused_connectivity_answers_equal_fresh_searches() {
+        // A line of followers near the sensing radius apart, pulled apart
+        // and together by a leader passing along it.
+        let init: Vec<([f64; 2], [f64; 2])> = (0..24)
+            .map(|k| ([k as f64 * 4.6, 0.3 * (k % 3) as f64], [0.0, 0.0]))
+            .collect();
+        let law = LawS {
+            alpha: 0.5,
+            beta: 0.4,
+            gamma: 0.1,
+            sign: SignFn::Exact,
+        };
+        let cfg = SimConfig {
+            duration: 30.0,
+            dt: 0.05,
+            h: 0.05,
+            record_interval: 30.0,
+            connectivity_every: 1_000_000,
+            ..SimConfig::default()
+        };
+        let topo = TopologySpec::Radius {
+            radius: 5.0,
+            b: 1.0,
+            b0: 1.0,
+        };
+        let leader = ConstantVelocity {
+            start: [-20.0, 0.0],
+            vel: [3.0, 0.0],
+        };
+        let e = Engine::new(
+            law,
+            PointMass2::default(),
+            Box::new(leader),
+            Formation::None,
+            topo,
+            cfg,
+        )
+        .unwrap();
+        let mut w = e.world(&init).unwrap();
+        let (mut reused, mut changes, mut both) = (0, 0, [false; 2]);
+        let mut previous: Option<(Vec<usize>, Vec<bool>)> = None;
+        while e.step(&mut w, &mut ()) {
+            let TopologyState::Radius(r) = &w.topology else {
+                unreachable!()
+            };
+            let (mut bfs, mut stack) = (Vec::new(), Vec::new());
+            let fresh = leader_reaches_all(r, &mut bfs, &mut stack);
+            assert_eq!(w.last_pd, Some(fresh), "sample {}", w.samples);
+            both[usize::from(fresh)] = true;
+            let links: (Vec<usize>, Vec<bool>) = (
+                (0..r.n())
+                    .map(|i| {
+                        let mut c = 0;
+                        r.for_each_link(i, |_| c += 1);
+                        c
+                    })
+                    .collect(),
+                (0..r.n())
+                    .map(|i| {
+                        let mut l = false;
+                        r.for_each_link(i, |k| l |= k.from == LEADER);
+                        l
+                    })
+                    .collect(),
+            );
+            if previous.as_ref() == Some(&links) {
+                reused += 1;
+            } else {
+                changes += 1;
+            }
+            previous = Some(links);
+        }
+        // The case is not trivial: the answer was both true and false, the
+        // links changed many times, and most samples reused the answer.
+        assert_eq!(both, [true, true]);
+        assert!(
+            changes > 10 && reused > changes,
+            "{changes} changes, {reused} reused"
+        );
     }
 }
