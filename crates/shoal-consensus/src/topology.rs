@@ -49,27 +49,46 @@ impl Topology for Graph {
 }
 
 /// Law S's neighbour sets: `j ∈ N_i(t) ⇔ ‖η_i − η_j‖ < R` (positions only),
-/// with constant weights `b` (followers) and `b_0` (leader). Rebuilt by
-/// [`RadiusNeighbours::update`] with a spatial grid: O(n) per sample for
-/// bounded density, no all-pairs scan, no allocation once warmed up.
+/// with constant weights `b` (followers) and `b_0` (leader), recomputed by
+/// [`RadiusNeighbours::update`] at each sample: O(n) per sample for bounded
+/// density, no all-pairs scan, no allocation once warmed up.
+///
+/// **Verlet lists.** A spatial grid finds, for every follower, the
+/// *candidates* within `R + s` (skin `s = R/10`) and remembers the positions
+/// it used. While no follower has moved more than `s/2` since then, every
+/// pair now closer than `R` was closer than `R + s` at that time (triangle
+/// inequality), so each sample only filters the candidates by the exact
+/// test `‖η_i − η_j‖² < R²` — the same expression the grid query evaluates,
+/// so the sets are exactly the ones a full search would give (tested). A
+/// follower that moves further, or a non-finite position, triggers a full
+/// rebuild. Filtering is per row and runs on rayon's threads in parallel
+/// mode; rows keep their candidates' (sorted) order.
 #[derive(Debug, Clone)]
 pub struct RadiusNeighbours {
     radius: f64,
     b: f64,
     b0: f64,
     grid: SpatialGrid,
-    row_ptr: Vec<usize>,
-    col: Vec<u32>,
+    /// Candidates within `R + s` at the last rebuild: row `i` is
+    /// `cand[cand_ptr[i]..cand_ptr[i + 1]]`, sorted.
+    cand_ptr: Vec<usize>,
+    cand: Vec<u32>,
+    /// Positions at the last rebuild.
+    anchor: Vec<[f64; 2]>,
+    /// Current neighbours, compacted at the front of each candidate row:
+    /// row `i` is `nbr[cand_ptr[i]..cand_ptr[i] + len[i]]`.
+    nbr: Vec<u32>,
+    len: Vec<u32>,
     leader_link: Vec<bool>,
-    /// The previous update's links, to tell whether they changed (and, as
-    /// a double buffer, to keep the update free of allocations).
-    prev: (Vec<usize>, Vec<u32>, Vec<bool>),
-    /// Per-task rows of a parallel update, kept to be reused.
+    prev_leader_link: Vec<bool>,
+    /// `(cand_ptr, nbr, len)` as they were before the last rebuild.
+    before_rebuild: (Vec<usize>, Vec<u32>, Vec<u32>),
+    /// Per-task candidate rows of a parallel rebuild, kept to be reused.
     parts: Vec<RowsPart>,
 }
 
 /// The rows of followers `[k·ROWS_PER_TASK, (k+1)·ROWS_PER_TASK)`, built by
-/// one rayon task in [`RadiusNeighbours::update_with`].
+/// one rayon task in a parallel rebuild.
 #[derive(Debug, Clone, Default)]
 struct RowsPart {
     col: Vec<u32>,
@@ -79,6 +98,12 @@ struct RowsPart {
 /// Followers per rayon task when neighbour rows are built in parallel.
 const ROWS_PER_TASK: usize = 1024;
 
+/// The Verlet skin as a fraction of `R`: candidates are kept to `1.1 R`
+/// (21 % more candidates than neighbours at uniform density), and are
+/// rebuilt once a follower has moved `0.05 R` (at 1 m/s and h = 0.01 s with
+/// R = 15 m, every 75 samples).
+const SKIN: f64 = 0.1;
+
 impl RadiusNeighbours {
     /// Sensing radius `R` (m) and weights `b`, `b_0` (> 0).
     pub fn new(radius: f64, b: f64, b0: f64) -> Self {
@@ -87,10 +112,14 @@ impl RadiusNeighbours {
             b,
             b0,
             grid: SpatialGrid::new(),
-            row_ptr: vec![0],
-            col: Vec::new(),
+            cand_ptr: vec![0],
+            cand: Vec::new(),
+            anchor: Vec::new(),
+            nbr: Vec::new(),
+            len: Vec::new(),
             leader_link: Vec::new(),
-            prev: Default::default(),
+            prev_leader_link: Vec::new(),
+            before_rebuild: Default::default(),
             parts: Vec::new(),
         }
     }
@@ -107,82 +136,151 @@ impl RadiusNeighbours {
         self.update_with(positions, leader, false)
     }
 
-    /// [`RadiusNeighbours::update`], building the rows on rayon's threads
-    /// when `parallel` (in tasks of 1024 followers whose rows are then
-    /// concatenated in order, so the result is the same either way), with
-    /// the same answer to whether the links changed. The grid itself is
-    /// rebuilt on the calling thread.
+    /// [`RadiusNeighbours::update`] with the per-follower work on rayon's
+    /// threads when `parallel` (rows are independent and candidate rows are
+    /// concatenated in order, so the result is the same either way). The
+    /// grid itself is rebuilt on the calling thread.
     pub fn update_with(
         &mut self,
         positions: &[[f64; 2]],
         leader: [f64; 2],
         parallel: bool,
     ) -> bool {
-        self.build(positions, leader, parallel);
-        let (row_ptr, col, leader_link) = &self.prev;
-        *row_ptr != self.row_ptr || *col != self.col || *leader_link != self.leader_link
+        use rayon::prelude::*;
+        let n = positions.len();
+        let r2 = self.radius * self.radius;
+        std::mem::swap(&mut self.leader_link, &mut self.prev_leader_link);
+        self.leader_link.clear();
+        self.leader_link.resize(n, false);
+        let link = |l: &mut bool, p: &[f64; 2]| {
+            *l = (p[0] - leader[0]).powi(2) + (p[1] - leader[1]).powi(2) < r2;
+        };
+        if parallel {
+            self.leader_link
+                .par_iter_mut()
+                .zip(positions)
+                .for_each(|(l, p)| link(l, p));
+        } else {
+            self.leader_link
+                .iter_mut()
+                .zip(positions)
+                .for_each(|(l, p)| link(l, p));
+        }
+        let mut changed = self.leader_link != self.prev_leader_link;
+        // Rebuild when some follower moved more than s/2 since the last
+        // rebuild (a NaN displacement counts as moved); the limit is 0.1 %
+        // short of s/2 so that rounding in the distances cannot matter.
+        let limit = 0.5 * SKIN * self.radius * 0.999;
+        let moved = |(p, a): (&[f64; 2], &[f64; 2])| {
+            !((p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2) <= limit * limit)
+        };
+        let stale = self.anchor.len() != n
+            || if parallel {
+                positions.par_iter().zip(&self.anchor).any(moved)
+            } else {
+                positions.iter().zip(&self.anchor).any(moved)
+            };
+        if stale {
+            self.rebuild(positions, parallel);
+            self.filter(positions, parallel);
+            // Rows moved in the rebuild: compare them with the old ones.
+            let (ptr, nbr, len) = &self.before_rebuild;
+            changed |= len.len() != n
+                || (0..n).any(|i| {
+                    let start = ptr[i];
+                    *self.row(i) != nbr[start..start + len[i] as usize]
+                });
+            // The old rows are done with; their buffers, which the next
+            // rebuild swaps in, are made at least as large as the current
+            // ones so that it does not allocate.
+            let (ptr, nbr, len) = &mut self.before_rebuild;
+            ptr.clear();
+            ptr.reserve(self.cand_ptr.len());
+            nbr.clear();
+            nbr.reserve(self.nbr.len());
+            len.clear();
+            len.reserve(self.len.len());
+        } else {
+            changed |= self.filter(positions, parallel);
+        }
+        changed
     }
 
-    fn build(&mut self, positions: &[[f64; 2]], leader: [f64; 2], parallel: bool) {
+    /// The candidates within `R + s` from a fresh grid; the current rows
+    /// move to `before_rebuild` (every length reset to 0).
+    fn rebuild(&mut self, positions: &[[f64; 2]], parallel: bool) {
         use rayon::prelude::*;
-        std::mem::swap(&mut self.prev.0, &mut self.row_ptr);
-        std::mem::swap(&mut self.prev.1, &mut self.col);
-        std::mem::swap(&mut self.prev.2, &mut self.leader_link);
         let n = positions.len();
-        self.grid.rebuild(positions, self.radius);
-        let r2 = self.radius * self.radius;
-        self.leader_link.clear();
-        self.leader_link.extend(
-            positions
-                .iter()
-                .map(|p| (p[0] - leader[0]).powi(2) + (p[1] - leader[1]).powi(2) < r2),
-        );
-        let (grid, radius) = (&self.grid, self.radius);
-        // Row i: the neighbours of follower i, sorted.
+        let old = &mut self.before_rebuild;
+        std::mem::swap(&mut old.0, &mut self.cand_ptr);
+        std::mem::swap(&mut old.1, &mut self.nbr);
+        std::mem::swap(&mut old.2, &mut self.len);
+        let reach = self.radius * (1.0 + SKIN);
+        self.grid.rebuild(positions, reach);
+        self.anchor.clear();
+        self.anchor.extend_from_slice(positions);
+        let grid = &self.grid;
+        // Row i: the candidates of follower i, sorted.
         let row = |i: usize, col: &mut Vec<u32>| {
             let start = col.len();
-            grid.for_each_within(positions, positions[i], radius, |j, _| {
+            grid.for_each_within(positions, positions[i], reach, |j, _| {
                 if j != i {
                     col.push(j as u32);
                 }
             });
             col[start..].sort_unstable();
         };
-        self.row_ptr.clear();
-        self.row_ptr.push(0);
-        if !parallel {
-            self.col.clear();
-            for i in 0..n {
-                row(i, &mut self.col);
-                self.row_ptr.push(self.col.len());
+        self.cand_ptr.clear();
+        self.cand_ptr.push(0);
+        self.cand.clear();
+        if parallel {
+            let tasks = n.div_ceil(ROWS_PER_TASK);
+            if self.parts.len() < tasks {
+                self.parts.resize_with(tasks, RowsPart::default);
             }
-            return;
-        }
-        let tasks = n.div_ceil(ROWS_PER_TASK);
-        if self.parts.len() < tasks {
-            self.parts.resize_with(tasks, RowsPart::default);
-        }
-        self.parts[..tasks]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, part)| {
-                part.col.clear();
-                part.len.clear();
-                for i in k * ROWS_PER_TASK..((k + 1) * ROWS_PER_TASK).min(n) {
-                    let before = part.col.len();
-                    row(i, &mut part.col);
-                    part.len.push((part.col.len() - before) as u32);
+            self.parts[..tasks]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, part)| {
+                    part.col.clear();
+                    part.len.clear();
+                    for i in k * ROWS_PER_TASK..((k + 1) * ROWS_PER_TASK).min(n) {
+                        let before = part.col.len();
+                        row(i, &mut part.col);
+                        part.len.push((part.col.len() - before) as u32);
+                    }
+                });
+            for part in &self.parts[..tasks] {
+                self.cand.extend_from_slice(&part.col);
+                for &l in &part.len {
+                    let last = self.cand_ptr[self.cand_ptr.len() - 1];
+                    self.cand_ptr.push(last + l as usize);
                 }
-            });
-        self.col.clear();
-        for part in &self.parts[..tasks] {
-            self.col.extend_from_slice(&part.col);
-            for &l in &part.len {
-                let last = self.row_ptr[self.row_ptr.len() - 1];
-                self.row_ptr.push(last + l as usize);
+            }
+        } else {
+            for i in 0..n {
+                row(i, &mut self.cand);
+                self.cand_ptr.push(self.cand.len());
             }
         }
-        debug_assert_eq!(self.row_ptr.len(), n + 1);
+        debug_assert_eq!(self.cand_ptr.len(), n + 1);
+        self.nbr.clear();
+        self.nbr.resize(self.cand.len(), 0);
+        self.len.clear();
+        self.len.resize(n, 0);
+    }
+
+    /// Filters every candidate row by the exact distance test; returns
+    /// whether any row changed.
+    fn filter(&mut self, positions: &[[f64; 2]], parallel: bool) -> bool {
+        let ctx = Filter {
+            positions,
+            cand_ptr: &self.cand_ptr,
+            cand: &self.cand,
+            r2: self.radius * self.radius,
+            parallel,
+        };
+        ctx.rows(0, &mut self.nbr, &mut self.len)
     }
 
     /// The current `M̂(t)` as a [`Graph`] (for analysis; allocates).
@@ -190,7 +288,7 @@ impl RadiusNeighbours {
         let n = self.leader_link.len();
         let mut edges = Vec::new();
         for i in 0..n {
-            for &j in &self.col[self.row_ptr[i]..self.row_ptr[i + 1]] {
+            for &j in self.row(i) {
                 if (j as usize) > i {
                     edges.push(Edge::new(i, j as usize, self.b));
                 }
@@ -206,7 +304,65 @@ impl RadiusNeighbours {
 
     /// Number of directed follower–follower links.
     pub fn link_count(&self) -> usize {
-        self.col.len()
+        self.len.iter().map(|&l| l as usize).sum()
+    }
+
+    /// `N_i`, sorted.
+    #[inline]
+    fn row(&self, i: usize) -> &[u32] {
+        let start = self.cand_ptr[i];
+        &self.nbr[start..start + self.len[i] as usize]
+    }
+}
+
+/// The read-only inputs of [`RadiusNeighbours::filter`].
+struct Filter<'a> {
+    positions: &'a [[f64; 2]],
+    cand_ptr: &'a [usize],
+    cand: &'a [u32],
+    r2: f64,
+    parallel: bool,
+}
+
+impl Filter<'_> {
+    /// Filters rows `first..first + len.len()`, whose rows occupy `nbr`
+    /// (from `cand_ptr[first]` on); halves the range on rayon's threads
+    /// while it is large. Returns whether any row changed.
+    fn rows(&self, first: usize, nbr: &mut [u32], len: &mut [u32]) -> bool {
+        let rows = len.len();
+        if self.parallel && rows > ROWS_PER_TASK {
+            let mid = rows / 2;
+            let at = self.cand_ptr[first + mid] - self.cand_ptr[first];
+            let (nbr_a, nbr_b) = nbr.split_at_mut(at);
+            let (len_a, len_b) = len.split_at_mut(mid);
+            let (a, b) = rayon::join(
+                || self.rows(first, nbr_a, len_a),
+                || self.rows(first + mid, nbr_b, len_b),
+            );
+            return a | b;
+        }
+        let base = self.cand_ptr[first];
+        let mut changed = false;
+        for (k, l) in len.iter_mut().enumerate() {
+            let i = first + k;
+            let q = self.positions[i];
+            let (start, end) = (self.cand_ptr[i] - base, self.cand_ptr[i + 1] - base);
+            let mut count = 0;
+            for c in start..end {
+                let j = self.cand[base + c];
+                let p = self.positions[j as usize];
+                // The grid query's own test, so the sets are exactly its.
+                if (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) < self.r2 {
+                    let slot = &mut nbr[start + count];
+                    changed |= *slot != j;
+                    *slot = j;
+                    count += 1;
+                }
+            }
+            changed |= *l != count as u32;
+            *l = count as u32;
+        }
+        changed
     }
 }
 
@@ -222,7 +378,7 @@ impl Topology for RadiusNeighbours {
                 weight: self.b0,
             });
         }
-        for &j in &self.col[self.row_ptr[i]..self.row_ptr[i + 1]] {
+        for &j in self.row(i) {
             f(Link {
                 from: j,
                 weight: self.b,
@@ -436,6 +592,57 @@ mod tests {
     }
 
     #[test]
+    fn verlet_rows_equal_full_searches_as_followers_move() {
+        // 3 000 followers drifting and sometimes jumping: the kept rows equal
+        // a full search at every update (serial and in parallel, several
+        // tasks), and `update` says exactly when they changed.
+        let mut pts: Vec<[f64; 2]> = (0..3000u64)
+            .map(|k| {
+                let h = k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                [(h % 1000) as f64 * 0.2, ((h >> 20) % 1000) as f64 * 0.2]
+            })
+            .collect();
+        let mut serial = RadiusNeighbours::new(5.0, 1.0, 2.0);
+        let mut par = RadiusNeighbours::new(5.0, 1.0, 2.0);
+        let mut previous: Option<Graph> = None;
+        let (mut changes, mut same) = (0, 0);
+        for step in 0..120u64 {
+            // Every third update nothing moves.
+            let still = step % 3 == 2;
+            for (k, p) in pts.iter_mut().enumerate().filter(|_| !still) {
+                let h = (k as u64 ^ step.wrapping_mul(0x2545_F491_4F6C_DD1D))
+                    .wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                let jump = if h % 997 == 0 { 4.0 } else { 0.02 };
+                p[0] += jump * (((h >> 8) % 201) as f64 / 100.0 - 1.0);
+                p[1] += jump * (((h >> 24) % 201) as f64 / 100.0 - 1.0);
+            }
+            let leader = [100.0 + (step - u64::from(still)) as f64 * 0.05, 100.0];
+            let changed = serial.update(&pts, leader);
+            assert_eq!(par.update_with(&pts, leader, true), changed);
+            let fresh = {
+                let mut f = RadiusNeighbours::new(5.0, 1.0, 2.0);
+                f.update(&pts, leader);
+                f.graph().unwrap()
+            };
+            assert_eq!(serial.graph().unwrap(), fresh, "update {step}");
+            assert_eq!(par.graph().unwrap(), fresh, "update {step}");
+            if let Some(prev) = &previous {
+                assert_eq!(changed, *prev != fresh, "update {step}");
+                if changed {
+                    changes += 1;
+                } else {
+                    same += 1;
+                }
+            }
+            previous = Some(fresh);
+        }
+        assert!(
+            changes > 5 && same > 5,
+            "{changes} changed, {same} unchanged"
+        );
+    }
+
+    #[test]
     fn parallel_rows_equal_serial_rows() {
         // 5 000 scattered followers: several rayon tasks, uneven rows.
         let pts: Vec<[f64; 2]> = (0..5000u64)
@@ -444,15 +651,20 @@ mod tests {
                 [(h % 1000) as f64 * 0.7, ((h >> 20) % 1000) as f64 * 0.7]
             })
             .collect();
+        let mut pts = pts;
         let mut serial = RadiusNeighbours::new(9.0, 1.0, 2.0);
-        serial.update(&pts, [350.0, 350.0]);
         let mut par = RadiusNeighbours::new(9.0, 1.0, 2.0);
         for _ in 0..2 {
-            // Twice: the second update reuses the per-task buffers.
+            // Twice, moved in between: the second rebuild reuses the
+            // per-task buffers.
+            serial.update(&pts, [350.0, 350.0]);
             par.update_with(&pts, [350.0, 350.0], true);
-            assert_eq!(par.row_ptr, serial.row_ptr);
-            assert_eq!(par.col, serial.col);
+            assert_eq!(par.cand_ptr, serial.cand_ptr);
+            assert_eq!(par.cand, serial.cand);
+            assert_eq!(par.nbr, serial.nbr);
+            assert_eq!(par.len, serial.len);
             assert_eq!(par.leader_link, serial.leader_link);
+            pts.iter_mut().for_each(|p| p[0] += 1.0);
         }
         assert!(serial.link_count() > 5000, "{}", serial.link_count());
     }

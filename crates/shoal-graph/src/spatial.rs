@@ -145,6 +145,9 @@ impl SpatialGrid {
             table
         };
         self.start.clear();
+        // A quarter to spare: a moving fleet's box grows by a row or column
+        // now and then, which should not cost an allocation each time.
+        self.start.reserve(table + 1 + table / 4);
         self.start.resize(table + 1, 0);
         for &c in &self.cells {
             let b = self.bucket(c);

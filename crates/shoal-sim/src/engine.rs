@@ -630,7 +630,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             min_distance: None,
             grid: SpatialGrid::new(),
             bfs: vec![false; n],
-            stack: Vec::new(),
+            // A follower is pushed at most once per search.
+            stack: Vec::with_capacity(n),
             last_pd: None,
             outcome: Outcome::Completed,
         })

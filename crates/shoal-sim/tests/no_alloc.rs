@@ -71,7 +71,10 @@ fn allocations_in_steps<L: Law<2>>(
     )
     .unwrap();
     let mut w = e.world(&init).unwrap();
-    for _ in 0..100 {
+    // Warm-up long enough for law S's neighbour lists to have been rebuilt
+    // (every ~75–150 steps here), so the buffers have their working sizes;
+    // the 200 steps watched include further rebuilds.
+    for _ in 0..300 {
         e.step(&mut w, &mut ());
     }
     let before = ALLOCS.load(Ordering::Relaxed);
