@@ -275,10 +275,11 @@ fn results_do_not_depend_on_the_thread_count() {
     assert!(p.lost > 0 && p.delivered > 0);
 }
 
-/// A large INFANTE fleet on the fused hot path (vessels stepped in pairs,
-/// the odd one alone, the fleet split between threads).
+/// A large INFANTE fleet on the fused hot path (vessels stepped four at a
+/// time in SIMD lanes, the last three one at a time, the fleet split
+/// between threads).
 fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64) {
-    let n = 4099; // above the parallel threshold, and odd
+    let n = 4099; // above the parallel threshold, and 3 mod 4
     let init: Vec<([f64; 3], [f64; 3])> = (0..n)
         .map(|k| {
             (
@@ -323,7 +324,7 @@ fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64)
 }
 
 #[test]
-fn paired_vessel_steps_do_not_depend_on_the_thread_count() {
+fn vessel_steps_in_lanes_do_not_depend_on_the_thread_count() {
     let (a, ca) = vessel_fleet_run(1, true);
     let (b, cb) = vessel_fleet_run(2, true);
     let (c, cc) = vessel_fleet_run(2, false);
