@@ -193,7 +193,7 @@ pub trait Plant<const P: usize>: Sync {
 
     /// Whether [`Plant::step_quad`] is faster than four [`Plant::step`]s
     /// (it runs them in SIMD lanes); the engine then steps followers four
-    /// at a time, otherwise one at a time.
+    /// at a time, otherwise in pairs ([`Plant::step_pair`]).
     const STEPS_IN_LANES: bool = false;
 
     /// Two independent [`Plant::step`]s (the engine's pairs for plants that
