@@ -170,7 +170,7 @@ impl RadiusNeighbours {
         // Rebuild when some follower moved more than s/2 since the last
         // rebuild (a NaN displacement counts as moved); the limit is 0.1 %
         // short of s/2 so that rounding in the distances cannot matter for
-        // coordinates below ~10¹² R.
+        // coordinates below ~10¹⁰ R.
         let limit = 0.5 * SKIN * self.radius * 0.999;
         let moved = |(p, a): (&[f64; 2], &[f64; 2])| {
             !((p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2) <= limit * limit)
