@@ -555,17 +555,7 @@ mod tests {
             let x = [3.0, -1.0, psi, nu[0], nu[1], nu[2]];
             let tau = [tau.0, tau.1, tau.2];
             let cur = [c.0, c.1];
-            let f = |s: &[f64; 6]| vessel.derivative(s, &tau, cur);
-            let add = |a: &[f64; 6], b: &[f64; 6], k: f64| -> [f64; 6] {
-                std::array::from_fn(|i| a[i] + k * b[i])
-            };
-            let k1 = f(&x);
-            let k2 = f(&add(&x, &k1, dt / 2.0));
-            let k3 = f(&add(&x, &k2, dt / 2.0));
-            let k4 = f(&add(&x, &k3, dt));
-            let want: [f64; 6] = std::array::from_fn(|i| {
-                x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
+            let want = crate::plain_rk4(&vessel, x, tau, dt, cur);
             let got = vessel.rk4_at(&x, Trig::of(psi), &tau, dt, cur);
             for i in 0..6 {
                 prop_assert!((got[i] - want[i]).abs() <= 1e-12 * (1.0 + want[i].abs()),
@@ -624,18 +614,7 @@ mod tests {
         let mut e_prev = vessel.kinetic_energy(&Vector3::new(x[3], x[4], x[5]));
         let e0 = e_prev;
         for _ in 0..5000 {
-            // RK4
-            let f = |s: &[f64; 6]| vessel.derivative(s, &[0.0; 3], [0.0, 0.0]);
-            let add = |a: &[f64; 6], b: &[f64; 6], k: f64| -> [f64; 6] {
-                std::array::from_fn(|i| a[i] + k * b[i])
-            };
-            let k1 = f(&x);
-            let k2 = f(&add(&x, &k1, dt / 2.0));
-            let k3 = f(&add(&x, &k2, dt / 2.0));
-            let k4 = f(&add(&x, &k3, dt));
-            x = std::array::from_fn(|i| {
-                x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
+            x = crate::plain_rk4(&vessel, x, [0.0; 3], dt, [0.0, 0.0]);
             let e = vessel.kinetic_energy(&Vector3::new(x[3], x[4], x[5]));
             assert!(
                 e <= e_prev * (1.0 + 1e-12),

@@ -194,20 +194,7 @@ impl Hydrodynamics for InfanteParams {
 mod tests {
     use super::*;
     use crate::fossen::Vessel;
-    use crate::Vehicle;
     use proptest::prelude::*;
-
-    fn rk4(v: &Vessel<InfanteParams>, x: [f64; 6], tau: [f64; 3], dt: f64) -> [f64; 6] {
-        let f = |s: &[f64; 6]| v.derivative(s, &tau, [0.0, 0.0]);
-        let add = |a: &[f64; 6], b: &[f64; 6], k: f64| -> [f64; 6] {
-            std::array::from_fn(|i| a[i] + k * b[i])
-        };
-        let k1 = f(&x);
-        let k2 = f(&add(&x, &k1, dt / 2.0));
-        let k3 = f(&add(&x, &k2, dt / 2.0));
-        let k4 = f(&add(&x, &k3, dt));
-        std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-    }
 
     #[test]
     fn table_1_values_and_iz_estimate() {
@@ -229,7 +216,7 @@ mod tests {
         let want = (tau_u / -p.x_uu).sqrt();
         let mut x = [0.0; 6];
         for _ in 0..(2000.0 / 0.05) as usize {
-            x = rk4(&v, x, [tau_u, 0.0, 0.0], 0.05);
+            x = crate::plain_rk4(&v, x, [tau_u, 0.0, 0.0], 0.05, [0.0, 0.0]);
         }
         assert!(
             (x[3] - want).abs() < 1e-3 * want,

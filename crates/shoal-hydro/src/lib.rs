@@ -44,6 +44,27 @@ pub trait Vehicle: Send + Sync {
     fn derivative(&self, x: &Self::State, u: &Self::Input, current: [f64; 2]) -> Self::State;
 }
 
+/// Textbook RK4 over [`Vehicle::derivative`] with the input held: the
+/// reference the optimised vessel integrators are tested against.
+#[cfg(test)]
+pub(crate) fn plain_rk4<V: Vehicle<State = [f64; 6], Input = [f64; 3]>>(
+    v: &V,
+    x: [f64; 6],
+    tau: [f64; 3],
+    dt: f64,
+    current: [f64; 2],
+) -> [f64; 6] {
+    let f = |s: &[f64; 6]| v.derivative(s, &tau, current);
+    let add = |a: &[f64; 6], b: &[f64; 6], k: f64| -> [f64; 6] {
+        std::array::from_fn(|i| a[i] + k * b[i])
+    };
+    let k1 = f(&x);
+    let k2 = f(&add(&x, &k1, dt / 2.0));
+    let k3 = f(&add(&x, &k2, dt / 2.0));
+    let k4 = f(&add(&x, &k3, dt));
+    std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
 /// Why a vehicle parameter set is unusable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HydroError {

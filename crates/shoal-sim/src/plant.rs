@@ -484,6 +484,20 @@ fn effort<L: Lanes>(tau: &[L; 3]) -> L {
 mod tests {
     use super::*;
 
+    /// An INFANTE plant whose controller has the true model, these limits
+    /// and this current estimate; velocity-loop gain 1/s.
+    fn infante(
+        limits: shoal_hydro::ActuatorLimits,
+        estimate: [f64; 2],
+    ) -> Marine<shoal_hydro::InfanteParams> {
+        let p = shoal_hydro::InfanteParams::default();
+        Marine {
+            plant: Vessel::new(p).unwrap(),
+            controller: ComputedTorque::new(p, limits, estimate).unwrap(),
+            k_v: 1.0,
+        }
+    }
+
     #[test]
     fn rk4_is_exact_for_a_double_integrator_under_constant_input() {
         let p = PointMass2::default();
@@ -523,13 +537,7 @@ mod tests {
 
     #[test]
     fn marine_pose_round_trip() {
-        let p = shoal_hydro::InfanteParams::default();
-        let m = Marine {
-            plant: Vessel::new(p).unwrap(),
-            controller: ComputedTorque::new(p, shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2])
-                .unwrap(),
-            k_v: 1.0,
-        };
+        let m = infante(shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2]);
         let s = m.state_at([1.0, 2.0, 0.7], [1.5, -0.4, 0.1]);
         let (pos, vel) = m.pose(&s);
         assert_eq!(pos, [1.0, 2.0, 0.7]);
@@ -540,17 +548,7 @@ mod tests {
 
     #[test]
     fn marine_step_is_computed_torque_then_rk4_and_keeps_its_trig() {
-        let p = shoal_hydro::InfanteParams::default();
-        let m = Marine {
-            plant: Vessel::new(p).unwrap(),
-            controller: ComputedTorque::new(
-                p,
-                shoal_hydro::InfanteParams::default_limits(),
-                [0.1, 0.0],
-            )
-            .unwrap(),
-            k_v: 1.0,
-        };
+        let m = infante(shoal_hydro::InfanteParams::default_limits(), [0.1, 0.0]);
         let mut s = m.state_at([0.0, 0.0, 0.3], [2.0, 0.5, 0.2]);
         let mut x = *s.coords();
         let (cmd, cur, dt) = ([0.05, -0.02, 0.01], [0.15, -0.05], 0.02);
@@ -590,13 +588,7 @@ mod tests {
         // Spinning at about 1 rad/s for 10⁵ steps: the carried trig never
         // strays from libm's by more than the documented 1e-13, and is exact
         // at every resynchronisation.
-        let p = shoal_hydro::InfanteParams::default();
-        let m = Marine {
-            plant: Vessel::new(p).unwrap(),
-            controller: ComputedTorque::new(p, shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2])
-                .unwrap(),
-            k_v: 1.0,
-        };
+        let m = infante(shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2]);
         let mut s = m.state_at([0.0, 0.0, 0.0], [1.0, 0.0, 1.0]);
         let mut worst: f64 = 0.0;
         for k in 1..=100_000u32 {
