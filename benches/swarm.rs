@@ -4,13 +4,13 @@
 //! 30 steps (h = 30 dt). Run with `cargo bench --bench swarm`; set
 //! `RAYON_NUM_THREADS=1` for single-thread figures.
 
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use shoal_consensus::trajectory::ConstantVelocity;
 use shoal_consensus::{Formation, Law, LawB, LawS, SignFn};
 use shoal_graph::generators;
 use shoal_hydro::{ComputedTorque, InfanteParams, Vessel};
 use shoal_sim::{Engine, Marine, Plant, PointMass2, SimConfig, TopologySpec};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 const STEPS: u64 = 60;
 
@@ -69,17 +69,26 @@ fn bench_engine<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
                     )
                     .unwrap();
                     let init = grid::<P>(n, spacing);
-                    b.iter_batched_ref(
-                        || {
-                            let mut w = engine.world(&init).unwrap();
-                            engine.step(&mut w, &mut ()); // first sample: t = 0 record
-                            w
-                        },
-                        |w| {
-                            engine.advance(w, &mut (), STEPS);
-                        },
-                        BatchSize::LargeInput,
-                    );
+                    let fresh = || {
+                        let mut w = engine.world(&init).unwrap();
+                        engine.step(&mut w, &mut ()); // first sample: t = 0 record
+                        w
+                    };
+                    // Steady state, as in a long run: one world advances
+                    // across iterations (rebuilt, untimed, only when it
+                    // nears the end of its simulated duration).
+                    let mut w = fresh();
+                    b.iter_custom(|iters| {
+                        let steps = iters * STEPS;
+                        if w.steps() + steps >= engine.total_steps() {
+                            w = fresh();
+                        }
+                        let start = Instant::now();
+                        let go = engine.advance(&mut w, &mut (), steps);
+                        let took = start.elapsed();
+                        assert!(go, "benchmark run stopped: {:?}", w.outcome());
+                        took
+                    });
                 },
             );
         }

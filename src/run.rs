@@ -527,10 +527,18 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
         s.steps, s.wall_time_s, s.agent_steps_per_s
     );
     let o = &s.overall;
+    let band = sc.config.settle_band;
+    // `settling_time` is the last time some error was above the band: the
+    // end of the run when a follower is still outside it.
+    let settled = if o.final_error > band {
+        format!("not settled (band {band} m)")
+    } else {
+        format!("settled (band {band} m) by {:.2} s", o.settling_time)
+    };
     let _ = writeln!(
         t,
-        "error      rms {:.4} m, max {:.4} m, final {:.4} m, settled (band {} m) by {:.2} s",
-        o.rms_error, o.max_error, o.final_error, sc.config.settle_band, o.settling_time
+        "error      rms {:.4} m, max {:.4} m, final {:.4} m, {settled}",
+        o.rms_error, o.max_error, o.final_error
     );
     if let Some(d) = s.min_distance {
         let _ = writeln!(t, "distance   min inter-agent {d:.3} m");

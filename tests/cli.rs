@@ -248,6 +248,34 @@ fn the_unstable_file_is_flagged_by_check_and_diverges_in_run() {
 }
 
 #[test]
+fn the_terminal_report_says_whether_the_errors_settled() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = |scenario: &str| {
+        let out = out_dir(tmp.path(), scenario);
+        let o = shoal(&[
+            "run",
+            scenario,
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = stdout(&o);
+        text.lines()
+            .find(|l| l.starts_with("error "))
+            .unwrap_or_else(|| panic!("no error line in:\n{text}"))
+            .to_string()
+    };
+    // Fig. 5 ends 0.28 m from the leader, inside the 1 m band...
+    let line = report("paper/fig5");
+    assert!(line.contains("settled (band 1 m) by 9.11 s"), "{line}");
+    // ... Fig. 4 ends 2 m away: still outside it at the end of the run.
+    let line = report("paper/fig4");
+    assert!(line.contains("not settled (band 1 m)"), "{line}");
+    assert!(!line.contains(" by "), "{line}");
+}
+
+#[test]
 fn check_exit_codes_and_json_keys() {
     let o = shoal(&["check", "paper/fig5", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));

@@ -643,7 +643,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     }
 
     /// The formation offset of follower `i`, padded to `P` coordinates.
-    #[inline]
+    #[inline(always)]
     fn offset(&self, i: usize, leader: &LeaderState) -> ([f64; P], [f64; P], [f64; P]) {
         match self.formation {
             Formation::None => ([0.0; P], [0.0; P], [0.0; P]),
