@@ -62,19 +62,64 @@ impl Formation {
     /// Follower `i`'s offset given the leader's state.
     #[inline]
     pub fn offset(&self, i: usize, leader: &LeaderState) -> Offset {
-        match self {
-            Formation::None => Offset::default(),
-            Formation::Earth(v) => Offset {
+        self.at(leader).offset(i)
+    }
+
+    /// The formation at one leader state: what every follower's offset
+    /// shares (the leader frame's rotation and rates) computed once, for
+    /// loops over the fleet. `at(l).offset(i)` is exactly `offset(i, l)`.
+    #[inline]
+    pub fn at(&self, leader: &LeaderState) -> FormationAt<'_> {
+        FormationAt(match self {
+            Formation::None => At::None,
+            Formation::Earth(v) => At::Earth(v),
+            Formation::LeaderFrame(v) => {
+                let (s, c) = leader.heading().sin_cos();
+                At::LeaderFrame {
+                    v,
+                    s,
+                    c,
+                    r: leader.yaw_rate(),
+                    rd: leader.yaw_accel(),
+                }
+            }
+        })
+    }
+}
+
+/// A [`Formation`] evaluated at one leader state ([`Formation::at`]).
+#[derive(Debug, Clone, Copy)]
+pub struct FormationAt<'a>(At<'a>);
+
+#[derive(Debug, Clone, Copy)]
+enum At<'a> {
+    None,
+    Earth(&'a [[f64; 2]]),
+    /// Offsets in the leader frame; `(s, c) = (sin ψ_0, cos ψ_0)`, `r` and
+    /// `rd` the leader's yaw rate (rad/s) and acceleration (rad/s²).
+    LeaderFrame {
+        v: &'a [[f64; 2]],
+        s: f64,
+        c: f64,
+        r: f64,
+        rd: f64,
+    },
+}
+
+impl FormationAt<'_> {
+    /// Follower `i`'s offset.
+    #[inline(always)]
+    pub fn offset(&self, i: usize) -> Offset {
+        match self.0 {
+            At::None => Offset::default(),
+            At::Earth(v) => Offset {
                 d: v[i],
                 ..Offset::default()
             },
-            Formation::LeaderFrame(v) => {
-                let (s, c) = leader.heading().sin_cos();
+            At::LeaderFrame { v, s, c, r, rd } => {
                 let l = v[i];
                 let d = [c * l[0] - s * l[1], s * l[0] + c * l[1]];
                 let jd = [-d[1], d[0]];
-                let r = leader.yaw_rate();
-                let rd = leader.yaw_accel();
                 Offset {
                     d,
                     d_dot: [r * jd[0], r * jd[1]],

@@ -24,7 +24,7 @@ pub mod sign;
 pub mod topology;
 pub mod trajectory;
 
-pub use formation::{Formation, Offset};
+pub use formation::{Formation, FormationAt, Offset};
 pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox};
 pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawKind, LawS};
 pub use sign::{sgn, SignFn};

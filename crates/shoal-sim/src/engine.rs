@@ -40,8 +40,8 @@ use crate::plant::{Plant, PlantState};
 use crate::SimError;
 use rayon::prelude::*;
 use shoal_consensus::{
-    rel, Formation, Inbox, Law, LeaderState, Link, MaintainedEdges, Message, RadiusNeighbours,
-    SnapshotInbox, Topology, Trajectory, LEADER,
+    rel, Formation, FormationAt, Inbox, Law, LeaderState, Link, MaintainedEdges, Message,
+    RadiusNeighbours, SnapshotInbox, Topology, Trajectory, LEADER,
 };
 use shoal_graph::{Graph, SpatialGrid};
 use std::time::Instant;
@@ -373,7 +373,8 @@ struct StepConsts<'a, const P: usize> {
     dt: f64,
     t1: f64,
     lp: [f64; P],
-    leader: &'a LeaderState,
+    /// The formation at `t1`.
+    form: FormationAt<'a>,
     first_order: bool,
     current: [f64; 2],
     band: f64,
@@ -644,11 +645,11 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
 
     /// The formation offset of follower `i`, padded to `P` coordinates.
     #[inline(always)]
-    fn offset(&self, i: usize, leader: &LeaderState) -> ([f64; P], [f64; P], [f64; P]) {
+    fn offset(&self, i: usize, form: &FormationAt<'_>) -> ([f64; P], [f64; P], [f64; P]) {
         match self.formation {
             Formation::None => ([0.0; P], [0.0; P], [0.0; P]),
             _ => {
-                let o = self.formation.offset(i, leader);
+                let o = form.offset(i);
                 (pad(o.d), pad(o.d_dot), pad(o.d_ddot))
             }
         }
@@ -656,9 +657,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
 
     /// What follower `i` broadcasts from plant state `state`.
     #[inline]
-    fn message(&self, i: usize, state: &Pl::State, leader: &LeaderState) -> Message<P> {
+    fn message(&self, i: usize, state: &Pl::State, form: &FormationAt<'_>) -> Message<P> {
         let (pos, vel) = self.plant.pose(state);
-        let (d, dd, _) = self.offset(i, leader);
+        let (d, dd, _) = self.offset(i, form);
         Message {
             pos: std::array::from_fn(|c| pos[c] - d[c]),
             vel: std::array::from_fn(|c| vel[c] - dd[c]),
@@ -675,11 +676,11 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         i: usize,
         inbox: &I,
         slot: &mut Slot<Pl::State, P>,
-        leader: &LeaderState,
+        form: &FormationAt<'_>,
         first_sample: bool,
     ) {
         let u = self.law.command(i, inbox);
-        let (_, dd, ddd) = self.offset(i, leader);
+        let (_, dd, ddd) = self.offset(i, form);
         let ff = if self.law.kind().is_first_order() {
             dd
         } else {
@@ -744,7 +745,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 command(i, slot);
                 self.integrate(i, slot, k);
                 if next_sample {
-                    *next = self.message(i, &slot.state, k.leader);
+                    *next = self.message(i, &slot.state, &k.form);
                 }
             },
             |i, group, next| {
@@ -766,10 +767,10 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 self.account(i + 3, d, sd, ad, k);
                 if next_sample {
                     let [na, nb, nc, nd] = next;
-                    *na = self.message(i, &a.state, k.leader);
-                    *nb = self.message(i + 1, &b.state, k.leader);
-                    *nc = self.message(i + 2, &c.state, k.leader);
-                    *nd = self.message(i + 3, &d.state, k.leader);
+                    *na = self.message(i, &a.state, &k.form);
+                    *nb = self.message(i + 1, &b.state, &k.form);
+                    *nc = self.message(i + 2, &c.state, &k.form);
+                    *nd = self.message(i + 3, &d.state, &k.form);
                 }
             },
         );
@@ -788,7 +789,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     ) {
         slot.state = s;
         let (pos, _) = self.plant.pose(&s);
-        let (d, _, _) = self.offset(i, k.leader);
+        let (d, _, _) = self.offset(i, &k.form);
         let e = ((pos[0] - k.lp[0] - d[0]).powi(2) + (pos[1] - k.lp[1] - d[1]).powi(2)).sqrt();
         let a = &mut slot.acc;
         a.sum_sq += e * e * k.dt;
@@ -815,8 +816,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         } else {
             let slots = &w.slots;
             let par = self.parallel(slots.len());
+            let form = self.formation.at(leader);
             each_mut(&mut w.msgs, par, |i, m| {
-                *m = self.message(i, &slots[i].state, leader)
+                *m = self.message(i, &slots[i].state, &form)
             });
         }
     }
@@ -969,8 +971,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         first_sample: bool,
         par: bool,
     ) {
+        let form = self.formation.at(leader);
         each_mut(slots, par, |i, slot| {
-            self.hold(i, inbox, slot, leader, first_sample)
+            self.hold(i, inbox, slot, &form, first_sample)
         });
     }
 
@@ -1058,11 +1061,12 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         let started = Instant::now();
         let leader = self.trajectory.state(w.t);
         let (lp, lv, _) = leader.coords::<P>();
+        let form = self.formation.at(&leader);
         let mut sq = 0.0;
         w.points.clear();
         for (i, (slot, rec)) in w.slots.iter().zip(w.records.iter_mut()).enumerate() {
             let (pos, vel) = self.plant.pose(&slot.state);
-            let (d, dd, _) = self.offset(i, &leader);
+            let (d, dd, _) = self.offset(i, &form);
             let target: [f64; P] = std::array::from_fn(|c| lp[c] + d[c]);
             let err = rel(&pos, &target);
             let verr: [f64; P] = std::array::from_fn(|c| vel[c] - lv[c] - dd[c]);
@@ -1134,7 +1138,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             dt,
             t1,
             lp,
-            leader: &leader,
+            form: self.formation.at(&leader),
             first_order: self.law.kind().is_first_order(),
             current: self.config.current,
             band: self.config.settle_band,
@@ -1154,6 +1158,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         match (fuse, &*topology) {
             (true, TopologyState::Fixed(g)) => {
                 let (lpos, lvel, _) = leader_now.coords::<P>();
+                let form_now = self.formation.at(&leader_now);
                 let inbox = SnapshotInbox {
                     topology: g,
                     msgs: &msgs[..],
@@ -1166,7 +1171,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 };
                 if Pl::STEPS_IN_LANES {
                     let command = |i: usize, slot: &mut Slot<Pl::State, P>| {
-                        self.hold(i, &inbox, slot, &leader_now, first_sample)
+                        self.hold(i, &inbox, slot, &form_now, first_sample)
                     };
                     self.integrate_quads(slots, msgs_next, command, &consts, next_sample, par);
                 } else {
@@ -1175,19 +1180,19 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                         msgs_next,
                         par,
                         |i, slot, next| {
-                            self.hold(i, &inbox, slot, &leader_now, first_sample);
+                            self.hold(i, &inbox, slot, &form_now, first_sample);
                             self.integrate(i, slot, &consts);
                             if next_sample {
-                                *next = self.message(i, &slot.state, &leader);
+                                *next = self.message(i, &slot.state, &consts.form);
                             }
                         },
                         |i, [a, b], [na, nb]| {
-                            self.hold(i, &inbox, a, &leader_now, first_sample);
-                            self.hold(i + 1, &inbox, b, &leader_now, first_sample);
+                            self.hold(i, &inbox, a, &form_now, first_sample);
+                            self.hold(i + 1, &inbox, b, &form_now, first_sample);
                             self.integrate_pair(i, [a, b], &consts);
                             if next_sample {
-                                *na = self.message(i, &a.state, &leader);
-                                *nb = self.message(i + 1, &b.state, &leader);
+                                *na = self.message(i, &a.state, &consts.form);
+                                *nb = self.message(i + 1, &b.state, &consts.form);
                             }
                         },
                     );
@@ -1203,14 +1208,14 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 |i, slot, next| {
                     self.integrate(i, slot, &consts);
                     if next_sample {
-                        *next = self.message(i, &slot.state, &leader);
+                        *next = self.message(i, &slot.state, &consts.form);
                     }
                 },
                 |i, [a, b], [na, nb]| {
                     self.integrate_pair(i, [a, b], &consts);
                     if next_sample {
-                        *na = self.message(i, &a.state, &leader);
-                        *nb = self.message(i + 1, &b.state, &leader);
+                        *na = self.message(i, &a.state, &consts.form);
+                        *nb = self.message(i + 1, &b.state, &consts.form);
                     }
                 },
             ),
