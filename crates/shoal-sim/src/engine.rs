@@ -22,6 +22,11 @@
 //! the error metrics are updated. A non-finite state or a planar error above
 //! the divergence bound stops the run with [`Outcome::Diverged`].
 //!
+//! Steps 5 and 6 read nothing the plant step writes, so the command pass and
+//! the plant step are one pass over the fleet (not at a step that records a
+//! frame, which must show the new commands; either way the same arithmetic
+//! and the same results, tested).
+//!
 //! **Determinism.** Agents are processed independently (in parallel with
 //! rayon above [`PARALLEL_THRESHOLD`] followers when enabled); every
 //! reduction is either order-free (max, first index) or done sequentially,
@@ -382,6 +387,44 @@ struct StepConsts<'a, const P: usize> {
     any_bad: &'a std::sync::atomic::AtomicBool,
 }
 
+/// The plant step a sample's command pass also takes (see
+/// [`Engine::step`]).
+#[derive(Clone, Copy)]
+struct FusedStep<'a, 'k, const P: usize> {
+    consts: &'a StepConsts<'k, P>,
+    next_sample: bool,
+}
+
+/// What a plant-step pass does first for each follower: nothing (`()`), or
+/// on a fused sample its new command ([`Hold`]). A trait rather than a
+/// closure so that it is always inlined into the pass.
+trait PreStep<S, const P: usize>: Sync {
+    fn apply(&self, i: usize, slot: &mut Slot<S, P>);
+}
+
+impl<S, const P: usize> PreStep<S, P> for () {
+    #[inline(always)]
+    fn apply(&self, _: usize, _: &mut Slot<S, P>) {}
+}
+
+/// Every follower's command from `inbox` ([`Engine::hold`]).
+struct Hold<'a, E, I> {
+    engine: &'a E,
+    inbox: &'a I,
+    form: FormationAt<'a>,
+    first_sample: bool,
+}
+
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, I: Inbox<P>> PreStep<Pl::State, P>
+    for Hold<'_, Engine<P, L, Pl>, I>
+{
+    #[inline(always)]
+    fn apply(&self, i: usize, slot: &mut Slot<Pl::State, P>) {
+        self.engine
+            .hold(i, self.inbox, slot, &self.form, self.first_sample)
+    }
+}
+
 /// The fixed ingredients of a run.
 pub struct Engine<const P: usize, L: Law<P>, Pl: Plant<P>> {
     law: L,
@@ -724,15 +767,54 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         self.account(i + 1, b, sb, ab, k);
     }
 
-    /// Step 2 of a plant step over the whole fleet for plants that step four
-    /// vehicles in SIMD lanes ([`Plant::STEPS_IN_LANES`]): `command` (on the
-    /// fused fast path, each follower's new command), the plant steps four at
-    /// a time, the metrics, and the next broadcasts when `next_sample`.
+    /// A plant step over the whole fleet: `pre.apply(i, slot)` first (on a
+    /// fused sample, each follower's new command; otherwise nothing), the
+    /// plant step and the metrics, and the next broadcasts when
+    /// `next_sample` — in groups of four for plants that step in SIMD lanes
+    /// ([`Plant::STEPS_IN_LANES`]), in pairs otherwise.
+    #[inline(always)]
+    fn integrate_all(
+        &self,
+        slots: &mut [Slot<Pl::State, P>],
+        msgs_next: &mut [Message<P>],
+        pre: &impl PreStep<Pl::State, P>,
+        k: &StepConsts<'_, P>,
+        next_sample: bool,
+        par: bool,
+    ) {
+        if Pl::STEPS_IN_LANES {
+            return self.integrate_quads(slots, msgs_next, pre, k, next_sample, par);
+        }
+        each_group_mut2::<2, _, _>(
+            slots,
+            msgs_next,
+            par,
+            |i, slot, next| {
+                pre.apply(i, slot);
+                self.integrate(i, slot, k);
+                if next_sample {
+                    *next = self.message(i, &slot.state, &k.form);
+                }
+            },
+            |i, [a, b], [na, nb]| {
+                pre.apply(i, a);
+                pre.apply(i + 1, b);
+                self.integrate_pair(i, [a, b], k);
+                if next_sample {
+                    *na = self.message(i, &a.state, &k.form);
+                    *nb = self.message(i + 1, &b.state, &k.form);
+                }
+            },
+        );
+    }
+
+    /// [`Engine::integrate_all`] for plants that step four vehicles in SIMD
+    /// lanes.
     fn integrate_quads(
         &self,
         slots: &mut [Slot<Pl::State, P>],
         msgs_next: &mut [Message<P>],
-        command: impl Fn(usize, &mut Slot<Pl::State, P>) + Sync + Send + Copy,
+        pre: &impl PreStep<Pl::State, P>,
         k: &StepConsts<'_, P>,
         next_sample: bool,
         par: bool,
@@ -742,7 +824,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             msgs_next,
             par,
             |i, slot, next| {
-                command(i, slot);
+                pre.apply(i, slot);
                 self.integrate(i, slot, k);
                 if next_sample {
                     *next = self.message(i, &slot.state, &k.form);
@@ -750,10 +832,10 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             },
             |i, group, next| {
                 let [a, b, c, d] = group;
-                command(i, a);
-                command(i + 1, b);
-                command(i + 2, c);
-                command(i + 3, d);
+                pre.apply(i, a);
+                pre.apply(i + 1, b);
+                pre.apply(i + 2, c);
+                pre.apply(i + 3, d);
                 let [(sa, aa), (sb, ab), (sc, ac), (sd, ad)] = self.plant.step_quad(
                     [&a.state, &b.state, &c.state, &d.state],
                     [&a.held, &b.held, &c.held, &d.held],
@@ -823,7 +905,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         }
     }
 
-    fn sample(&self, w: &mut World<Pl::State, P>) {
+    /// A control sample at `w.t`; with `fused`, the command pass also takes
+    /// the plant step that follows.
+    fn sample(&self, w: &mut World<Pl::State, P>, fused: Option<FusedStep<'_, '_, P>>) {
         let par = self.parallel(w.slots.len());
         let k = w.samples;
         let leader = self.trajectory.state(w.t);
@@ -855,6 +939,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             topology,
             slots,
             msgs,
+            msgs_next,
             channel,
             signs,
             bfs,
@@ -870,6 +955,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                     $t,
                     slots,
                     msgs,
+                    msgs_next,
+                    fused,
                     signs,
                     channel,
                     &leader_msg,
@@ -897,7 +984,10 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             }
             _ => None,
         };
-        let positive_definite = if par {
+        let searches = known.is_none()
+            && connectivity.is_some()
+            && matches!(&*topology, TopologyState::Radius(_));
+        let positive_definite = if par && searches {
             rayon::join(test, decide).0
         } else {
             decide();
@@ -914,6 +1004,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         topo: &T,
         slots: &mut [Slot<Pl::State, P>],
         msgs: &mut [Message<P>],
+        msgs_next: &mut [Message<P>],
+        fused: Option<FusedStep<'_, '_, P>>,
         signs: &mut [[f64; P]],
         channel: &mut Option<ChannelState<P>>,
         leader_msg: &Message<P>,
@@ -941,7 +1033,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 receivers: &ch.receivers,
                 msgs,
             };
-            self.commands(&inbox, slots, leader, first_sample, par);
+            self.commands(&inbox, slots, msgs_next, fused, leader, first_sample, par);
         } else {
             if uses_signs {
                 {
@@ -959,22 +1051,33 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 msgs,
                 leader: *leader_msg,
             };
-            self.commands(&inbox, slots, leader, first_sample, par);
+            self.commands(&inbox, slots, msgs_next, fused, leader, first_sample, par);
         }
     }
 
+    /// Step 5 of a sample: every follower's command, and with `fused` the
+    /// plant step in the same pass.
+    #[allow(clippy::too_many_arguments)]
     fn commands<I: Inbox<P>>(
         &self,
         inbox: &I,
         slots: &mut [Slot<Pl::State, P>],
+        msgs_next: &mut [Message<P>],
+        fused: Option<FusedStep<'_, '_, P>>,
         leader: &LeaderState,
         first_sample: bool,
         par: bool,
     ) {
-        let form = self.formation.at(leader);
-        each_mut(slots, par, |i, slot| {
-            self.hold(i, inbox, slot, &form, first_sample)
-        });
+        let hold = Hold {
+            engine: self,
+            inbox,
+            form: self.formation.at(leader),
+            first_sample,
+        };
+        match fused {
+            None => each_mut(slots, par, |i, slot| hold.apply(i, slot)),
+            Some(f) => self.integrate_all(slots, msgs_next, &hold, f.consts, f.next_sample, par),
+        }
     }
 
     /// Step 6 of a sample: the connectivity metrics, given on radius
@@ -1108,23 +1211,15 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         let sample_now = w.steps % self.ratio == 0;
         let record_now = w.steps % self.record_every == 0;
         let next_sample = (w.steps + 1) % self.ratio == 0;
-        // Fast path: a fixed graph, a perfect channel and no sign terms need
-        // no phase between "every command" and "every plant step", so both
-        // happen in one pass over the fleet (not when a frame is recorded at
-        // this step, which must show the new commands). Same arithmetic, same
-        // results, one pass fewer.
-        let fuse = sample_now
-            && !record_now
-            && matches!(w.topology, TopologyState::Fixed(_))
-            && w.channel.is_none()
-            && !self.law.uses_signs();
-        let leader_now = self.trajectory.state(w.t);
-        if sample_now {
-            if fuse {
-                self.broadcast(w, &leader_now);
-            } else {
-                self.sample(w);
-            }
+        // A sample's commands and the plant step that follows happen in one
+        // pass over the fleet once every input of the commands is settled
+        // (broadcasts, links, deliveries, sign terms): nothing in between
+        // reads them. Not when a frame is recorded at this step, which must
+        // show the new commands. Same arithmetic, same results, one pass
+        // fewer.
+        let fuse = sample_now && !record_now;
+        if sample_now && !fuse {
+            self.sample(w, None);
         }
         if record_now {
             self.record(w, obs);
@@ -1146,82 +1241,20 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             any_bad: &any_bad,
         };
         let bound = consts.bound;
-        let par = self.parallel(w.slots.len());
-        let first_sample = w.samples == 0;
-        let World {
-            slots,
-            msgs,
-            msgs_next,
-            topology,
-            ..
-        } = &mut *w;
-        match (fuse, &*topology) {
-            (true, TopologyState::Fixed(g)) => {
-                let (lpos, lvel, _) = leader_now.coords::<P>();
-                let form_now = self.formation.at(&leader_now);
-                let inbox = SnapshotInbox {
-                    topology: g,
-                    msgs: &msgs[..],
-                    leader: Message {
-                        pos: lpos,
-                        vel: lvel,
-                        sign: [0.0; P],
-                        raw: leader_now.pos,
-                    },
-                };
-                if Pl::STEPS_IN_LANES {
-                    let command = |i: usize, slot: &mut Slot<Pl::State, P>| {
-                        self.hold(i, &inbox, slot, &form_now, first_sample)
-                    };
-                    self.integrate_quads(slots, msgs_next, command, &consts, next_sample, par);
-                } else {
-                    each_group_mut2::<2, _, _>(
-                        slots,
-                        msgs_next,
-                        par,
-                        |i, slot, next| {
-                            self.hold(i, &inbox, slot, &form_now, first_sample);
-                            self.integrate(i, slot, &consts);
-                            if next_sample {
-                                *next = self.message(i, &slot.state, &consts.form);
-                            }
-                        },
-                        |i, [a, b], [na, nb]| {
-                            self.hold(i, &inbox, a, &form_now, first_sample);
-                            self.hold(i + 1, &inbox, b, &form_now, first_sample);
-                            self.integrate_pair(i, [a, b], &consts);
-                            if next_sample {
-                                *na = self.message(i, &a.state, &consts.form);
-                                *nb = self.message(i + 1, &b.state, &consts.form);
-                            }
-                        },
-                    );
-                }
-            }
-            _ if Pl::STEPS_IN_LANES => {
-                self.integrate_quads(slots, msgs_next, |_, _| {}, &consts, next_sample, par)
-            }
-            _ => each_group_mut2::<2, _, _>(
-                slots,
-                msgs_next,
-                par,
-                |i, slot, next| {
-                    self.integrate(i, slot, &consts);
-                    if next_sample {
-                        *next = self.message(i, &slot.state, &consts.form);
-                    }
-                },
-                |i, [a, b], [na, nb]| {
-                    self.integrate_pair(i, [a, b], &consts);
-                    if next_sample {
-                        *na = self.message(i, &a.state, &consts.form);
-                        *nb = self.message(i + 1, &b.state, &consts.form);
-                    }
-                },
-            ),
-        }
         if fuse {
-            w.samples += 1;
+            self.sample(
+                w,
+                Some(FusedStep {
+                    consts: &consts,
+                    next_sample,
+                }),
+            );
+        } else {
+            let par = self.parallel(w.slots.len());
+            let World {
+                slots, msgs_next, ..
+            } = &mut *w;
+            self.integrate_all(slots, msgs_next, &(), &consts, next_sample, par);
         }
         w.msgs_fresh = next_sample;
         w.steps += 1;

@@ -183,6 +183,18 @@ fn thrust_limits_saturate_and_are_reported() {
 }
 
 fn swarm_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64) {
+    let (e, init) = swarm(parallel, 0.2, true);
+    let (s, checksum, _) = run_on_threads(threads, &e, &init);
+    (s, checksum)
+}
+
+/// 5 000 law-S followers on radius neighbourhoods through a lossy, noisy,
+/// delayed channel, recording every `record_interval` s.
+fn swarm(
+    parallel: bool,
+    record_interval: f64,
+    min_distance: bool,
+) -> (Engine<2, LawS, PointMass2>, Vec<([f64; 2], [f64; 2])>) {
     let n = 5000;
     let side = (n as f64).sqrt().ceil() as usize;
     let init: Vec<([f64; 2], [f64; 2])> = (0..n)
@@ -203,7 +215,8 @@ fn swarm_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64) {
         duration: 1.0,
         dt: 0.02,
         h: 0.04,
-        record_interval: 0.2,
+        record_interval,
+        min_distance,
         parallel,
         connectivity_every: 1000,
         channel: ChannelConfig {
@@ -235,16 +248,17 @@ fn swarm_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64) {
         cfg,
     )
     .unwrap();
-    run_on_threads(threads, &e, &init)
+    (e, init)
 }
 
 /// A whole run on a pool of `threads`, with the timing figures zeroed so
-/// summaries compare bit for bit, and a checksum of every recorded frame.
+/// summaries compare bit for bit, a checksum of every recorded frame, and
+/// the last frame's errors.
 fn run_on_threads<const P: usize, L: Law<P>, Pl: Plant<P>>(
     threads: usize,
     e: &Engine<P, L, Pl>,
     init: &[([f64; P], [f64; P])],
-) -> (shoal_sim::Summary, u64)
+) -> (shoal_sim::Summary, u64, Vec<[f64; 2]>)
 where
     Pl::State: Send,
 {
@@ -258,7 +272,8 @@ where
         let mut s = e.run(&mut w, &mut rec);
         s.wall_time_s = 0.0;
         s.agent_steps_per_s = 0.0;
-        (s, rec.checksum)
+        let last = rec.frames.pop().map(|f| f.1).unwrap_or_default();
+        (s, rec.checksum, last)
     })
 }
 
@@ -273,6 +288,23 @@ fn results_do_not_depend_on_the_thread_count() {
     assert_eq!(ca, cc);
     let p = a.packets.unwrap();
     assert!(p.lost > 0 && p.delivered > 0);
+}
+
+/// A sample's command pass takes the plant step too, except where a frame
+/// is recorded (which must show the new commands): recording at every step
+/// (never fused) and only at the ends (fused at every other sample) must
+/// give the same run.
+#[test]
+fn fusing_commands_with_the_plant_step_changes_nothing() {
+    for threads in [1, 2] {
+        let (e, init) = swarm(true, 0.02, false);
+        let (every, _, last_every) = run_on_threads(threads, &e, &init);
+        let (e, init) = swarm(true, 10.0, false);
+        let (ends, _, last_ends) = run_on_threads(threads, &e, &init);
+        assert_eq!(every, ends, "{threads} threads");
+        assert_eq!(last_every, last_ends, "{threads} threads");
+        assert!(every.overall.chattering > 0.0 && every.overall.rms_error > 0.0);
+    }
 }
 
 /// A large INFANTE fleet on the fused hot path (vessels stepped four at a
@@ -320,7 +352,8 @@ fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64)
         cfg,
     )
     .unwrap();
-    run_on_threads(threads, &e, &init)
+    let (s, checksum, _) = run_on_threads(threads, &e, &init);
+    (s, checksum)
 }
 
 #[test]
