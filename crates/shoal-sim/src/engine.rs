@@ -767,6 +767,25 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         self.account(i + 1, b, sb, ab, k);
     }
 
+    /// [`Engine::integrate_all`] for one follower (fleets smaller than a
+    /// group, and the last followers).
+    #[inline(always)]
+    fn integrate_one(
+        &self,
+        i: usize,
+        slot: &mut Slot<Pl::State, P>,
+        next: &mut Message<P>,
+        pre: &impl PreStep<Pl::State, P>,
+        k: &StepConsts<'_, P>,
+        next_sample: bool,
+    ) {
+        pre.apply(i, slot);
+        self.integrate(i, slot, k);
+        if next_sample {
+            *next = self.message(i, &slot.state, &k.form);
+        }
+    }
+
     /// A plant step over the whole fleet: `pre.apply(i, slot)` first (on a
     /// fused sample, each follower's new command; otherwise nothing), the
     /// plant step and the metrics, and the next broadcasts when
@@ -789,13 +808,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             slots,
             msgs_next,
             par,
-            |i, slot, next| {
-                pre.apply(i, slot);
-                self.integrate(i, slot, k);
-                if next_sample {
-                    *next = self.message(i, &slot.state, &k.form);
-                }
-            },
+            |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
             |i, [a, b], [na, nb]| {
                 pre.apply(i, a);
                 pre.apply(i + 1, b);
@@ -823,13 +836,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             slots,
             msgs_next,
             par,
-            |i, slot, next| {
-                pre.apply(i, slot);
-                self.integrate(i, slot, k);
-                if next_sample {
-                    *next = self.message(i, &slot.state, &k.form);
-                }
-            },
+            |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
             |i, group, next| {
                 let [a, b, c, d] = group;
                 pre.apply(i, a);
