@@ -802,7 +802,38 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         par: bool,
     ) {
         if Pl::STEPS_IN_LANES {
-            return self.integrate_quads(slots, msgs_next, pre, k, next_sample, par);
+            each_group_mut2::<4, _, _>(
+                slots,
+                msgs_next,
+                par,
+                |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
+                |i, group, next| {
+                    let [a, b, c, d] = group;
+                    pre.apply(i, a);
+                    pre.apply(i + 1, b);
+                    pre.apply(i + 2, c);
+                    pre.apply(i + 3, d);
+                    let [(sa, aa), (sb, ab), (sc, ac), (sd, ad)] = self.plant.step_quad(
+                        [&a.state, &b.state, &c.state, &d.state],
+                        [&a.held, &b.held, &c.held, &d.held],
+                        k.first_order,
+                        k.dt,
+                        k.current,
+                    );
+                    self.account(i, a, sa, aa, k);
+                    self.account(i + 1, b, sb, ab, k);
+                    self.account(i + 2, c, sc, ac, k);
+                    self.account(i + 3, d, sd, ad, k);
+                    if next_sample {
+                        let [na, nb, nc, nd] = next;
+                        *na = self.message(i, &a.state, &k.form);
+                        *nb = self.message(i + 1, &b.state, &k.form);
+                        *nc = self.message(i + 2, &c.state, &k.form);
+                        *nd = self.message(i + 3, &d.state, &k.form);
+                    }
+                },
+            );
+            return;
         }
         each_group_mut2::<2, _, _>(
             slots,
@@ -816,50 +847,6 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 if next_sample {
                     *na = self.message(i, &a.state, &k.form);
                     *nb = self.message(i + 1, &b.state, &k.form);
-                }
-            },
-        );
-    }
-
-    /// [`Engine::integrate_all`] for plants that step four vehicles in SIMD
-    /// lanes.
-    fn integrate_quads(
-        &self,
-        slots: &mut [Slot<Pl::State, P>],
-        msgs_next: &mut [Message<P>],
-        pre: &impl PreStep<Pl::State, P>,
-        k: &StepConsts<'_, P>,
-        next_sample: bool,
-        par: bool,
-    ) {
-        each_group_mut2::<4, _, _>(
-            slots,
-            msgs_next,
-            par,
-            |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
-            |i, group, next| {
-                let [a, b, c, d] = group;
-                pre.apply(i, a);
-                pre.apply(i + 1, b);
-                pre.apply(i + 2, c);
-                pre.apply(i + 3, d);
-                let [(sa, aa), (sb, ab), (sc, ac), (sd, ad)] = self.plant.step_quad(
-                    [&a.state, &b.state, &c.state, &d.state],
-                    [&a.held, &b.held, &c.held, &d.held],
-                    k.first_order,
-                    k.dt,
-                    k.current,
-                );
-                self.account(i, a, sa, aa, k);
-                self.account(i + 1, b, sb, ab, k);
-                self.account(i + 2, c, sc, ac, k);
-                self.account(i + 3, d, sd, ad, k);
-                if next_sample {
-                    let [na, nb, nc, nd] = next;
-                    *na = self.message(i, &a.state, &k.form);
-                    *nb = self.message(i + 1, &b.state, &k.form);
-                    *nc = self.message(i + 2, &c.state, &k.form);
-                    *nd = self.message(i + 3, &d.state, &k.form);
                 }
             },
         );
