@@ -1,9 +1,9 @@
 //! `shoal check`: the analysis of SPEC §6 for a scenario, before running.
 
+use crate::laws::UseLaw;
 use crate::scenario::Scenario;
 use serde_json::{json, Value};
-use shoal_consensus::LawKind;
-use shoal_graph::analysis::{self, CheckInput, Gains, InitialError, Report};
+use shoal_consensus::{CheckInput, InitialError, Law, Neighbourhood, Report, Theorem};
 
 /// The theorem report of a scenario, with the leader bounds used.
 #[derive(Debug, Clone)]
@@ -41,11 +41,6 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
     }
     let input = CheckInput {
         graph: &sc.graph,
-        gains: Gains {
-            alpha: sc.law.alpha,
-            beta: sc.law.beta,
-            gamma: sc.law.gamma,
-        },
         phi_v: b.phi_v,
         phi_a: b.phi_a,
         h: sc.config.h,
@@ -55,7 +50,14 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         }),
         tolerance: sc.tolerance,
     };
-    let report = analysis::analyse(sc.law.kind, &input)?;
+    struct Analyse<'a>(CheckInput<'a>);
+    impl UseLaw for Analyse<'_> {
+        type Out = Result<Report, shoal_graph::spectrum::SpectrumError>;
+        fn with<L: Law<2> + Law<3> + Theorem + Copy + Send>(self, law: L) -> Self::Out {
+            law.analyse(&self.0)
+        }
+    }
+    let report = sc.law.with(Analyse(input))?;
     Ok(Check {
         report,
         phi_v: b.phi_v,
@@ -78,7 +80,7 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
         .collect();
     json!({
         "scenario": sc.name,
-        "law": r.law.name(),
+        "law": r.law,
         "n_followers": r.n,
         "lambda_min": r.lambda_min,
         "lambda_max": r.lambda_max,
@@ -116,13 +118,9 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     let _ = writeln!(
         s,
         "law       {}   alpha = {}  beta = {}  gamma = {}   h = {} s",
-        r.law.name(),
-        sc.law.alpha,
-        sc.law.beta,
-        sc.law.gamma,
-        sc.config.h
+        r.law, sc.law.alpha, sc.law.beta, sc.law.gamma, sc.config.h
     );
-    let which = if matches!(r.law, LawKind::S | LawKind::C) {
+    let which = if sc.law.neighbourhood() != Neighbourhood::Fixed {
         "M^(0)"
     } else {
         "M"

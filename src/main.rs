@@ -9,6 +9,7 @@
 
 mod check;
 mod input;
+mod laws;
 mod overrides;
 mod plots;
 mod run;

@@ -6,7 +6,7 @@ use crate::scenario::Scenario;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use shoal_consensus::LawKind;
+use shoal_consensus::{Neighbourhood, Order};
 use shoal_sim::Frame;
 use std::path::Path;
 use std::sync::Once;
@@ -382,7 +382,7 @@ pub fn write_all(
         return Ok(());
     }
     let size = (1000, 700);
-    let title = format!("{}: law {} trajectories", sc.name, sc.law.kind.name());
+    let title = format!("{}: law {} trajectories", sc.name, sc.law.name());
     let tr = Trajectories { d, title: &title };
     save(
         dir,
@@ -412,7 +412,7 @@ pub fn write_all(
                 "y - y0 - d_y (m)",
             ),
         ];
-        if !sc.law.kind.is_first_order() {
+        if sc.law.order() == Order::Second {
             v.push((
                 "velocity_error_x",
                 comp(|e| e[0], &d.verr),
@@ -437,24 +437,23 @@ pub fn write_all(
         };
         save(dir, name, size, &ts, |s, a| s.draw(a), |s, a| s.draw(a))?;
     }
-    if sc.law.kind == LawKind::B {
-        if let (Some(k1), Some(k2)) = (check.report.k1, check.report.k2) {
-            let b = BoundPlot { d, k1, k2 };
-            save(dir, "bound", size, &b, |s, a| s.draw(a), |s, a| s.draw(a))?;
-        }
+    // Laws whose theorem gives `k1 e^{-k2 t}` (law B) get the bound panel.
+    if let (Some(k1), Some(k2)) = (check.report.k1, check.report.k2) {
+        let b = BoundPlot { d, k1, k2 };
+        save(dir, "bound", size, &b, |s, a| s.draw(a), |s, a| s.draw(a))?;
     }
-    let conn: Option<(&[(f64, f64)], &str, &str)> = match sc.law.kind {
-        LawKind::S => Some((
+    let conn: Option<(&[(f64, f64)], &str, &str)> = match sc.law.neighbourhood() {
+        Neighbourhood::Radius => Some((
             &d.lambda,
             "lambda_min(M^(t)) (law S connectivity)",
             "lambda_min",
         )),
-        LawKind::C => Some((
+        Neighbourhood::Maintained => Some((
             &d.slack,
             "minimum slack R - d over maintained edges (law C)",
             "R - d (m)",
         )),
-        _ => None,
+        Neighbourhood::Fixed => None,
     };
     if let Some((pts, title, ylabel)) = conn {
         if !pts.is_empty() {

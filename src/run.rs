@@ -6,11 +6,12 @@
 //! complete (an interrupted run leaves only the `.incomplete` one).
 
 use crate::check;
+use crate::laws::UseLaw;
 use crate::plots::{self, PlotData};
 use crate::scenario::{Scenario, Vehicle};
 use anyhow::Context;
 use serde_json::{json, Value};
-use shoal_consensus::{Law, LawA, LawB, LawC, LawF, LawKind, LawS};
+use shoal_consensus::{Law, Theorem};
 use shoal_hydro::{ComputedTorque, Hydrodynamics, Vessel};
 use shoal_sim::{Engine, Frame, Marine, Observer, Outcome, Plant, PointMass1, PointMass2, Summary};
 use std::fs::File;
@@ -230,75 +231,45 @@ where
     Ok(s)
 }
 
-fn with_law<const P: usize, Pl: Plant<P>>(
-    sc: &Scenario,
+/// Runs the scenario's law on `plant` (through the runner's one dispatch
+/// point, [`LawChoice::with`](crate::laws::LawChoice::with)).
+struct RunOn<'a, const P: usize, Pl> {
+    sc: &'a Scenario,
     plant: Pl,
-    rec: &mut Recorder,
+    rec: &'a mut Recorder,
+    quiet: bool,
+}
+
+// One impl per coordinate count: a `UseLaw` law is a `Law<2> + Law<3>`.
+impl<Pl: Plant<2>> UseLaw for RunOn<'_, 2, Pl> {
+    type Out = anyhow::Result<Summary>;
+    fn with<L: Law<2> + Law<3> + Theorem + Copy + Send>(self, law: L) -> Self::Out {
+        go(self.sc, law, self.plant, self.rec, self.quiet)
+    }
+}
+
+impl<Pl: Plant<3>> UseLaw for RunOn<'_, 3, Pl> {
+    type Out = anyhow::Result<Summary>;
+    fn with<L: Law<2> + Law<3> + Theorem + Copy + Send>(self, law: L) -> Self::Out {
+        go(self.sc, law, self.plant, self.rec, self.quiet)
+    }
+}
+
+fn with_law<'a, const P: usize, Pl: Plant<P>>(
+    sc: &'a Scenario,
+    plant: Pl,
+    rec: &'a mut Recorder,
     quiet: bool,
 ) -> anyhow::Result<Summary>
 where
-    Recorder: Observer<P>,
+    RunOn<'a, P, Pl>: UseLaw<Out = anyhow::Result<Summary>>,
 {
-    let c = sc.law;
-    match c.kind {
-        LawKind::F => go(
-            sc,
-            LawF {
-                alpha: c.alpha,
-                beta: c.beta,
-                sign: c.sign,
-            },
-            plant,
-            rec,
-            quiet,
-        ),
-        LawKind::A => go(
-            sc,
-            LawA {
-                beta: c.beta,
-                sign: c.sign,
-            },
-            plant,
-            rec,
-            quiet,
-        ),
-        LawKind::B => go(
-            sc,
-            LawB {
-                alpha: c.alpha,
-                beta: c.beta,
-                gamma: c.gamma,
-                sign: c.sign,
-            },
-            plant,
-            rec,
-            quiet,
-        ),
-        LawKind::S => go(
-            sc,
-            LawS {
-                alpha: c.alpha,
-                beta: c.beta,
-                gamma: c.gamma,
-                sign: c.sign,
-            },
-            plant,
-            rec,
-            quiet,
-        ),
-        LawKind::C => go(
-            sc,
-            LawC {
-                alpha: c.alpha,
-                beta: c.beta,
-                radius: c.radius,
-                sign: c.sign,
-            },
-            plant,
-            rec,
-            quiet,
-        ),
-    }
+    sc.law.with(RunOn {
+        sc,
+        plant,
+        rec,
+        quiet,
+    })
 }
 
 /// Runs the simulation only (no files, no progress bar): the summary. Used
@@ -374,7 +345,7 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     let mut out = json!({
         "scenario": sc.name,
         "description": sc.description,
-        "law": sc.law.kind.name(),
+        "law": sc.law.name(),
         "vehicle": sc.vehicle.name(),
         "leader": sc.leader.name(),
         "n_followers": sc.n(),
@@ -394,7 +365,8 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
         "conditions": conditions,
         "complete": true,
     });
-    if sc.law.kind == LawKind::B {
+    // Laws whose theorem gives an exponential bound (law B) report it.
+    if !conditions["k2"].is_null() {
         out["bound"] = json!({"k1": conditions["k1"], "k2": conditions["k2"]});
     }
     if let Some(c) = &s.connectivity {
@@ -500,7 +472,7 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
         t,
         "shoal run  {}  (law {}, {} x {}, leader {})",
         sc.name,
-        sc.law.kind.name(),
+        sc.law.name(),
         sc.n(),
         sc.vehicle.name(),
         sc.leader.name()

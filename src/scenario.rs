@@ -6,14 +6,15 @@
 //! 1-based (the paper's numbering); the libraries are 0-based.
 
 use crate::input::{InputError, Locator};
+use crate::laws::{LawChoice, LawKind};
 use serde::Deserialize;
 use shoal_consensus::trajectory::{
     self, Circle, ConstantVelocity, Sinusoid, SpeedProfile, WaypointPath,
 };
-use shoal_consensus::{Formation, LawKind, SignFn, Trajectory};
+use shoal_consensus::{Formation, Neighbourhood, Order, SignFn, Trajectory};
 use shoal_graph::{generators, Edge, Graph};
 use shoal_hydro::{ActuatorLimits, FossenParams, InfanteParams};
-use shoal_sim::{ChannelConfig, SimConfig, TopologySpec};
+use shoal_sim::{ChannelConfig, Plant, PointMass1, SimConfig, TopologySpec};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Deserialize)]
@@ -224,23 +225,6 @@ impl Vehicle {
     }
 }
 
-/// The law and its gains.
-#[derive(Debug, Clone, Copy)]
-pub struct LawChoice {
-    /// Which law.
-    pub kind: LawKind,
-    /// α.
-    pub alpha: f64,
-    /// β.
-    pub beta: f64,
-    /// γ.
-    pub gamma: f64,
-    /// Sign function.
-    pub sign: SignFn,
-    /// Sensing radius (S, C).
-    pub radius: f64,
-}
-
 /// The leader trajectory, rebuildable.
 #[derive(Debug, Clone)]
 pub enum Leader {
@@ -439,7 +423,7 @@ fn build(l: &Locator<'_>, f: FileSpec) -> Result<Scenario, InputError> {
     // Law.
     let law = law_choice(l, &f.law)?;
     // Vehicle.
-    let vehicle = vehicle(l, &f.vehicle, law.kind)?;
+    let vehicle = vehicle(l, &f.vehicle, law.order(), law.name())?;
     let p = vehicle.p();
     // Leader.
     let leader = leader(l, &f.leader)?;
@@ -450,20 +434,20 @@ fn build(l: &Locator<'_>, f: FileSpec) -> Result<Scenario, InputError> {
     let raw: Vec<[f64; 2]> = initial.iter().map(|(p, _)| [p[0], p[1]]).collect();
     let l0 = traj.state(0.0).pos;
     // Graph / topology.
-    let (topology, graph) = match law.kind {
-        LawKind::S | LawKind::C => {
+    let (topology, graph) = match law.neighbourhood() {
+        Neighbourhood::Radius | Neighbourhood::Maintained => {
             if f.graph.is_some() {
                 return Err(l.err(
                     "graph",
                     format!(
                         "law {} builds its graph from law.radius (sensing radius); remove the [graph] table",
-                        law.kind.name()
+                        law.name()
                     ),
                 ));
             }
             let b = pos(l, "law.b", f.law.b, 1.0)?;
             let b0 = pos(l, "law.b0", f.law.b0, 1.0)?;
-            if law.kind == LawKind::S {
+            if law.neighbourhood() == Neighbourhood::Radius {
                 refuse(l, "law.hysteresis", &f.law.hysteresis, "by law S")?;
                 let mut rn = shoal_consensus::RadiusNeighbours::new(law.radius, b, b0);
                 rn.update(&raw, l0);
@@ -515,10 +499,7 @@ fn build(l: &Locator<'_>, f: FileSpec) -> Result<Scenario, InputError> {
                 "by fixed-graph laws (use graph.leader)",
             )?;
             let g = f.graph.as_ref().ok_or_else(|| {
-                l.err(
-                    "graph",
-                    format!("law {} needs a [graph] table", law.kind.name()),
-                )
+                l.err("graph", format!("law {} needs a [graph] table", law.name()))
             })?;
             let g = graph(l, g, &raw, l0)?;
             (TopologySpec::Fixed(g.clone()), g)
@@ -538,7 +519,7 @@ fn build(l: &Locator<'_>, f: FileSpec) -> Result<Scenario, InputError> {
                 )
             })
             .collect();
-        let field = if matches!(law.kind, LawKind::S | LawKind::C) {
+        let field = if law.neighbourhood().is_switching() {
             "law.radius"
         } else {
             "graph"
@@ -660,21 +641,19 @@ fn build(l: &Locator<'_>, f: FileSpec) -> Result<Scenario, InputError> {
 }
 
 fn law_choice(l: &Locator<'_>, s: &LawSpec) -> Result<LawChoice, InputError> {
-    let kind = match s.kind.as_str() {
-        "F" | "f" => LawKind::F,
-        "A" | "a" => LawKind::A,
-        "B" | "b" => LawKind::B,
-        "S" | "s" => LawKind::S,
-        "C" | "c" => LawKind::C,
-        other => {
-            return Err(l.err(
-                "law.kind",
-                format!("`{other}` is not one of: F, A, B, S, C"),
-            ))
-        }
+    let Some(kind) = LawKind::parse(&s.kind) else {
+        let names: Vec<&str> = LawKind::ALL.iter().map(|(n, _)| *n).collect();
+        return Err(l.err(
+            "law.kind",
+            format!("`{}` is not one of: {}", s.kind, names.join(", ")),
+        ));
     };
-    let why = format!("by law {}", kind.name());
-    let for_law = format!("for law {}", kind.name());
+    let name = LawKind::ALL
+        .iter()
+        .find(|(_, k)| *k == kind)
+        .map_or("?", |(n, _)| *n);
+    let why = format!("by law {name}");
+    let for_law = format!("for law {name}");
     let (alpha, gamma, radius) = match kind {
         LawKind::A => {
             refuse(l, "law.alpha", &s.alpha, &why)?;
@@ -758,7 +737,12 @@ fn law_choice(l: &Locator<'_>, s: &LawSpec) -> Result<LawChoice, InputError> {
     })
 }
 
-fn vehicle(l: &Locator<'_>, v: &VehicleSpec, law: LawKind) -> Result<Vehicle, InputError> {
+fn vehicle(
+    l: &Locator<'_>,
+    v: &VehicleSpec,
+    order: Order,
+    law: &str,
+) -> Result<Vehicle, InputError> {
     let model = v.model.as_deref().unwrap_or("double_integrator");
     let k_v = pos(l, "vehicle.k_v", v.k_v, 1.0)?;
     let point = |name: &str| -> Result<(), InputError> {
@@ -791,15 +775,10 @@ fn vehicle(l: &Locator<'_>, v: &VehicleSpec, law: LawKind) -> Result<Vehicle, In
         "single_integrator" => {
             point(model)?;
             refuse(l, "vehicle.k_v", &v.k_v, "by the single_integrator model")?;
-            if !law.is_first_order() {
-                return Err(l.err(
-                    "vehicle.model",
-                    format!(
-                        "law {} commands accelerations; a single integrator takes velocities (use double_integrator)",
-                        law.name()
-                    ),
-                ));
-            }
+            // The plant owns the rule; the message is located here.
+            PointMass1
+                .accepts(order)
+                .map_err(|e| l.err("vehicle.model", format!("law {law}: {e}")))?;
             Ok(Vehicle::SingleIntegrator)
         }
         "double_integrator" => {

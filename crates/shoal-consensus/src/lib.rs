@@ -1,8 +1,8 @@
 //! # shoal-consensus
 //!
-//! The distributed consensus-tracking control laws of SPEC §2 — F
+//! The distributed consensus-tracking control laws of docs/theory.md §2 — F
 //! (first-order, fixed graph), A (eq. 15), B (eq. 22), S (eqs. 31–33) and C
-//! (eqs. 35–42) — with exact `sgn` or the boundary-layer `sat(x/ε)`
+//! (eqs. 35–42), each with its theorem beside it ([`theorems`]) — with exact `sgn` or the boundary-layer `sat(x/ε)`
 //! ([`sign`]), formation offsets ([`formation`]) and virtual-leader
 //! trajectories ([`trajectory`]).
 //!
@@ -21,12 +21,17 @@ pub mod formation;
 pub mod inbox;
 pub mod laws;
 pub mod sign;
+pub mod theorems;
 pub mod topology;
 pub mod trajectory;
 
+#[cfg(test)]
+pub(crate) mod test_support;
+
 pub use formation::{Formation, FormationAt, Offset};
 pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox};
-pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawKind, LawS};
+pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawS, Neighbourhood, Order};
 pub use sign::{sgn, SignFn};
+pub use theorems::{CheckInput, Condition, InitialError, Report, Theorem, Zoh, ZohVerdict};
 pub use topology::{Link, MaintainedEdges, RadiusNeighbours, Topology, LEADER};
 pub use trajectory::{Bounds, LeaderState, Trajectory};

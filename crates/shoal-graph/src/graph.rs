@@ -421,6 +421,19 @@ impl Graph {
     }
 }
 
+/// Components as users read them: 1-based follower numbers, one `{…}` per
+/// component, e.g. `{3, 4} {7}` (the one formatter every message uses).
+pub fn format_components(components: &[Vec<usize>]) -> String {
+    components
+        .iter()
+        .map(|c| {
+            let one: Vec<String> = c.iter().map(|i| (i + 1).to_string()).collect();
+            format!("{{{}}}", one.join(", "))
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,7 +1,7 @@
 //! Property tests over random graphs and leader links (SPEC §1, §2, §6).
 
 use proptest::prelude::*;
-use shoal_graph::analysis::{self, dense_extremes, p_dense, q_dense};
+use shoal_graph::algebra::{self, dense_extremes, p_dense, q_dense};
 use shoal_graph::{generators, spectrum, Edge, Graph};
 
 /// A random graph on 2..=24 followers: a random edge subset (possibly
@@ -66,8 +66,8 @@ proptest! {
         let lmin = spectrum::extremes(&g).unwrap().lambda_min;
         let gamma = lmin.sqrt() * if side { 0.98 } else { 1.02 };
         let (pd_min, _) = dense_extremes(&p_dense(&g, gamma)).unwrap();
-        let spec = analysis::SpectralData::of(&g).unwrap();
-        let (formula_min, _) = spec.range_of(|l| analysis::p_lambda(l, gamma).0);
+        let spec = algebra::SpectralData::of(&g).unwrap();
+        let (formula_min, _) = spec.range_of(|l| algebra::p_lambda(l, gamma).0);
         prop_assert_eq!(pd_min > 0.0, side, "dense lambda_min(P) = {}", pd_min);
         prop_assert_eq!(formula_min > 0.0, side);
         prop_assert!((pd_min - formula_min).abs() <= 1e-8 * (1.0 + formula_min.abs()));
@@ -80,8 +80,8 @@ proptest! {
         let bound = 4.0 * alpha * lmin / (4.0 + alpha * alpha * lmin);
         let gamma = bound * if side { 0.98 } else { 1.02 };
         let (qd_min, _) = dense_extremes(&q_dense(&g, alpha, gamma)).unwrap();
-        let spec = analysis::SpectralData::of(&g).unwrap();
-        let (formula_min, _) = spec.range_of(|l| analysis::q_lambda(l, alpha, gamma).0);
+        let spec = algebra::SpectralData::of(&g).unwrap();
+        let (formula_min, _) = spec.range_of(|l| algebra::q_lambda(l, alpha, gamma).0);
         prop_assert_eq!(qd_min > 0.0, side, "dense lambda_min(Q) = {}", qd_min);
         prop_assert_eq!(formula_min > 0.0, side);
         prop_assert!((qd_min - formula_min).abs() <= 1e-7 * (1.0 + formula_min.abs()));
@@ -91,16 +91,16 @@ proptest! {
     /// h and > 1 just above, for both orders.
     #[test]
     fn zoh_radius_crosses_one_at_max_stable_h(g in pd_graph(), alpha in 0.05f64..4.0) {
-        let spec = analysis::SpectralData::of(&g).unwrap();
+        let spec = algebra::SpectralData::of(&g).unwrap();
         let lmax = spec.extremes.lambda_max;
-        let h2 = analysis::max_stable_h_second_order(lmax, alpha).unwrap();
-        let (_, below) = spec.range_of(|l| analysis::zoh_radius_second_order(l, alpha, h2 * 0.999));
-        let (_, above) = spec.range_of(|l| analysis::zoh_radius_second_order(l, alpha, h2 * 1.001));
+        let h2 = algebra::max_stable_h_second_order(lmax, alpha).unwrap();
+        let (_, below) = spec.range_of(|l| algebra::zoh_radius_second_order(l, alpha, h2 * 0.999));
+        let (_, above) = spec.range_of(|l| algebra::zoh_radius_second_order(l, alpha, h2 * 1.001));
         prop_assert!(below < 1.0, "rho(0.999 h_max) = {}", below);
         prop_assert!(above > 1.0, "rho(1.001 h_max) = {}", above);
-        let h1 = analysis::max_stable_h_first_order(lmax, alpha).unwrap();
-        let (_, below) = spec.range_of(|l| analysis::zoh_radius_first_order(l, alpha, h1 * 0.999));
-        let (_, above) = spec.range_of(|l| analysis::zoh_radius_first_order(l, alpha, h1 * 1.001));
+        let h1 = algebra::max_stable_h_first_order(lmax, alpha).unwrap();
+        let (_, below) = spec.range_of(|l| algebra::zoh_radius_first_order(l, alpha, h1 * 0.999));
+        let (_, above) = spec.range_of(|l| algebra::zoh_radius_first_order(l, alpha, h1 * 1.001));
         prop_assert!(below < 1.0 && above > 1.0);
     }
 }

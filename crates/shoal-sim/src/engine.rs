@@ -46,7 +46,7 @@ use crate::SimError;
 use rayon::prelude::*;
 use shoal_consensus::{
     rel, Formation, FormationAt, Inbox, Law, LeaderState, Link, MaintainedEdges, Message,
-    RadiusNeighbours, SnapshotInbox, Topology, Trajectory, LEADER,
+    Neighbourhood, Order, RadiusNeighbours, SnapshotInbox, Topology, Trajectory, LEADER,
 };
 use shoal_graph::{Graph, SpatialGrid};
 use std::time::Instant;
@@ -452,7 +452,19 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         topology: TopologySpec,
         config: SimConfig,
     ) -> Result<Self, SimError> {
-        plant.accepts(law.kind())?;
+        plant.accepts(law.order())?;
+        let wanted = law.neighbourhood();
+        let given = match &topology {
+            TopologySpec::Fixed(_) => Neighbourhood::Fixed,
+            TopologySpec::Radius { .. } => Neighbourhood::Radius,
+            TopologySpec::Maintained { .. } => Neighbourhood::Maintained,
+        };
+        if wanted != given {
+            return Err(SimError::Incompatible(format!(
+                "law {} hears its neighbours by the {wanted:?} rule, the topology given is {given:?}",
+                law.name()
+            )));
+        }
         let c = &config;
         for (name, v) in [
             ("duration", c.duration),
@@ -724,7 +736,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     ) {
         let u = self.law.command(i, inbox);
         let (_, dd, ddd) = self.offset(i, form);
-        let ff = if self.law.kind().is_first_order() {
+        let ff = if self.law.order() == Order::First {
             dd
         } else {
             ddd
@@ -1228,7 +1240,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             t1,
             lp,
             form: self.formation.at(&leader),
-            first_order: self.law.kind().is_first_order(),
+            first_order: self.law.order() == Order::First,
             current: self.config.current,
             band: self.config.settle_band,
             bound: self.config.divergence_bound,

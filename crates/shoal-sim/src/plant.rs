@@ -15,7 +15,7 @@
 //! [`Plant::step_quad`] steps four of them side by side in SIMD lanes.
 
 use crate::SimError;
-use shoal_consensus::LawKind;
+use shoal_consensus::Order;
 use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand};
 use shoal_hydro::kinematics::Trig;
 use shoal_hydro::lanes::{f64x4, pack, unpack, Lanes};
@@ -169,8 +169,11 @@ pub struct Actuation {
 pub trait Plant<const P: usize>: Sync {
     /// Plant state.
     type State: PlantState;
-    /// Checks that the plant can take this law's commands.
-    fn accepts(&self, law: LawKind) -> Result<(), SimError>;
+    /// Checks that the plant can take commands of this order (every plant
+    /// unless it says otherwise).
+    fn accepts(&self, _order: Order) -> Result<(), SimError> {
+        Ok(())
+    }
     /// Plant state at earth-frame pose `η` and velocity `η̇`.
     fn state_at(&self, pos: [f64; P], vel: [f64; P]) -> Self::State;
     /// Earth-frame pose `η` and velocity `η̇`.
@@ -243,14 +246,12 @@ impl Plant<2> for PointMass1 {
     /// `[x, y, ẋ, ẏ]`: the velocity is the one applied over the last step
     /// (command plus current), kept so the agent can broadcast it.
     type State = [f64; 4];
-    fn accepts(&self, law: LawKind) -> Result<(), SimError> {
-        if law.is_first_order() {
-            Ok(())
-        } else {
-            Err(SimError::Incompatible(format!(
-                "law {} commands accelerations; a single integrator takes velocities (use a double integrator)",
-                law.name()
-            )))
+    fn accepts(&self, order: Order) -> Result<(), SimError> {
+        match order {
+            Order::First => Ok(()),
+            Order::Second => Err(SimError::Incompatible(
+                "the law commands accelerations; a single integrator takes velocities (use a double integrator)".into(),
+            )),
         }
     }
     fn state_at(&self, pos: [f64; 2], vel: [f64; 2]) -> [f64; 4] {
@@ -296,9 +297,6 @@ impl Default for PointMass2 {
 
 impl Plant<2> for PointMass2 {
     type State = [f64; 4];
-    fn accepts(&self, _law: LawKind) -> Result<(), SimError> {
-        Ok(())
-    }
     fn state_at(&self, pos: [f64; 2], vel: [f64; 2]) -> [f64; 4] {
         [pos[0], pos[1], vel[0], vel[1]]
     }
@@ -355,9 +353,6 @@ pub struct Marine<H: Hydrodynamics> {
 impl<H: Hydrodynamics> Plant<3> for Marine<H> {
     type State = VesselState;
     const STEPS_IN_LANES: bool = true;
-    fn accepts(&self, _law: LawKind) -> Result<(), SimError> {
-        Ok(())
-    }
     fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> VesselState {
         let [u, v] = Trig::of(pos[2]).to_body([vel[0], vel[1]]);
         VesselState::new([pos[0], pos[1], pos[2], u, v, vel[2]])
@@ -531,8 +526,8 @@ mod tests {
 
     #[test]
     fn single_integrator_refuses_second_order_laws() {
-        assert!(PointMass1.accepts(LawKind::B).is_err());
-        assert!(PointMass1.accepts(LawKind::C).is_ok());
+        assert!(PointMass1.accepts(Order::Second).is_err());
+        assert!(PointMass1.accepts(Order::First).is_ok());
     }
 
     #[test]

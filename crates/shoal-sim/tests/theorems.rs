@@ -2,8 +2,9 @@
 //! findings of SPEC §6 (issue: shoal-sim).
 
 use shoal_consensus::trajectory::{ConstantVelocity, Sinusoid};
+use shoal_consensus::{CheckInput, InitialError, Theorem};
 use shoal_consensus::{Formation, Law, LawA, LawB, LawC, LawF, LawS, SignFn, Trajectory};
-use shoal_graph::analysis::{self, CheckInput, Gains, InitialError};
+use shoal_graph::algebra;
 use shoal_graph::{generators, Graph};
 use shoal_sim::{
     Engine, Frame, Observer, Plant, PointMass1, PointMass2, SimConfig, Summary, TopologySpec,
@@ -99,7 +100,7 @@ fn law_b_stays_under_the_theorem_bound_and_converges() {
         let phi = traj.bounds(0.0, horizon, false);
         let lmin = shoal_graph::spectrum::extremes(&g).unwrap().lambda_min;
         let alpha = 2.0;
-        let gamma = 0.5 * analysis::gamma_max(alpha, lmin);
+        let gamma = 0.5 * algebra::gamma_max(alpha, lmin);
         let beta = phi.phi_a + 0.5;
         let mut s = seed * 99;
         let init: Vec<([f64; 2], [f64; 2])> = (0..n)
@@ -118,19 +119,25 @@ fn law_b_stays_under_the_theorem_bound_and_converges() {
             .map(|c| init.iter().map(|(_, v)| v[c] - l0.vel[c]).collect())
             .collect();
         let dt = 1e-3;
-        let rep = analysis::law_b(&CheckInput {
-            graph: &g,
-            gains: Gains { alpha, beta, gamma },
-            phi_v: phi.phi_v,
-            phi_a: phi.phi_a,
-            h: dt,
-            initial: Some(InitialError {
-                eta: &eta,
-                vel: &vel,
-            }),
-            tolerance: 0.1,
-        })
-        .unwrap();
+        let law = LawB {
+            alpha,
+            beta,
+            gamma,
+            sign: SignFn::Exact,
+        };
+        let rep = law
+            .analyse(&CheckInput {
+                graph: &g,
+                phi_v: phi.phi_v,
+                phi_a: phi.phi_a,
+                h: dt,
+                initial: Some(InitialError {
+                    eta: &eta,
+                    vel: &vel,
+                }),
+                tolerance: 0.1,
+            })
+            .unwrap();
         assert!(rep.all_hold(), "seed {seed}: {:#?}", rep.conditions);
         let (k1, k2) = (rep.k1.unwrap(), rep.k2.unwrap());
         let band = law_b_band(&g, beta, phi.phi_a, gamma, dt, 2);
@@ -195,23 +202,24 @@ fn law_f_reaches_the_band_by_the_finite_time_bound() {
         .collect();
     let zeros = vec![vec![0.0; 5]; 2];
     let dt = 1e-3;
-    let rep = analysis::law_f(&CheckInput {
-        graph: &g,
-        gains: Gains {
-            alpha,
-            beta,
-            gamma: 0.0,
-        },
-        phi_v,
-        phi_a: 0.0,
-        h: dt,
-        initial: Some(InitialError {
-            eta: &eta,
-            vel: &zeros,
-        }),
-        tolerance: 0.1,
-    })
-    .unwrap();
+    let law = LawF {
+        alpha,
+        beta,
+        sign: SignFn::Exact,
+    };
+    let rep = law
+        .analyse(&CheckInput {
+            graph: &g,
+            phi_v,
+            phi_a: 0.0,
+            h: dt,
+            initial: Some(InitialError {
+                eta: &eta,
+                vel: &zeros,
+            }),
+            tolerance: 0.1,
+        })
+        .unwrap();
     assert!(rep.all_hold());
     let t_bound = rep.finite_time_bound.unwrap();
     // Band: after T the sign of Mη̃ flips every step; each step moves η̃ by at
@@ -334,7 +342,7 @@ fn law_a_converges_for_a_constant_velocity_leader_only() {
         .fold(0.0, f64::max);
     // The forced response to the leader's acceleration is η̃ ≈ −M⁻¹𝟙 v̇_0,
     // of size φ_a · max_i(M⁻¹𝟙)_i: it persists.
-    let forced = 1.523 * analysis::m_inv_row_sum_max(&paper_ring()).unwrap();
+    let forced = 1.523 * algebra::m_inv_row_sum_max(&paper_ring()).unwrap();
     assert!(late > 0.3 * forced, "law A with an accelerating leader should keep a residual error, got {late} (forced {forced})");
     assert!(
         steady_late < 0.2 * late && steady_late < 0.05,
@@ -486,7 +494,7 @@ fn zoh_instability_is_reproduced_by_simulation() {
     // The paper's ring with a_i0 = [4..12] at alpha = 1: h_max = 2/λ_max ≈ 0.137 s.
     let g = paper_ring();
     let lmax = shoal_graph::spectrum::extremes(&g).unwrap().lambda_max;
-    let h_max = analysis::max_stable_h_second_order(lmax, 1.0).unwrap();
+    let h_max = algebra::max_stable_h_second_order(lmax, 1.0).unwrap();
     let law = LawB {
         alpha: 1.0,
         beta: 2.0,

@@ -1,0 +1,277 @@
+//! What a theorem check reports (docs/theory.md §6), and the pieces every
+//! law's check is built from.
+//!
+//! Each law states its own theorem beside its command, by implementing
+//! [`Theorem`] in its file (`laws/b.rs` holds law B's command *and* its
+//! conditions). A check reads the graph (for laws S and C the graph `M̂(0)`
+//! at the initial positions), the leader's bounds `φ_v`, `φ_a`, the period
+//! `h` and the initial error ([`CheckInput`]), and returns a [`Report`] of
+//! named [`Condition`]s with the numbers behind each verdict, plus derived
+//! figures (γ_max, k₁, k₂, the finite-time bound, the ZOH figures).
+//!
+//! The linear algebra (spectra, `P_λ`, `Q_λ`, ZOH radii) is
+//! `shoal_graph::algebra`; nothing here simulates.
+//!
+//! Not guaranteed: the theorems are continuous-time, for exact `sgn`,
+//! unsaturated actuators and no current. The ZOH test covers the *linear
+//! part* of the sampled loop only (docs/theory.md §6).
+
+use shoal_graph::algebra::{
+    max_stable_h_first_order, max_stable_h_second_order, zoh_radius_first_order,
+    zoh_radius_second_order, SpectralData,
+};
+use shoal_graph::spectrum::SpectrumError;
+use shoal_graph::{format_components, Graph};
+
+/// A law's theorem, checked before running (the one required method).
+pub trait Theorem {
+    /// The law's conditions and derived figures for this input.
+    fn analyse(&self, input: &CheckInput<'_>) -> Result<Report, SpectrumError>;
+}
+
+/// One named condition of a theorem, with the numbers behind the verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Condition {
+    /// Short machine-friendly name, e.g. `beta > phi_a`.
+    pub name: String,
+    /// Whether it holds.
+    pub holds: bool,
+    /// The numbers, e.g. `beta = 3, phi_a = 1.52`.
+    pub detail: String,
+}
+
+impl Condition {
+    /// A condition named `name`.
+    pub fn new(name: &str, holds: bool, detail: String) -> Self {
+        Self {
+            name: name.to_string(),
+            holds,
+            detail,
+        }
+    }
+
+    /// `β > bound`, with `what` naming the bound in the detail.
+    pub fn beta_above(name: &str, beta: f64, bound: f64, what: &str) -> Self {
+        Self::new(
+            name,
+            beta > bound,
+            format!("beta = {beta}, {what} = {bound:.6}"),
+        )
+    }
+}
+
+/// What the ZOH analysis of the linear part concludes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ZohVerdict {
+    /// Spectral radius below 1 at the given period.
+    Stable,
+    /// Spectral radius at least 1: the sampled loop diverges.
+    Unstable,
+    /// The linear part says nothing (law A, or law F with α = 0).
+    Inconclusive,
+}
+
+/// Sampled-data figures for period `h`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Zoh {
+    /// Sampling period analysed (s).
+    pub h: f64,
+    /// Spectral radius of the ZOH-discretised linear part at `h`.
+    pub spectral_radius: f64,
+    /// Largest stable period (s), when the linear part has one.
+    pub max_stable_h: Option<f64>,
+    /// Verdict.
+    pub verdict: ZohVerdict,
+}
+
+impl Zoh {
+    /// Second-order linear part `u = −λη − αλv` over the spectrum.
+    pub fn second_order(spec: &SpectralData, alpha: f64, h: f64) -> Self {
+        let (_, rho) = spec.range_of(|l| zoh_radius_second_order(l, alpha, h));
+        let max_h = max_stable_h_second_order(spec.extremes.lambda_max, alpha);
+        let verdict = match max_h {
+            Some(hm) if h < hm => ZohVerdict::Stable,
+            _ => ZohVerdict::Unstable,
+        };
+        Self {
+            h,
+            spectral_radius: rho,
+            max_stable_h: max_h,
+            verdict,
+        }
+    }
+
+    /// First-order linear part `u = −αλη` over the spectrum (inconclusive
+    /// for `α = 0`).
+    pub fn first_order(spec: &SpectralData, alpha: f64, h: f64) -> Self {
+        let (_, rho) = spec.range_of(|l| zoh_radius_first_order(l, alpha, h));
+        let max_h = max_stable_h_first_order(spec.extremes.lambda_max, alpha);
+        let verdict = match max_h {
+            None => ZohVerdict::Inconclusive,
+            Some(hm) if h < hm => ZohVerdict::Stable,
+            Some(_) => ZohVerdict::Unstable,
+        };
+        Self {
+            h,
+            spectral_radius: rho,
+            max_stable_h: max_h,
+            verdict,
+        }
+    }
+
+    /// The `ZOH stable at h` condition (none when inconclusive).
+    pub fn condition(&self) -> Option<Condition> {
+        let detail = match self.max_stable_h {
+            Some(hm) => format!(
+                "spectral radius {:.4} at h = {} s; largest stable h = {:.4} s",
+                self.spectral_radius, self.h, hm
+            ),
+            None => format!(
+                "spectral radius {:.4} at h = {} s",
+                self.spectral_radius, self.h
+            ),
+        };
+        match self.verdict {
+            ZohVerdict::Inconclusive => None,
+            v => Some(Condition::new(
+                "ZOH stable at h",
+                v == ZohVerdict::Stable,
+                detail,
+            )),
+        }
+    }
+}
+
+/// Everything one theorem check found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// The law's name ([`crate::Law::name`]).
+    pub law: &'static str,
+    /// Number of followers.
+    pub n: usize,
+    /// `λ_min(M)` (or of `M̂(0)` for laws S and C).
+    pub lambda_min: f64,
+    /// `λ_max(M)`.
+    pub lambda_max: f64,
+    /// γ_max(α, λ_min) for laws B and S.
+    pub gamma_max: Option<f64>,
+    /// Components (0-based follower indices) that cannot reach the leader.
+    pub components_without_leader: Vec<Vec<usize>>,
+    /// The theorem's conditions.
+    pub conditions: Vec<Condition>,
+    /// Law B: `k₁` of eq. 30 (needs the initial error).
+    pub k1: Option<f64>,
+    /// Law B: `k₂` of eq. 30 (1/s).
+    pub k2: Option<f64>,
+    /// Law B: predicted time for `‖x‖` to fall below the tolerance (s).
+    pub time_to_tolerance: Option<f64>,
+    /// Law F: finite-time bound `T` (s).
+    pub finite_time_bound: Option<f64>,
+    /// `λ_min(P)` (laws B and S).
+    pub p_min: Option<f64>,
+    /// `λ_max(P)`.
+    pub p_max: Option<f64>,
+    /// `λ_min(Q)`.
+    pub q_min: Option<f64>,
+    /// `max_i (M⁻¹𝟙)_i` (laws S and C).
+    pub m_inv_row_sum_max: Option<f64>,
+    /// Sampled-data analysis.
+    pub zoh: Zoh,
+    /// Remarks that are not verdicts.
+    pub notes: Vec<String>,
+}
+
+impl Report {
+    /// The start of every law's report: the spectrum of the input graph and
+    /// the `M positive definite` condition (naming the components that
+    /// cannot reach the leader). The ZOH figures start inconclusive.
+    pub fn start(
+        law: &'static str,
+        input: &CheckInput<'_>,
+    ) -> Result<(Self, SpectralData), SpectrumError> {
+        let g = input.graph;
+        let spec = SpectralData::of(g)?;
+        let cwl = g.components_without_leader();
+        let detail = if cwl.is_empty() {
+            format!("lambda_min(M) = {:.6}", spec.extremes.lambda_min)
+        } else {
+            format!(
+                "followers (1-based) in components that cannot reach the leader: {}",
+                format_components(&cwl)
+            )
+        };
+        let conditions = vec![Condition::new(
+            "M positive definite",
+            cwl.is_empty(),
+            detail,
+        )];
+        let report = Self {
+            law,
+            n: g.n(),
+            lambda_min: spec.extremes.lambda_min,
+            lambda_max: spec.extremes.lambda_max,
+            gamma_max: None,
+            components_without_leader: cwl,
+            conditions,
+            k1: None,
+            k2: None,
+            time_to_tolerance: None,
+            finite_time_bound: None,
+            p_min: None,
+            p_max: None,
+            q_min: None,
+            m_inv_row_sum_max: None,
+            zoh: Zoh {
+                h: input.h,
+                spectral_radius: f64::NAN,
+                max_stable_h: None,
+                verdict: ZohVerdict::Inconclusive,
+            },
+            notes: Vec::new(),
+        };
+        Ok((report, spec))
+    }
+
+    /// Records the ZOH figures and, unless inconclusive, their condition.
+    pub fn set_zoh(&mut self, zoh: Zoh) {
+        self.conditions.extend(zoh.condition());
+        self.zoh = zoh;
+    }
+
+    /// `true` iff every condition holds.
+    pub fn all_hold(&self) -> bool {
+        self.conditions.iter().all(|c| c.holds)
+    }
+
+    /// The condition of that name, if reported.
+    pub fn condition(&self, name: &str) -> Option<&Condition> {
+        self.conditions.iter().find(|c| c.name == name)
+    }
+}
+
+/// The initial tracking error, per coordinate: `eta[c][i]` is coordinate
+/// `c` of `η̃_i(0)`, `vel[c][i]` of `ṽ_i(0)`.
+#[derive(Debug, Clone, Copy)]
+pub struct InitialError<'a> {
+    /// Position errors, one vector of length n per coordinate.
+    pub eta: &'a [Vec<f64>],
+    /// Velocity errors, same layout.
+    pub vel: &'a [Vec<f64>],
+}
+
+/// What every theorem check needs besides the law's own gains.
+#[derive(Debug, Clone, Copy)]
+pub struct CheckInput<'a> {
+    /// The graph (for S and C: the graph `M̂(0)` at the initial positions).
+    pub graph: &'a Graph,
+    /// `φ_v = sup‖η̇_0‖_∞` over the horizon.
+    pub phi_v: f64,
+    /// `φ_a = sup‖η̈_0‖_∞` over the horizon.
+    pub phi_a: f64,
+    /// Communication / control period (s).
+    pub h: f64,
+    /// Initial error, for k₁ and the finite-time bound.
+    pub initial: Option<InitialError<'a>>,
+    /// Tolerance on `‖x‖` for the predicted convergence time (law B).
+    pub tolerance: f64,
+}
