@@ -8,45 +8,7 @@
 //! positions at each sample, never behind its back.
 
 use shoal_graph::{Edge, Graph, GraphError, SpatialGrid};
-
-/// Sender index of the virtual leader in a [`Link`].
-pub const LEADER: u32 = u32::MAX;
-
-/// A directed link into follower `i`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Link {
-    /// The sender: a 0-based follower index, or [`LEADER`].
-    pub from: u32,
-    /// The link's weight.
-    pub weight: f64,
-}
-
-/// The links of every follower (one required method besides the size).
-pub trait Topology: Sync {
-    /// Number of followers.
-    fn n(&self) -> usize;
-    /// Calls `f` for every link into follower `i`, the leader's first.
-    fn for_each_link<F: FnMut(Link)>(&self, i: usize, f: F);
-}
-
-impl Topology for Graph {
-    fn n(&self) -> usize {
-        Graph::n(self)
-    }
-    #[inline]
-    fn for_each_link<F: FnMut(Link)>(&self, i: usize, mut f: F) {
-        let a0 = self.leader()[i];
-        if a0 > 0.0 {
-            f(Link {
-                from: LEADER,
-                weight: a0,
-            });
-        }
-        for (&j, &w) in self.row_neighbours(i).iter().zip(self.row_weights(i)) {
-            f(Link { from: j, weight: w });
-        }
-    }
-}
+pub use shoal_graph::{Link, Reach, Topology, LEADER};
 
 /// Law S's neighbour sets: `j ∈ N_i(t) ⇔ ‖η_i − η_j‖ < R` (positions only),
 /// with constant weights `b` (followers) and `b_0` (leader), recomputed by

@@ -417,7 +417,7 @@ impl Graph {
 
     /// `true` iff `M > 0`, i.e. every component has a leader link (SPEC §1).
     pub fn leader_reaches_all(&self) -> bool {
-        self.components_without_leader().is_empty()
+        crate::links::Reach::with_capacity(self.n).leader_reaches_all(self)
     }
 }
 

@@ -40,8 +40,10 @@
 pub mod algebra;
 pub mod generators;
 mod graph;
+pub mod links;
 pub mod spatial;
 pub mod spectrum;
 
 pub use graph::{format_components, Edge, Graph, GraphError};
+pub use links::{Link, Reach, Topology, LEADER};
 pub use spatial::SpatialGrid;

@@ -59,6 +59,32 @@ impl Default for ChannelConfig {
 }
 
 impl ChannelConfig {
+    /// Checks every setting.
+    pub(crate) fn validate(&self) -> Result<(), crate::SimError> {
+        use crate::SimError;
+        if !(0.0..1.0).contains(&self.loss) {
+            return Err(SimError::Invalid(format!(
+                "channel loss {} must be in [0, 1)",
+                self.loss
+            )));
+        }
+        for (name, v) in [
+            ("latency", self.latency),
+            ("noise_pos", self.noise_pos),
+            ("noise_vel", self.noise_vel),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::Invalid(format!(
+                    "channel {name} = {v} must be finite and >= 0"
+                )));
+            }
+        }
+        if !(self.sound_speed.is_finite() && self.sound_speed > 0.0) {
+            return Err(SimError::Invalid("sound speed must be > 0".into()));
+        }
+        Ok(())
+    }
+
     /// Whether every effect is off.
     pub fn is_perfect(&self) -> bool {
         self.loss == 0.0
@@ -183,7 +209,7 @@ impl<const P: usize> ChannelState<P> {
             r.sign = m.sign;
         }
         let ring = &self.ring[slot];
-        crate::engine::each_mut(&mut self.receivers, parallel, |_, rx| {
+        crate::parallel::each_mut(&mut self.receivers, parallel, |_, rx| {
             for l in rx.links.iter_mut().filter(|l| l.sign_pending) {
                 l.msg.sign = if l.from == LEADER {
                     [0.0; P]
@@ -209,7 +235,7 @@ impl<const P: usize> ChannelState<P> {
         let len = self.ring.len();
         let ring = &self.ring;
         let leader_ring = &self.leader_ring;
-        crate::engine::each_mut(&mut self.receivers, parallel, |i, rx| {
+        crate::parallel::each_mut(&mut self.receivers, parallel, |i, rx| {
             let Receiver {
                 links,
                 next,

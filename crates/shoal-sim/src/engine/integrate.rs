@@ -1,0 +1,195 @@
+//! Phase 3 — integration, the hot loop: every plant advances by one step
+//! `dt` (RK4, or a closed form where exact) under its held command, and its
+//! error metrics and divergence flag are updated. On the step before a
+//! sample the same pass writes the next broadcasts; on a fused sample it
+//! first computes each follower's new command ([`PreStep`]).
+//!
+//! Plants that step in SIMD lanes ([`Plant::STEPS_IN_LANES`]) go four at a
+//! time, the others in pairs; either way each follower's arithmetic is the
+//! one-at-a-time result bit for bit, and the groups do not depend on the
+//! thread count.
+
+use super::world::Slot;
+use super::Engine;
+use crate::parallel::each_group_mut2;
+use crate::plant::{Actuation, Plant, PlantState};
+use shoal_consensus::{FormationAt, Law, Message};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Whether a follower may go on: a finite state and a planar error `e`
+/// within the divergence bound (false for a NaN error).
+#[inline(always)]
+pub(super) fn is_sound<S: PlantState>(s: &S, e: f64, bound: f64) -> bool {
+    s.is_finite() && e <= bound
+}
+
+/// Per-step constants shared by every follower's integration.
+pub(super) struct StepConsts<'a, const P: usize> {
+    pub(super) dt: f64,
+    pub(super) t1: f64,
+    pub(super) lp: [f64; P],
+    /// The formation at `t1`.
+    pub(super) form: FormationAt<'a>,
+    pub(super) first_order: bool,
+    pub(super) current: [f64; 2],
+    pub(super) band: f64,
+    pub(super) bound: f64,
+    pub(super) any_bad: &'a AtomicBool,
+}
+
+/// What a plant-step pass does first for each follower: nothing (`()`), or
+/// on a fused sample its new command (the sample's `Hold`). A trait rather
+/// than a closure so that it is always inlined into the pass.
+pub(super) trait PreStep<S, const P: usize>: Sync {
+    fn apply(&self, i: usize, slot: &mut Slot<S, P>);
+}
+
+impl<S, const P: usize> PreStep<S, P> for () {
+    #[inline(always)]
+    fn apply(&self, _: usize, _: &mut Slot<S, P>) {}
+}
+
+impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+    /// Advances follower `i`'s plant by `dt` and updates its metrics.
+    #[inline]
+    fn integrate(&self, i: usize, slot: &mut Slot<Pl::State, P>, k: &StepConsts<'_, P>) {
+        let (s, act) = self
+            .plant
+            .step(&slot.state, &slot.held, k.first_order, k.dt, k.current);
+        self.account(i, slot, s, act, k);
+    }
+
+    /// [`Engine::integrate`] for followers `i` and `i + 1`, for plants that
+    /// do not step in lanes: the same results as one at a time, but the two
+    /// dependency chains side by side let the processor overlap them (and
+    /// this exact shape measured fastest for the double integrator).
+    #[inline]
+    fn integrate_pair(&self, i: usize, slots: [&mut Slot<Pl::State, P>; 2], k: &StepConsts<'_, P>) {
+        let [a, b] = slots;
+        let [(sa, aa), (sb, ab)] = self.plant.step_pair(
+            [&a.state, &b.state],
+            [&a.held, &b.held],
+            k.first_order,
+            k.dt,
+            k.current,
+        );
+        self.account(i, a, sa, aa, k);
+        self.account(i + 1, b, sb, ab, k);
+    }
+
+    /// [`Engine::integrate_all`] for one follower (fleets smaller than a
+    /// group, and the last followers).
+    #[inline(always)]
+    fn integrate_one(
+        &self,
+        i: usize,
+        slot: &mut Slot<Pl::State, P>,
+        next: &mut Message<P>,
+        pre: &impl PreStep<Pl::State, P>,
+        k: &StepConsts<'_, P>,
+        next_sample: bool,
+    ) {
+        pre.apply(i, slot);
+        self.integrate(i, slot, k);
+        if next_sample {
+            *next = self.message(i, &slot.state, &k.form);
+        }
+    }
+
+    /// A plant step over the whole fleet: `pre.apply(i, slot)` first (on a
+    /// fused sample, each follower's new command; otherwise nothing), the
+    /// plant step and the metrics, and the next broadcasts when
+    /// `next_sample` — in groups of four for plants that step in SIMD lanes
+    /// ([`Plant::STEPS_IN_LANES`]), in pairs otherwise.
+    #[inline(always)]
+    pub(super) fn integrate_all(
+        &self,
+        slots: &mut [Slot<Pl::State, P>],
+        msgs_next: &mut [Message<P>],
+        pre: &impl PreStep<Pl::State, P>,
+        k: &StepConsts<'_, P>,
+        next_sample: bool,
+        par: bool,
+    ) {
+        if Pl::STEPS_IN_LANES {
+            each_group_mut2::<4, _, _>(
+                slots,
+                msgs_next,
+                par,
+                |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
+                |i, group, next| {
+                    let [a, b, c, d] = group;
+                    pre.apply(i, a);
+                    pre.apply(i + 1, b);
+                    pre.apply(i + 2, c);
+                    pre.apply(i + 3, d);
+                    let [(sa, aa), (sb, ab), (sc, ac), (sd, ad)] = self.plant.step_quad(
+                        [&a.state, &b.state, &c.state, &d.state],
+                        [&a.held, &b.held, &c.held, &d.held],
+                        k.first_order,
+                        k.dt,
+                        k.current,
+                    );
+                    self.account(i, a, sa, aa, k);
+                    self.account(i + 1, b, sb, ab, k);
+                    self.account(i + 2, c, sc, ac, k);
+                    self.account(i + 3, d, sd, ad, k);
+                    if next_sample {
+                        let [na, nb, nc, nd] = next;
+                        *na = self.message(i, &a.state, &k.form);
+                        *nb = self.message(i + 1, &b.state, &k.form);
+                        *nc = self.message(i + 2, &c.state, &k.form);
+                        *nd = self.message(i + 3, &d.state, &k.form);
+                    }
+                },
+            );
+            return;
+        }
+        each_group_mut2::<2, _, _>(
+            slots,
+            msgs_next,
+            par,
+            |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
+            |i, [a, b], [na, nb]| {
+                pre.apply(i, a);
+                pre.apply(i + 1, b);
+                self.integrate_pair(i, [a, b], k);
+                if next_sample {
+                    *na = self.message(i, &a.state, &k.form);
+                    *nb = self.message(i + 1, &b.state, &k.form);
+                }
+            },
+        );
+    }
+
+    /// Stores follower `i`'s new state and updates its error metrics and
+    /// divergence flag.
+    #[inline(always)]
+    fn account(
+        &self,
+        i: usize,
+        slot: &mut Slot<Pl::State, P>,
+        s: Pl::State,
+        act: Actuation,
+        k: &StepConsts<'_, P>,
+    ) {
+        slot.state = s;
+        let (pos, _) = self.plant.pose(&s);
+        let (d, _, _) = self.offset(i, &k.form);
+        let e = ((pos[0] - k.lp[0] - d[0]).powi(2) + (pos[1] - k.lp[1] - d[1]).powi(2)).sqrt();
+        let a = &mut slot.acc;
+        a.sum_sq += e * e * k.dt;
+        a.max = a.max.max(e);
+        a.last = e;
+        if e > k.band {
+            a.last_outside = k.t1;
+        }
+        a.effort += act.effort * k.dt;
+        if act.saturated {
+            a.sat_time += k.dt;
+        }
+        if !is_sound(&s, e, k.bound) {
+            k.any_bad.store(true, Ordering::Relaxed);
+        }
+    }
+}

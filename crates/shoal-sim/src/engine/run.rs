@@ -1,0 +1,198 @@
+//! The step and the run loop: [`Engine::step`] advances a world by one
+//! plant step (a control sample first when one is due, a record when one is
+//! due), [`Engine::advance`] and [`Engine::run`] own the loop, and
+//! [`Engine::summary`] turns a world into its metrics (docs/theory.md §7).
+
+use super::integrate::{is_sound, StepConsts};
+use super::record::Observer;
+use super::sample::FusedStep;
+use super::world::World;
+use super::Engine;
+use crate::metrics::{self, AgentAcc, Outcome, Summary};
+use crate::plant::{Plant, PlantState};
+use crate::TopologyState;
+use shoal_consensus::{Law, Order};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+    /// Advances the world by one plant step `dt` (taking a control sample
+    /// first when one is due). Returns `false` once the run has ended
+    /// (completed or diverged); the outcome is in [`World::outcome`].
+    pub fn step<O: Observer<P>>(&self, w: &mut World<Pl::State, P>, obs: &mut O) -> bool {
+        if w.outcome != Outcome::Completed || w.clock.steps >= self.steps.total {
+            return false;
+        }
+        let steps = w.clock.steps;
+        let sample_now = steps % self.steps.ratio == 0;
+        let record_now = steps % self.steps.record_every == 0;
+        let next_sample = (steps + 1) % self.steps.ratio == 0;
+        // A sample's commands and the plant step that follows happen in one
+        // pass over the fleet once every input of the commands is settled
+        // (broadcasts, links, deliveries, sign terms): nothing in between
+        // reads them. Not when a frame is recorded at this step, which must
+        // show the new commands. Same arithmetic, same results, one pass
+        // fewer.
+        let fuse = sample_now && !record_now;
+        if sample_now && !fuse {
+            self.sample(w, None);
+        }
+        if record_now {
+            self.record(w, obs);
+        }
+        let dt = self.config.dt;
+        let t1 = (steps + 1) as f64 * dt;
+        let leader = self.trajectory.state(t1);
+        let (lp, _, _) = leader.coords::<P>();
+        let any_bad = AtomicBool::new(false);
+        let consts = StepConsts {
+            dt,
+            t1,
+            lp,
+            form: self.formation.at(&leader),
+            first_order: self.law.order() == Order::First,
+            current: self.config.current,
+            band: self.config.settle_band,
+            bound: self.config.divergence_bound,
+            any_bad: &any_bad,
+        };
+        let bound = consts.bound;
+        if fuse {
+            self.sample(
+                w,
+                Some(FusedStep {
+                    consts: &consts,
+                    next_sample,
+                }),
+            );
+        } else {
+            let par = self.parallel(w.fleet.len());
+            let World { fleet, mailbox, .. } = &mut *w;
+            self.integrate_all(
+                fleet,
+                &mut mailbox.msgs_next,
+                &(),
+                &consts,
+                next_sample,
+                par,
+            );
+        }
+        w.mailbox.msgs_fresh = next_sample;
+        w.clock.steps += 1;
+        w.clock.t = t1;
+        let bad = if any_bad.load(Ordering::Relaxed) {
+            w.fleet
+                .iter()
+                .position(|s| !is_sound(&s.state, s.acc.last, bound))
+        } else {
+            None
+        };
+        if let Some(i) = bad {
+            let finite = w.fleet[i].state.is_finite();
+            let reason = if finite {
+                format!(
+                    "tracking error {:.3e} m exceeds the divergence bound {:.3e} m",
+                    w.fleet[i].acc.last, bound
+                )
+            } else {
+                "non-finite state".to_string()
+            };
+            w.outcome = Outcome::Diverged {
+                t: t1,
+                agent: i,
+                reason,
+            };
+            if finite {
+                self.record(w, obs);
+            }
+            return false;
+        }
+        if w.clock.steps == self.steps.total {
+            self.record(w, obs);
+            return false;
+        }
+        true
+    }
+
+    /// Takes up to `steps` steps, stopping early when the run ends; returns
+    /// whether it can go on (like [`Engine::step`]).
+    ///
+    /// Large fleets run these steps as one task on rayon's pool, so the
+    /// calling loop itself runs on a pool thread and the other threads stay
+    /// busy stealing work between steps. Calling [`Engine::step`] from
+    /// outside the pool instead hands every step to the pool and waits for
+    /// it, waking sleeping threads each time (tens of µs per step, more on
+    /// virtual machines — at N = 10⁴ that halved the two-thread speed-up).
+    pub fn advance<O: Observer<P> + Send>(
+        &self,
+        w: &mut World<Pl::State, P>,
+        obs: &mut O,
+        steps: u64,
+    ) -> bool
+    where
+        Pl::State: Send,
+    {
+        let go = |w: &mut World<Pl::State, P>, obs: &mut O| (0..steps).all(|_| self.step(w, obs));
+        if self.parallel(w.fleet.len()) {
+            rayon::scope(|_| go(w, obs))
+        } else {
+            go(w, obs)
+        }
+    }
+
+    /// Runs to the end (or divergence) and summarises.
+    pub fn run<O: Observer<P> + Send>(&self, w: &mut World<Pl::State, P>, obs: &mut O) -> Summary
+    where
+        Pl::State: Send,
+    {
+        self.run_with_progress(w, obs, u64::MAX, |_| {})
+    }
+
+    /// Like [`Engine::run`], calling `progress(steps)` every `every` steps
+    /// and at the end.
+    pub fn run_with_progress<O: Observer<P> + Send>(
+        &self,
+        w: &mut World<Pl::State, P>,
+        obs: &mut O,
+        every: u64,
+        mut progress: impl FnMut(u64),
+    ) -> Summary
+    where
+        Pl::State: Send,
+    {
+        let every = every.max(1);
+        let started = Instant::now();
+        let record_before = w.recording.record_time;
+        while self.advance(w, obs, every - w.clock.steps % every) {
+            progress(w.clock.steps);
+        }
+        progress(w.clock.steps);
+        let wall =
+            (started.elapsed().as_secs_f64() - (w.recording.record_time - record_before)).max(1e-9);
+        self.summary(w, wall)
+    }
+
+    /// The summary of a world as it stands, with `wall` seconds of loop time.
+    pub fn summary(&self, w: &World<Pl::State, P>, wall: f64) -> Summary {
+        let duration = w.clock.t;
+        let accs: Vec<AgentAcc> = w.fleet.iter().map(|s| s.acc).collect();
+        let mut connectivity = w.links.connectivity.clone();
+        if let (Some(c), TopologyState::Maintained(m)) = (connectivity.as_mut(), &w.links.topology)
+        {
+            c.edges_added = m.added_since_start();
+        }
+        Summary {
+            outcome: w.outcome.clone(),
+            steps: w.clock.steps,
+            samples: w.clock.samples,
+            t_end: w.clock.t,
+            wall_time_s: wall,
+            agent_steps_per_s: (w.fleet.len() as f64 * w.clock.steps as f64) / wall,
+            overall: metrics::overall(&accs, duration),
+            per_agent: accs.iter().map(|a| a.stats(duration)).collect(),
+            min_distance: w.recording.min_distance,
+            connectivity,
+            packets: w.mailbox.channel.as_ref().map(|c| c.stats()),
+        }
+    }
+}
