@@ -608,7 +608,7 @@ fn build(l: &Locator<'_>, f: FileSpec) -> Result<Scenario, InputError> {
         divergence_bound: pos(l, "metrics.divergence_bound", m.divergence_bound, 1e5)?,
         settle_band: pos(l, "metrics.settle_band", m.settle_band, 1.0)?,
         current,
-        channel,
+        channel: channel.into(),
         seed: f.seed.unwrap_or(0),
         parallel: true,
         connectivity_every: match m.connectivity_every {

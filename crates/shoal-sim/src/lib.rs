@@ -9,7 +9,8 @@
 //! * [`engine`]: explicit [`World`] state, [`Engine::step`] and the run loop;
 //!   [`Observer`]s receive decimated frames (the no-op `()` records nothing);
 //! * [`plant`]: how commands reach point masses and 3-DOF vessels; RK4;
-//! * [`channel`]: packet loss, delay, noise;
+//! * [`channel`]: the acoustic channel as composable stages (loss, delay,
+//!   noise);
 //! * [`metrics`]: online accumulators and the run [`Summary`].
 //!
 //! Invariant: no files, no TOML, no terminal — the runner owns those.
@@ -25,7 +26,7 @@ pub mod metrics;
 mod parallel;
 pub mod plant;
 
-pub use channel::{ChannelConfig, PacketStats};
+pub use channel::{Channel, ChannelConfig, PacketStats};
 pub use engine::{
     AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
 };

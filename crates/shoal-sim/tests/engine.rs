@@ -226,7 +226,8 @@ fn swarm(
             latency: 0.05,
             propagation: true,
             ..ChannelConfig::default()
-        },
+        }
+        .into(),
         seed: 42,
         ..SimConfig::default()
     };
@@ -393,14 +394,14 @@ fn packet_loss_and_delay_are_modelled() {
         amplitude: 10.0,
         period: 60.0,
     };
-    let run = |ch| {
+    let run = |ch: ChannelConfig| {
         let e = Engine::new(
             ring_law_b(),
             PointMass2::default(),
             Box::new(leader),
             Formation::None,
             TopologySpec::Fixed(ring()),
-            cfg(ch),
+            cfg(ch.into()),
         )
         .unwrap();
         let mut w = e.world(&init).unwrap();
@@ -523,4 +524,71 @@ fn advance_takes_the_steps_asked_and_stops_at_the_end() {
     while e.step(&mut v, &mut ()) {}
     let (a, b) = (e.summary(&w, 1.0), e.summary(&v, 1.0));
     assert_eq!(a, b);
+}
+
+/// A new channel effect is one `Stage` implementation: a TDMA schedule in
+/// which sender `j` transmits only at samples `m ≡ j (mod slots)` (the
+/// leader at every sample).
+#[derive(Debug)]
+struct Tdma {
+    slots: u64,
+}
+
+impl shoal_sim::channel::stages::Stage for Tdma {
+    fn drops(
+        &self,
+        p: &shoal_sim::channel::stages::Packet,
+        _rng: &mut shoal_sim::channel::stages::StageRng,
+    ) -> bool {
+        p.route.from != shoal_graph::LEADER
+            && p.sent % self.slots != p.route.from as u64 % self.slots
+    }
+}
+
+#[test]
+fn a_custom_channel_stage_composes_with_the_built_in_ones() {
+    let init: Vec<([f64; 2], [f64; 2])> = (0..5)
+        .map(|k| ([10.0 * k as f64, -5.0], [0.0, 0.0]))
+        .collect();
+    let run = |channel: shoal_sim::Channel| {
+        let e = Engine::new(
+            ring_law_b(),
+            PointMass2::default(),
+            Box::new(ConstantVelocity {
+                start: [0.0, 0.0],
+                vel: [0.5, 0.0],
+            }),
+            Formation::None,
+            TopologySpec::Fixed(ring()),
+            SimConfig {
+                duration: 60.0,
+                dt: 0.05,
+                h: 0.1,
+                channel,
+                ..SimConfig::default()
+            },
+        )
+        .unwrap();
+        let mut w = e.world(&init).unwrap();
+        e.run(&mut w, &mut ())
+    };
+    // Every follower has two follower links (one leader link each): with 5
+    // slots a follower's packet gets through one sample in five.
+    let s = run(shoal_sim::Channel::perfect().then(Tdma { slots: 5 }));
+    let p = s.packets.unwrap();
+    let (links, samples) = (15u64, s.samples);
+    assert_eq!(p.sent, links * samples);
+    let follower_packets = 10 * samples;
+    let expected_lost = follower_packets - follower_packets.div_ceil(5);
+    assert!(p.lost.abs_diff(expected_lost) <= 10, "{p:?}");
+    assert!(!s.diverged(), "{:?}", s.outcome);
+    // After a latency stage, the schedule still acts on the send sample.
+    let s = run(shoal_sim::Channel::perfect()
+        .then(shoal_sim::channel::stages::Latency(0.25))
+        .then(Tdma { slots: 5 }));
+    let p = s.packets.unwrap();
+    assert!(p.lost > 0 && p.delivered > 0, "{p:?}");
+    // A stage with bad settings is refused (Engine::new validates the channel).
+    let bad = shoal_sim::Channel::perfect().then(shoal_sim::channel::stages::Loss(1.5));
+    assert!(bad.validate().is_err());
 }

@@ -54,7 +54,7 @@ fn allocations_in_steps<L: Law<2>>(
         record_interval: 50.0,
         min_distance: false,
         connectivity_every: u64::MAX,
-        channel,
+        channel: channel.into(),
         ..SimConfig::default()
     };
     let leader = ConstantVelocity {

@@ -5,13 +5,13 @@
 //! bounds, a loss probability below 1); the runner locates a violation in
 //! the scenario file but does not restate the rule.
 
-use crate::channel::ChannelConfig;
+use crate::channel::Channel;
 use crate::SimError;
 use shoal_consensus::Neighbourhood;
 use shoal_graph::Graph;
 
 /// Run configuration. Times in seconds.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct SimConfig {
     /// Simulated duration (s).
     pub duration: f64,
@@ -27,8 +27,8 @@ pub struct SimConfig {
     pub settle_band: f64,
     /// Constant earth-frame ocean current (m/s).
     pub current: [f64; 2],
-    /// Channel effects.
-    pub channel: ChannelConfig,
+    /// The channel's stages (none: a perfect channel).
+    pub channel: Channel,
     /// Seed of every random draw.
     pub seed: u64,
     /// Whether to use rayon for large fleets.
@@ -49,7 +49,7 @@ impl Default for SimConfig {
             divergence_bound: 1e6,
             settle_band: 1.0,
             current: [0.0, 0.0],
-            channel: ChannelConfig::default(),
+            channel: Channel::perfect(),
             seed: 0,
             parallel: true,
             connectivity_every: 1,

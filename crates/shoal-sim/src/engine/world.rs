@@ -219,7 +219,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             .collect();
         let channel = (!self.config.channel.is_perfect()).then(|| {
             ChannelState::new(
-                self.config.channel,
+                self.config.channel.clone(),
                 n,
                 self.config.h,
                 max_range,

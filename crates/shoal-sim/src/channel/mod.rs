@@ -1,7 +1,10 @@
-//! The acoustic channel between agents (SPEC §5): Bernoulli packet loss,
-//! propagation delay `d/c` plus a fixed latency, Gaussian measurement noise.
-//! Each effect is off by default; with all off the engine bypasses this
-//! module and reads the broadcast snapshot directly.
+//! The acoustic channel between agents (docs/theory.md §5): a [`Channel`]
+//! is a list of composable [`Stage`]s ([`stages`]: latency, propagation
+//! delay `d/c`, Bernoulli loss, Gaussian measurement noise today; a TDMA
+//! schedule or range-dependent loss is one more implementation). A perfect
+//! channel has no stage, and the engine then bypasses this module and reads
+//! the broadcast snapshot directly. [`ChannelConfig`] is the plain settings
+//! of the built-in stages, as scenario files give them.
 //!
 //! Model, per directed link `j → i` and control sample `k` (period `h`):
 //! * the packet that arrives at sample `k` is the one `j` sent at sample
@@ -23,12 +26,86 @@
 //! Delays longer than the history ring (sized at start from the largest
 //! link length expected) are clamped to it and counted.
 
-use rand::Rng;
-use rand_distr::StandardNormal;
+pub mod stages;
+
 use rand_pcg::Pcg64;
 use shoal_consensus::{Heard, Inbox, Link, Message, Topology, LEADER};
+use stages::{
+    Latency, Loss, Packet, PositionNoise, Propagation, Reading, Route, Stage, VelocityNoise,
+};
+use std::sync::Arc;
 
-/// Channel and measurement settings; everything off by default.
+/// The channel: its stages, in the order they act.
+#[derive(Debug, Clone, Default)]
+pub struct Channel {
+    stages: Vec<Arc<dyn Stage>>,
+}
+
+impl Channel {
+    /// No effect at all.
+    pub fn perfect() -> Self {
+        Self::default()
+    }
+
+    /// This channel with `stage` acting after the others.
+    pub fn then(mut self, stage: impl Stage + 'static) -> Self {
+        self.stages.push(Arc::new(stage));
+        self
+    }
+
+    /// Whether no stage acts.
+    pub fn is_perfect(&self) -> bool {
+        self.stages.is_empty()
+    }
+
+    /// Checks every stage's settings.
+    pub fn validate(&self) -> Result<(), crate::SimError> {
+        match self.stages.iter().find_map(|s| s.invalid()) {
+            Some(why) => Err(crate::SimError::Invalid(why)),
+            None => Ok(()),
+        }
+    }
+
+    /// The stages, in order.
+    pub fn stages(&self) -> &[Arc<dyn Stage>] {
+        &self.stages
+    }
+
+    /// The delay of a packet over `route`: the stages' delays summed (s).
+    fn delay(&self, route: &Route) -> f64 {
+        self.stages.iter().fold(0.0, |acc, s| acc + s.delay(route))
+    }
+}
+
+impl From<ChannelConfig> for Channel {
+    /// The built-in stages that are on, in the order latency, propagation,
+    /// loss, position noise, velocity noise (so that random draws happen in
+    /// one fixed order).
+    fn from(c: ChannelConfig) -> Self {
+        let mut ch = Channel::perfect();
+        if c.latency != 0.0 {
+            ch = ch.then(Latency(c.latency));
+        }
+        if c.propagation {
+            ch = ch.then(Propagation {
+                sound_speed: c.sound_speed,
+            });
+        }
+        if c.loss != 0.0 {
+            ch = ch.then(Loss(c.loss));
+        }
+        if c.noise_pos != 0.0 {
+            ch = ch.then(PositionNoise(c.noise_pos));
+        }
+        if c.noise_vel != 0.0 {
+            ch = ch.then(VelocityNoise(c.noise_vel));
+        }
+        ch
+    }
+}
+
+/// Settings of the built-in stages, as scenario files give them;
+/// everything off by default. Turn into a [`Channel`] with `into()`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChannelConfig {
     /// Packet-loss probability per packet, in `[0, 1)`.
@@ -55,43 +132,6 @@ impl Default for ChannelConfig {
             noise_pos: 0.0,
             noise_vel: 0.0,
         }
-    }
-}
-
-impl ChannelConfig {
-    /// Checks every setting.
-    pub(crate) fn validate(&self) -> Result<(), crate::SimError> {
-        use crate::SimError;
-        if !(0.0..1.0).contains(&self.loss) {
-            return Err(SimError::Invalid(format!(
-                "channel loss {} must be in [0, 1)",
-                self.loss
-            )));
-        }
-        for (name, v) in [
-            ("latency", self.latency),
-            ("noise_pos", self.noise_pos),
-            ("noise_vel", self.noise_vel),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::Invalid(format!(
-                    "channel {name} = {v} must be finite and >= 0"
-                )));
-            }
-        }
-        if !(self.sound_speed.is_finite() && self.sound_speed > 0.0) {
-            return Err(SimError::Invalid("sound speed must be > 0".into()));
-        }
-        Ok(())
-    }
-
-    /// Whether every effect is off.
-    pub fn is_perfect(&self) -> bool {
-        self.loss == 0.0
-            && self.latency == 0.0
-            && !self.propagation
-            && self.noise_pos == 0.0
-            && self.noise_vel == 0.0
     }
 }
 
@@ -150,7 +190,7 @@ pub(crate) struct Receiver<const P: usize> {
 /// Per-run channel state: a ring of past broadcasts and every receiver.
 #[derive(Debug, Clone)]
 pub(crate) struct ChannelState<const P: usize> {
-    cfg: ChannelConfig,
+    channel: Channel,
     h: f64,
     ring: Vec<Vec<Message<P>>>,
     leader_ring: Vec<Message<P>>,
@@ -168,13 +208,13 @@ fn key(from: u32) -> i64 {
 impl<const P: usize> ChannelState<P> {
     /// `max_range`: the longest link distance expected (m), which sizes the
     /// history ring.
-    pub(crate) fn new(cfg: ChannelConfig, n: usize, h: f64, max_range: f64, seed: u64) -> Self {
-        let max_delay = cfg.latency
-            + if cfg.propagation {
-                max_range / cfg.sound_speed
-            } else {
-                0.0
-            };
+    pub(crate) fn new(channel: Channel, n: usize, h: f64, max_range: f64, seed: u64) -> Self {
+        let max_delay = channel.delay(&Route {
+            from: 0,
+            to: 0,
+            range: max_range,
+            sample: 0,
+        });
         let len = ((max_delay / h).ceil() as usize + 1).clamp(1, 256);
         let state = (seed as u128) << 64 | 0x5851_f42d_4c95_7f2d;
         let receivers = (0..n)
@@ -186,7 +226,7 @@ impl<const P: usize> ChannelState<P> {
             })
             .collect();
         Self {
-            cfg,
+            channel,
             h,
             ring: vec![vec![Message::default(); n]; len],
             leader_ring: vec![Message::default(); len],
@@ -230,7 +270,7 @@ impl<const P: usize> ChannelState<P> {
         leader: &Message<P>,
         parallel: bool,
     ) {
-        let cfg = self.cfg;
+        let channel = &self.channel;
         let h = self.h;
         let len = self.ring.len();
         let ring = &self.ring;
@@ -257,12 +297,13 @@ impl<const P: usize> ChannelState<P> {
                 };
                 let d = ((me[0] - sender_now.raw[0]).powi(2) + (me[1] - sender_now.raw[1]).powi(2))
                     .sqrt();
-                let delay = cfg.latency
-                    + if cfg.propagation {
-                        d / cfg.sound_speed
-                    } else {
-                        0.0
-                    };
+                let route = Route {
+                    from: l.from,
+                    to: i,
+                    range: d,
+                    sample: k,
+                };
+                let delay = channel.delay(&route);
                 let mut lag = (delay / h - 1e-9).ceil().max(0.0) as usize;
                 if lag >= len {
                     lag = len - 1;
@@ -272,7 +313,11 @@ impl<const P: usize> ChannelState<P> {
                 if (k as usize) >= lag {
                     let m = k as i64 - lag as i64;
                     stats.sent += 1;
-                    let lost = cfg.loss > 0.0 && rng.random::<f64>() < cfg.loss;
+                    let packet = Packet {
+                        route,
+                        sent: m as u64,
+                    };
+                    let lost = channel.stages.iter().any(|s| s.drops(&packet, rng));
                     if lost {
                         stats.lost += 1;
                     } else {
@@ -284,18 +329,14 @@ impl<const P: usize> ChannelState<P> {
                             } else {
                                 ring[slot][l.from as usize]
                             };
-                            if cfg.noise_pos > 0.0 {
-                                for c in 0..2 {
-                                    let e: f64 = rng.sample(StandardNormal);
-                                    msg.pos[c] += cfg.noise_pos * e;
-                                    msg.raw[c] += cfg.noise_pos * e;
-                                }
-                            }
-                            if cfg.noise_vel > 0.0 {
-                                for c in 0..2 {
-                                    let e: f64 = rng.sample(StandardNormal);
-                                    msg.vel[c] += cfg.noise_vel * e;
-                                }
+                            let Message { pos, vel, raw, .. } = &mut msg;
+                            let mut reading = Reading {
+                                pos,
+                                vel,
+                                planar: raw,
+                            };
+                            for s in &channel.stages {
+                                s.perturb(&packet, &mut reading, rng);
                             }
                             copy = Some(LinkCopy {
                                 from: l.from,
