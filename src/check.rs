@@ -1,4 +1,4 @@
-//! `shoal check`: the analysis of SPEC §6 for a scenario, before running.
+//! `shoal check`: the analysis of docs/theory.md §6 for a scenario, before running.
 
 use crate::laws::UseLaw;
 use crate::scenario::Scenario;

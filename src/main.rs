@@ -1,4 +1,4 @@
-//! # shoal — the runner
+//! # shoal — the command-line runner
 //!
 //! Scenario files in, results out: `shoal run`, `shoal check`, `shoal list`.
 //! This crate alone knows TOML, files and the terminal; the libraries
@@ -7,17 +7,9 @@
 //! Exit codes: 0 success (run completed / every condition holds), 1 a run
 //! diverged / a condition fails, 2 bad input.
 
-mod check;
-mod input;
-mod laws;
-mod overrides;
-mod plots;
-mod run;
-mod scenario;
-mod sweep;
-
 use clap::{Parser, Subcommand};
-use input::InputError;
+use shoal::input::InputError;
+use shoal::{bundled_dir, check, resolve, run, scenario, sweep};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -57,7 +49,7 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Check a scenario's graph and gains against the theorems (SPEC §6).
+    /// Check a scenario's graph and gains against the theorems (docs/theory.md §6).
     Check {
         /// Scenario file, or the name of a bundled one.
         scenario: String,
@@ -102,36 +94,6 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-}
-
-/// Where the bundled scenarios live: `./scenarios` if present, else the
-/// source tree this binary was built from.
-fn bundled_dir() -> PathBuf {
-    let local = PathBuf::from("scenarios");
-    if local.is_dir() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
-    }
-}
-
-fn resolve(name: &str) -> PathBuf {
-    let p = PathBuf::from(name);
-    if p.exists() {
-        return p;
-    }
-    let dir = bundled_dir();
-    let with_ext = if name.ends_with(".toml") {
-        name.to_string()
-    } else {
-        format!("{name}.toml")
-    };
-    let candidate = dir.join(with_ext);
-    if candidate.exists() {
-        candidate
-    } else {
-        p
-    }
 }
 
 fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<scenario::Scenario, InputError> {

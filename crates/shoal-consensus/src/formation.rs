@@ -1,4 +1,4 @@
-//! Formation offsets `d_i` (SPEC eq. 14): follower `i` tracks `η_0 + d_i`.
+//! Formation offsets `d_i` (paper eq. 14): follower `i` tracks `η_0 + d_i`.
 //!
 //! The laws run on shifted coordinates `ξ_i = η_i − d_i(t)`; each follower
 //! broadcasts its `ξ_i`, so consensus on `ξ` puts it at `η_0 + d_i`.
@@ -40,7 +40,43 @@ pub struct Offset {
     pub d_ddot: [f64; 2],
 }
 
+/// The frame formation offsets are given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Frame {
+    /// Earth frame: constant offsets.
+    Earth,
+    /// The leader's frame (x ahead, y to port): offsets rotate with ψ_0.
+    Leader,
+}
+
 impl Formation {
+    /// Offsets given in `frame`.
+    pub fn new(frame: Frame, offsets: Vec<[f64; 2]>) -> Self {
+        match frame {
+            Frame::Earth => Formation::Earth(offsets),
+            Frame::Leader => Formation::LeaderFrame(offsets),
+        }
+    }
+
+    /// The formation the followers start in: each follower's initial
+    /// position relative to the leader's (`leader` at `t = 0`), expressed
+    /// in `frame` (rotated by `−ψ_0` for the leader frame).
+    pub fn from_initial(frame: Frame, positions: &[[f64; 2]], leader: &LeaderState) -> Self {
+        let l0 = leader.pos;
+        let (sn, cs) = leader.heading().sin_cos();
+        let offsets = positions
+            .iter()
+            .map(|p| {
+                let d = [p[0] - l0[0], p[1] - l0[1]];
+                match frame {
+                    Frame::Leader => [cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]],
+                    Frame::Earth => d,
+                }
+            })
+            .collect();
+        Self::new(frame, offsets)
+    }
+
     /// Number of offsets (0 for [`Formation::None`]).
     pub fn len(&self) -> usize {
         match self {

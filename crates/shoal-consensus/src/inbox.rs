@@ -8,7 +8,7 @@
 //! or noisy; [`SnapshotInbox`] is the lossless, delay-free case.
 //!
 //! Positions and velocities in an inbox are *formation-shifted*
-//! (`ξ_i = η_i − d_i`, SPEC eq. 14): consensus on `ξ` puts follower `i` at
+//! (`ξ_i = η_i − d_i`, the paper's eq. 14): consensus on `ξ` puts follower `i` at
 //! `η_0 + d_i`. `raw` carries the unshifted planar position for range-based
 //! rules (law C's weights).
 //!

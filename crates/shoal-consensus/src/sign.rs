@@ -1,4 +1,4 @@
-//! The sign function of the variable-structure laws (SPEC §2).
+//! The sign function of the variable-structure laws (docs/theory.md §2).
 //!
 //! `sgn` is component-wise with `sgn(0) = 0` (Rust's `f64::signum(0.0)` is
 //! `1.0`, which would make a converged agent keep pushing). The
@@ -25,7 +25,6 @@ pub fn sat(x: f64) -> f64 {
 
 /// Which sign function a law uses.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum SignFn {
     /// Exact `sgn` (the default: what the paper analyses).
     #[default]

@@ -350,7 +350,7 @@ impl Topology for RadiusNeighbours {
     }
 }
 
-/// Law C's edge set (SPEC §2): every pair (leader pairs included) closer
+/// Law C's edge set (docs/theory.md §2): every pair (leader pairs included) closer
 /// than `R` at `t = 0` is an edge for all `t`; a pair that later comes closer
 /// than `R − δ` becomes an edge and stays one. The set never shrinks (eq. 40).
 /// Links carry the base weight `b⁰`; the law scales it by the distance rule.

@@ -1,4 +1,4 @@
-//! Virtual-leader trajectories (SPEC §3) with analytic position, velocity,
+//! Virtual-leader trajectories (docs/theory.md §3) with analytic position, velocity,
 //! acceleration and jerk; heading `ψ_0 = atan2(ẏ_0, ẋ_0)`, yaw rate
 //! `r_0 = (ẋÿ − ẏẍ)/(ẋ² + ẏ²)` and yaw acceleration `ṙ_0` derived from them.
 //!

@@ -1,4 +1,4 @@
-//! Each law's commands equal its dense closed form (SPEC §2) on random
+//! Each law's commands equal its dense closed form (docs/theory.md §2) on random
 //! graphs and states, to 1e-9.
 
 use proptest::prelude::*;

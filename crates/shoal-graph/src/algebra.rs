@@ -1,4 +1,4 @@
-//! Spectral algebra behind the theorem checks (SPEC §2, §6): the spectrum
+//! Spectral algebra behind the theorem checks (docs/theory.md §2, §6): the spectrum
 //! of `M` ([`SpectralData`]), the per-eigenvalue forms of the Lyapunov
 //! matrices `P`, `Q` (and `P̂`, `Q̂`), the γ bound, the ZOH spectral radii of
 //! the laws' linear parts and their largest stable periods, `‖M⁻¹‖_∞`, and
@@ -95,7 +95,7 @@ impl SpectralData {
     }
 }
 
-/// `γ_max(α, λ_min) = min{ √λ_min, 4αλ_min/(4 + α²λ_min) }` (SPEC §2, law B).
+/// `γ_max(α, λ_min) = min{ √λ_min, 4αλ_min/(4 + α²λ_min) }` (docs/theory.md §2, law B).
 pub fn gamma_max(alpha: f64, lambda_min: f64) -> f64 {
     let l = lambda_min.max(0.0);
     l.sqrt().min(4.0 * alpha * l / (4.0 + alpha * alpha * l))
@@ -176,7 +176,7 @@ pub fn dense_extremes(a: &Mat<f64>) -> Result<(f64, f64), SpectrumError> {
     Ok((ev[0], ev[ev.len() - 1]))
 }
 
-/// Spectral radius of the second-order ZOH matrix `Φ_λ` (SPEC §6).
+/// Spectral radius of the second-order ZOH matrix `Φ_λ` (docs/theory.md §6).
 pub fn zoh_radius_second_order(lambda: f64, alpha: f64, h: f64) -> f64 {
     let tr = 2.0 - alpha * lambda * h - 0.5 * h * h * lambda;
     let det = 1.0 - alpha * lambda * h + 0.5 * h * h * lambda;

@@ -20,6 +20,41 @@ fn check_weight(w: f64) -> Result<(), GraphError> {
     }
 }
 
+/// Follower positions on a square grid: `n` points, `spacing` apart (m),
+/// row by row from `origin`, `⌈√n⌉` per row.
+pub fn grid_layout(n: usize, spacing: f64, origin: [f64; 2]) -> Vec<[f64; 2]> {
+    let side = (n as f64).sqrt().ceil() as usize;
+    (0..n)
+        .map(|k| {
+            [
+                origin[0] + spacing * (k % side) as f64,
+                origin[1] + spacing * (k / side) as f64,
+            ]
+        })
+        .collect()
+}
+
+/// Follower positions drawn uniformly in the `width × height` rectangle
+/// whose lower-left corner is `origin` (seeded PCG: the same seed gives the
+/// same points on any machine).
+pub fn random_layout(
+    n: usize,
+    width: f64,
+    height: f64,
+    origin: [f64; 2],
+    seed: u64,
+) -> Vec<[f64; 2]> {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            [
+                origin[0] + width * rng.random::<f64>(),
+                origin[1] + height * rng.random::<f64>(),
+            ]
+        })
+        .collect()
+}
+
 /// Cycle `0–1–…–(n−1)–0` with weight `w` (cyclic pursuit, paper Fig. 3).
 /// `n = 2` gives a single edge, `n = 1` no edge.
 pub fn ring(n: usize, w: f64, leader: Vec<f64>) -> Result<Graph, GraphError> {
@@ -69,7 +104,7 @@ pub fn complete(n: usize, w: f64, leader: Vec<f64>) -> Result<Graph, GraphError>
     Graph::from_edges(n, &edges, leader)
 }
 
-/// Disk graph: `i ~ j` iff `‖p_i − p_j‖ < r` (strict, as SPEC §2's `N_i`).
+/// Disk graph: `i ~ j` iff `‖p_i − p_j‖ < r` (strict, as docs/theory.md §2's `N_i`).
 /// Built with a [`SpatialGrid`], O(n) for bounded density.
 pub fn radius(points: &[[f64; 2]], r: f64, w: f64, leader: Vec<f64>) -> Result<Graph, GraphError> {
     check_weight(w)?;

@@ -1,6 +1,6 @@
 //! The follower graph with leader links, stored as CSR.
 //!
-//! SPEC §1: followers `i = 0..n` (the paper numbers them `1..n`; this crate
+//! docs/theory.md §1: followers `i = 0..n` (the paper numbers them `1..n`; this crate
 //! is 0-based, the runner's scenario files are 1-based), undirected weights
 //! `a_ij = a_ji > 0` on edges, leader links (pinning gains) `a_i0 ≥ 0`.
 //!
@@ -9,7 +9,7 @@
 //!   positive definite **iff every connected component contains a follower
 //!   with `a_i0 > 0`** ([`Graph::components_without_leader`]).
 //! * `[M x]_i = Σ_j a_ij (x_i − x_j) + a_i0 x_i`, which is the relative sum
-//!   `Eη_i` of SPEC §1 when `x = η̃ = η − η_0`.
+//!   `Eη_i` of docs/theory.md §1 when `x = η̃ = η − η_0`.
 //!
 //! The CSR arrays hold each undirected edge twice (once per endpoint), rows
 //! sorted by neighbour index. Nothing here allocates after construction:
@@ -19,7 +19,6 @@ use faer::Mat;
 
 /// An undirected weighted edge between followers `i` and `j` (0-based).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Edge {
     /// One endpoint (0-based follower index).
     pub i: usize,
@@ -415,7 +414,7 @@ impl Graph {
         out
     }
 
-    /// `true` iff `M > 0`, i.e. every component has a leader link (SPEC §1).
+    /// `true` iff `M > 0`, i.e. every component has a leader link (docs/theory.md §1).
     pub fn leader_reaches_all(&self) -> bool {
         crate::links::Reach::with_capacity(self.n).leader_reaches_all(self)
     }

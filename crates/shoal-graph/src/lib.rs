@@ -17,7 +17,7 @@
 //! ## Worked example (the paper's Fig. 3 ring)
 //!
 //! Ring 1–2–3–4–5–1 with unit weights and leader links `a_i0 = [4, 6, 8, 10,
-//! 12]` (SPEC §8's reading of the paper's "k"):
+//! 12]` (docs/theory.md §8's reading of the paper's "k"):
 //!
 //! ```
 //! use shoal_graph::{algebra, generators};

@@ -12,18 +12,26 @@
 //!   `M` is singular and `λ_min = 0` exactly (the component's indicator
 //!   vector is in the kernel), so no iteration is needed.
 //!
-//! [`extremes`] picks dense up to [`DENSE_LIMIT`] followers. The two agree
-//! to better than 1e-8 relative on graphs of a few hundred nodes (tested).
+//! **The one dense-vs-iterative policy.** When every eigenvalue is wanted
+//! (the analysis before a run, `algebra::SpectralData`), dense up to
+//! [`DENSE_LIMIT`] followers; when only the extremes are wanted
+//! ([`extremes`], e.g. `λ_min(M̂)` along a run), dense up to
+//! [`DENSE_EXTREMES_LIMIT`], where the O(n³) decomposition is still faster
+//! than the sparse iteration, iterative above. The two methods agree to
+//! better than 1e-8 relative on graphs of a few hundred nodes (tested).
 
 use crate::graph::Graph;
 use faer::{Mat, Side};
 
-/// Largest number of followers for which [`extremes`] uses the dense solver.
+/// Largest graph whose full spectrum is computed densely (analysis).
 pub const DENSE_LIMIT: usize = 1500;
+
+/// Largest graph whose extreme eigenvalues alone are computed densely: above
+/// a few hundred followers the sparse iteration is far faster.
+pub const DENSE_EXTREMES_LIMIT: usize = 300;
 
 /// How the extreme eigenvalues were obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Method {
     /// Full dense eigendecomposition.
     Dense,
@@ -33,7 +41,6 @@ pub enum Method {
 
 /// The extreme eigenvalues of `M`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Extremes {
     /// `λ_min(M)` (0 when some component cannot reach the leader).
     pub lambda_min: f64,
@@ -66,9 +73,10 @@ pub fn dense_eigenvalues(g: &Graph) -> Result<Vec<f64>, SpectrumError> {
         .map_err(|_| SpectrumError::Dense)
 }
 
-/// Extreme eigenvalues of `M`, dense for `n ≤ DENSE_LIMIT`, else iterative.
+/// Extreme eigenvalues of `M`, dense for `n ≤ DENSE_EXTREMES_LIMIT`, else
+/// iterative.
 pub fn extremes(g: &Graph) -> Result<Extremes, SpectrumError> {
-    if g.n() <= DENSE_LIMIT {
+    if g.n() <= DENSE_EXTREMES_LIMIT {
         let ev = dense_eigenvalues(g)?;
         Ok(Extremes {
             lambda_min: ev[0].max(0.0),

@@ -1,4 +1,4 @@
-//! Property tests over random graphs and leader links (SPEC §1, §2, §6).
+//! Property tests over random graphs and leader links (docs/theory.md §1, §2, §6).
 
 use proptest::prelude::*;
 use shoal_graph::algebra::{self, dense_extremes, p_dense, q_dense};

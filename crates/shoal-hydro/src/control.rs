@@ -1,5 +1,5 @@
 //! The controller side: actuator limits and saturation, inverse dynamics
-//! (computed torque) and the velocity loop (SPEC §4).
+//! (computed torque) and the velocity loop (docs/theory.md §4).
 //!
 //! A second-order consensus law yields an earth-frame acceleration command
 //! `a = [ẍ, ÿ, ψ̈]`. Since `η̈ = R(ψ)(S(r)ν + ν̇)`, the body acceleration that
@@ -20,7 +20,6 @@ use crate::HydroError;
 
 /// Symmetric force limits `|τ_k| ≤ τ_max,k` (N, N, N·m).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ActuatorLimits {
     tau_max: [f64; 3],
 }

@@ -1,5 +1,5 @@
 //! Fossen 3-DOF marine vehicles in the horizontal plane (paper eqs. 1–8,
-//! SPEC §4).
+//! docs/theory.md §4).
 //!
 //! Body velocity `ν = [u, v, r]` (surge m/s, sway m/s, yaw rate rad/s),
 //! pose `η = [x, y, ψ]`, `η̇ = R(ψ)ν` (eq. 3), and
@@ -8,7 +8,7 @@
 //! Every model is described by a [`Hydrodynamics`]: its mass matrix `M` and
 //! the force `f(ν) = −C(ν)ν − D(ν)ν` (everything but `τ`), so that
 //! `M ν̇ = f(ν) + τ`. [`Vessel`] caches `M⁻¹` and implements
-//! [`Vehicle`](crate::Vehicle) with state `[x, y, ψ, u, v, r]`.
+//! [`Vehicle`] with state `[x, y, ψ, u, v, r]`.
 //!
 //! **Generic model** ([`FossenParams`]):
 //! `M = M_RB + M_A`, `M_RB = [[m, 0, 0], [0, m, m x_g], [0, m x_g, I_z]]`,

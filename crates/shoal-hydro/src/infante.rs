@@ -1,4 +1,4 @@
-//! The INFANTE AUV (paper Table 1, after Silvestre 2000), SPEC §4.
+//! The INFANTE AUV (paper Table 1, after Silvestre 2000), docs/theory.md §4.
 //!
 //! Horizontal-plane equations of motion (body frame, `ν = [u, v, r]`):
 //!
@@ -13,7 +13,7 @@
 //! N_rr r|r| + N_vv v|v| + N_uv u v + N_ur u r]`.
 //!
 //! **`I_z` is not in Table 1.** The default is the slender-body estimate
-//! `I_z = m L²/12 ≈ 3308 kg·m²` (SPEC §9.7); it is a parameter.
+//! `I_z = m L²/12 ≈ 3308 kg·m²` (docs/theory.md §9.7); it is a parameter.
 //!
 //! **Energy.** `d/dt ½νᵀMν = νᵀ(f(ν) + τ)`. The rigid-body terms `±m v r`,
 //! `∓m u r` cancel and `X_uu`, `Y_vv`, `N_rr < 0` dissipate, but the
@@ -264,7 +264,7 @@ mod tests {
 
     #[test]
     fn coupling_terms_inject_energy_going_astern() {
-        // SPEC §4: the u·v·r couplings have no sign; astern they pump energy in.
+        // docs/theory.md §4: the u·v·r couplings have no sign; astern they pump energy in.
         let p = InfanteParams::default();
         let nu = Vector3::new(-1.5, -1.0, 0.5);
         let power = nu.dot(&p.forces(&nu));

@@ -1,6 +1,6 @@
 //! # shoal-hydro
 //!
-//! Vehicle models for formation control (SPEC §4), as a library that knows
+//! Vehicle models for formation control (docs/theory.md §4), as a library that knows
 //! nothing about graphs, control laws or the simulation engine:
 //!
 //! * [`point`]: single and double integrator point masses (planar), the

@@ -1,5 +1,5 @@
-//! Point-mass agents in the plane (SPEC §4): the models the theorems of
-//! SPEC §2 are stated for.
+//! Point-mass agents in the plane (docs/theory.md §4): the models the theorems of
+//! docs/theory.md §2 are stated for.
 //!
 //! * [`SingleIntegrator`]: `η̇ = u + V_c` — `u` is a velocity through the
 //!   water, so a current `V_c` drifts the agent.

@@ -1,10 +1,10 @@
 //! # shoal-sim
 //!
-//! The sampled-data simulation engine of shoal (SPEC §5, §7): it composes
+//! The sampled-data simulation engine of shoal (docs/theory.md §5, §7): it composes
 //! a follower graph or sensing rule (shoal-graph, shoal-consensus), a
 //! control law (shoal-consensus), vehicle models (shoal-hydro) and a
 //! virtual-leader trajectory, under acoustic-channel effects, and reports
-//! the metrics of SPEC §7.
+//! the metrics of docs/theory.md §7.
 //!
 //! * [`engine`]: explicit [`World`] state, [`Engine::step`] and the run loop;
 //!   [`Observer`]s receive decimated frames (the no-op `()` records nothing);

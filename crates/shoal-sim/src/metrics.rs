@@ -1,4 +1,4 @@
-//! Run metrics (SPEC §7), accumulated online with bounded memory.
+//! Run metrics (docs/theory.md §7), accumulated online with bounded memory.
 //!
 //! Per follower, with `e_i(t) = ‖(η_i − η_0 − d_i)_{x,y}‖` the planar
 //! tracking error, integrated at every plant step `dt`:
@@ -32,7 +32,6 @@ pub(crate) struct AgentAcc {
 
 /// Error statistics of one follower (or overall).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ErrorStats {
     /// RMS planar tracking error over time (m).
     pub rms_error: f64,
@@ -87,7 +86,6 @@ pub(crate) fn overall(accs: &[AgentAcc], duration: f64) -> ErrorStats {
 
 /// A maintained edge of law C reaching `d ≥ R`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Break {
     /// When (s).
     pub t: f64,
@@ -101,7 +99,6 @@ pub struct Break {
 
 /// Connectivity figures for laws S and C.
 #[derive(Debug, Clone, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Connectivity {
     /// Law S: smallest `λ_min(M̂(t))` over the evaluated samples.
     pub min_lambda_min: Option<f64>,
@@ -119,7 +116,6 @@ pub struct Connectivity {
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum Outcome {
     /// Ran to the end.
     Completed,
@@ -136,7 +132,6 @@ pub enum Outcome {
 
 /// Everything a run reports.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Summary {
     /// How the run ended.
     pub outcome: Outcome,

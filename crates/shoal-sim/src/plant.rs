@@ -1,5 +1,5 @@
 //! Plants as the engine sees them: a vehicle model plus the way a consensus
-//! command reaches it (SPEC §4), integrated by RK4 at `dt` with the command
+//! command reaches it (docs/theory.md §4), integrated by RK4 at `dt` with the command
 //! held over the step.
 //!
 //! | plant | first-order command `u` (velocity) | second-order command `a` (acceleration) |

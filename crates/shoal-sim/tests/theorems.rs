@@ -1,5 +1,5 @@
-//! The theorems of SPEC §2 checked by simulation, plus the sampled-data
-//! findings of SPEC §6 (issue: shoal-sim).
+//! The theorems of docs/theory.md §2 checked by simulation, plus the sampled-data
+//! findings of docs/theory.md §6 (issue: shoal-sim).
 
 use shoal_consensus::trajectory::{ConstantVelocity, Sinusoid};
 use shoal_consensus::{CheckInput, InitialError, Theorem};

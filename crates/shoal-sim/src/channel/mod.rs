@@ -137,7 +137,6 @@ impl Default for ChannelConfig {
 
 /// Packet counters.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PacketStats {
     /// Packets due (one per link per sample once a packet could have landed).
     pub sent: u64,
@@ -151,9 +150,7 @@ pub struct PacketStats {
     pub max_age_s: f64,
     /// Packets whose delay exceeded the history ring and was clamped.
     pub delay_clamped: u64,
-    #[cfg_attr(feature = "serde", serde(skip))]
     age_sum: f64,
-    #[cfg_attr(feature = "serde", serde(skip))]
     age_count: u64,
 }
 

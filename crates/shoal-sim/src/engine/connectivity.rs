@@ -14,11 +14,6 @@ use crate::plant::Plant;
 use shoal_consensus::Law;
 use std::time::Instant;
 
-/// Largest `M̂` whose `λ_min` is taken densely along a run: exact and cheap
-/// for small fleets; above a few hundred followers the sparse iteration is
-/// far faster.
-const DENSE_CONNECTIVITY: usize = 300;
-
 impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     /// The connectivity metrics of the sample just taken, given on radius
     /// neighbourhoods whether `M̂ > 0`.
@@ -48,15 +43,11 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                     let lmin = if !pd {
                         0.0
                     } else {
+                        // Dense or iterative by the one policy of
+                        // `shoal_graph::spectrum`.
                         r.graph()
                             .ok()
-                            .and_then(|g| {
-                                if g.n() <= DENSE_CONNECTIVITY {
-                                    shoal_graph::spectrum::extremes(&g).ok()
-                                } else {
-                                    shoal_graph::spectrum::extremes_iterative(&g).ok()
-                                }
-                            })
+                            .and_then(|g| shoal_graph::spectrum::extremes(&g).ok())
                             .map(|e| e.lambda_min)
                             .unwrap_or(0.0)
                     };

@@ -3,13 +3,13 @@
 //!
 //! | phase | file | what |
 //! |---|---|---|
-//! | 0 | [`config`] | [`SimConfig`], [`TopologySpec`] and their validation |
-//! | — | [`world`] | [`World`]: clock, fleet, mailbox, links, recording, outcome |
-//! | 1–5 | [`sample`] | the control sample every `h`: broadcast, topology, channel, sign terms, commands (ZOH) |
-//! | 3 | [`integrate`] | the hot loop: every plant one step `dt`, metrics, divergence flag |
-//! | 6 | [`connectivity`] | `M̂ > 0`, `λ_min(M̂)`, law C's slack and breaks |
-//! | — | [`record`] | frames for [`Observer`]s (the no-op `()` records nothing) |
-//! | — | [`run`] | [`Engine::step`], the run loop and the [`Summary`](crate::Summary) |
+//! | 0 | `config.rs` | [`SimConfig`], [`TopologySpec`] and their validation |
+//! | — | `world.rs` | [`World`]: clock, fleet, mailbox, links, recording, outcome |
+//! | 1–5 | `sample.rs` | the control sample every `h`: broadcast, topology, channel, sign terms, commands (ZOH) |
+//! | 3 | `integrate.rs` | the hot loop: every plant one step `dt`, metrics, divergence flag |
+//! | 6 | `connectivity.rs` | `M̂ > 0`, `λ_min(M̂)`, law C's slack and breaks |
+//! | — | `record.rs` | frames for [`Observer`]s (the no-op `()` records nothing) |
+//! | — | `run.rs` | [`Engine::step`], the run loop and the [`Summary`](crate::Summary) |
 //!
 //! All mutable state lives in a [`World`]; an [`Engine`] holds the fixed
 //! ingredients (law, plant, leader trajectory, formation, topology rule,
@@ -19,7 +19,7 @@
 //! `sample → connectivity`, and every phase reads `world` and `config`.
 //!
 //! Each step that starts a control sample (every `h/dt` steps) runs the
-//! sample's steps 1–6 ([`sample`]), then every plant advances by RK4 over
+//! sample's steps 1–6 (`sample.rs`), then every plant advances by RK4 over
 //! `dt` with its held command, and the error metrics are updated. A
 //! non-finite state or a planar error above the divergence bound stops the
 //! run with [`Outcome::Diverged`](crate::Outcome::Diverged).

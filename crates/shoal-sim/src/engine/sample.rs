@@ -9,7 +9,7 @@
 //!    formation feed-forward, and holds it (zero-order hold) until the next
 //!    sample — in the same pass as the plant step that follows, when the
 //!    step is fused (see [`Engine::step`]);
-//! 6. connectivity figures are taken ([`super::connectivity`]).
+//! 6. connectivity figures are taken (`connectivity.rs`).
 
 use super::integrate::{PreStep, StepConsts};
 use super::world::{Mailbox, Slot, TopologyState, World};

@@ -1,0 +1,893 @@
+//! From the file's schema to the libraries' types: every range and
+//! cross-field rule of a scenario, each error located at its field.
+//!
+//! Rules that belong to a library are the library's: the runner asks it
+//! (e.g. whether a plant takes a law's commands) and only adds the
+//! location.
+
+use super::schema::{
+    self, ChannelSpec, FileSpec, FollowersSpec, GraphSpec, LawSpec, LeaderSpec, Tag, VehicleSpec,
+    VesselSpec,
+};
+use super::{Leader, Scenario, Vehicle};
+use crate::input::{locate, InputError, Locator};
+use crate::laws::{LawChoice, LawKind};
+use serde::de::IntoDeserializer;
+use serde::Deserialize;
+use shoal_consensus::trajectory::{
+    self, Circle, ConstantVelocity, Sinusoid, SpeedProfile, WaypointPath,
+};
+use shoal_consensus::{Formation, Neighbourhood, Order, SignFn};
+use shoal_graph::{generators, Edge, Graph};
+use shoal_hydro::{ActuatorLimits, FossenParams, InfanteParams};
+use shoal_sim::{ChannelConfig, Plant, PointMass1, SimConfig, TopologySpec};
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+
+fn pos(l: &Locator<'_>, field: &str, v: Option<f64>, default: f64) -> Result<f64, InputError> {
+    let x = v.unwrap_or(default);
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(l.err(field, format!("must be finite and > 0, got {x}")))
+    }
+}
+
+fn nonneg(l: &Locator<'_>, field: &str, v: Option<f64>, default: f64) -> Result<f64, InputError> {
+    let x = v.unwrap_or(default);
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(l.err(field, format!("must be finite and >= 0, got {x}")))
+    }
+}
+
+fn finite2(l: &Locator<'_>, field: &str, v: [f64; 2]) -> Result<[f64; 2], InputError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(l.err(field, format!("must be finite, got {v:?}")))
+    }
+}
+
+fn refuse<T>(l: &Locator<'_>, field: &str, v: &Option<T>, why: &str) -> Result<(), InputError> {
+    if v.is_some() {
+        Err(l.err(field, format!("is not used {why}; remove it")))
+    } else {
+        Ok(())
+    }
+}
+
+/// Reads a tagged table, refusing its absence when `required`.
+fn table<T>(
+    l: &Locator<'_>,
+    doc: &DeTable<'_>,
+    spans: bool,
+    tag: Tag,
+    variants: &[(
+        &'static str,
+        fn(Spanned<DeValue<'_>>) -> Result<T, toml::de::Error>,
+    )],
+    required: bool,
+) -> Result<Option<T>, InputError> {
+    let name = tag.table;
+    let t = schema::tagged(l, doc, spans, &tag, variants)?;
+    if t.is_none() && required {
+        return Err(InputError {
+            file: l.file.to_path_buf(),
+            at: None,
+            field: Some(name.into()),
+            message: format!("the [{name}] table is required"),
+        });
+    }
+    Ok(t)
+}
+
+/// Builds the scenario from a parsed document (`spans`: whether its spans
+/// are the file's own).
+pub(super) fn build(
+    l: &Locator<'_>,
+    doc: &DeTable<'_>,
+    spans: bool,
+) -> Result<Scenario, InputError> {
+    let whole = Spanned::new(0..l.src.len(), DeValue::Table(doc.clone()));
+    let f = FileSpec::deserialize(whole.into_deserializer()).map_err(|e| {
+        let mut err = l.toml_error(&e);
+        if !spans {
+            err.at = err.field.as_deref().and_then(|f| locate(l.src, f));
+        }
+        err
+    })?;
+    let tag = |table, key, default, any_case| Tag {
+        table,
+        key,
+        default,
+        any_case,
+    };
+    let law_spec = table(
+        l,
+        doc,
+        spans,
+        tag("law", "kind", None, true),
+        schema::LAWS,
+        true,
+    )?
+    .expect("required");
+    let vehicle_spec = table(
+        l,
+        doc,
+        spans,
+        tag("vehicle", "model", Some("double_integrator"), false),
+        schema::VEHICLES,
+        false,
+    )?;
+    let followers_spec = table(
+        l,
+        doc,
+        spans,
+        tag("followers", "layout", Some("positions"), false),
+        schema::FOLLOWERS,
+        true,
+    )?
+    .expect("required");
+    let graph_spec = table(
+        l,
+        doc,
+        spans,
+        tag("graph", "kind", None, false),
+        schema::GRAPHS,
+        false,
+    )?;
+    let leader_spec = table(
+        l,
+        doc,
+        spans,
+        tag("leader", "kind", None, false),
+        schema::LEADERS,
+        true,
+    )?
+    .expect("required");
+
+    let name = match f.name {
+        Some(n) if !n.trim().is_empty() => n,
+        Some(_) => return Err(l.err("name", "must not be empty")),
+        None => l
+            .file
+            .file_stem()
+            .map_or("scenario".into(), |s| s.to_string_lossy().into_owned()),
+    };
+    if name.contains(['/', '\\']) || name == "." || name == ".." {
+        return Err(l.err(
+            "name",
+            format!("`{name}` cannot be used as a directory name"),
+        ));
+    }
+    // Time.
+    let t = &f.time;
+    let duration = pos(l, "time.duration", Some(t.duration), 0.0)?;
+    let dt = pos(l, "time.dt", Some(t.dt), 0.0)?;
+    let h = pos(l, "time.h", Some(t.h), 0.0)?;
+    let ratio = h / dt;
+    if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
+        return Err(l.err(
+            "time.dt",
+            format!(
+                "dt = {dt} s does not divide h = {h} s (h/dt = {ratio:.6} must be a whole number)"
+            ),
+        ));
+    }
+    if dt > duration {
+        return Err(l.err(
+            "time.dt",
+            format!("dt = {dt} s is longer than the duration {duration} s"),
+        ));
+    }
+    let record_interval = pos(l, "time.record_interval", t.record_interval, h)?;
+    if record_interval < dt * (1.0 - 1e-9) {
+        return Err(l.err(
+            "time.record_interval",
+            format!("{record_interval} s is shorter than dt = {dt} s"),
+        ));
+    }
+    let (law, topology_params) = law_choice(l, &law_spec)?;
+    let vehicle = vehicle(l, vehicle_spec.as_ref(), law.order(), law.name())?;
+    let p = vehicle.p();
+    let leader = leader(l, &leader_spec)?;
+    let traj = leader.boxed();
+    let l0_state = traj.state(0.0);
+    let initial = followers(l, &followers_spec, p, l0_state.heading())?;
+    let n = initial.len();
+    let raw: Vec<[f64; 2]> = initial.iter().map(|(p, _)| [p[0], p[1]]).collect();
+    let l0 = l0_state.pos;
+    // Graph / topology: the law's neighbourhood rule decides.
+    let (topology, graph) = match law.neighbourhood() {
+        Neighbourhood::Radius | Neighbourhood::Maintained => {
+            if graph_spec.is_some() {
+                return Err(l.err(
+                    "graph",
+                    format!(
+                        "law {} builds its graph from law.radius (sensing radius); remove the [graph] table",
+                        law.name()
+                    ),
+                ));
+            }
+            let TopologyParams { b, b0, hysteresis } = topology_params;
+            if law.neighbourhood() == Neighbourhood::Radius {
+                let mut rn = shoal_consensus::RadiusNeighbours::new(law.radius, b, b0);
+                rn.update(&raw, l0);
+                let g = rn.graph().map_err(|e| l.err("law.radius", e.to_string()))?;
+                (
+                    TopologySpec::Radius {
+                        radius: law.radius,
+                        b,
+                        b0,
+                    },
+                    g,
+                )
+            } else {
+                let me = shoal_consensus::MaintainedEdges::initial(
+                    &raw, l0, law.radius, hysteresis, b, b0,
+                );
+                let g = me
+                    .graph(&raw, l0)
+                    .map_err(|e| l.err("law.radius", e.to_string()))?;
+                (
+                    TopologySpec::Maintained {
+                        radius: law.radius,
+                        hysteresis,
+                        b0: b,
+                        b0_leader: b0,
+                    },
+                    g,
+                )
+            }
+        }
+        Neighbourhood::Fixed => {
+            let g = graph_spec.as_ref().ok_or_else(|| {
+                l.err("graph", format!("law {} needs a [graph] table", law.name()))
+            })?;
+            let g = graph(l, g, &raw, l0)?;
+            (TopologySpec::Fixed(g.clone()), g)
+        }
+    };
+    let cwl = graph.components_without_leader();
+    if !cwl.is_empty() {
+        let field = if law.neighbourhood().is_switching() {
+            "law.radius"
+        } else {
+            "graph"
+        };
+        return Err(l.err(
+            field,
+            format!(
+                "followers (1-based) in components that cannot reach the leader: {}; M is singular and no theorem applies",
+                shoal_graph::format_components(&cwl)
+            ),
+        ));
+    }
+    let formation = formation(l, f.formation.as_ref(), &raw, &l0_state)?;
+    let channel = channel(l, &f.channel)?;
+    let current = finite2(
+        l,
+        "environment.current",
+        f.environment.current.unwrap_or([0.0, 0.0]),
+    )?;
+    let m = &f.metrics;
+    let config = SimConfig {
+        duration,
+        dt,
+        h,
+        record_interval,
+        divergence_bound: pos(l, "metrics.divergence_bound", m.divergence_bound, 1e5)?,
+        settle_band: pos(l, "metrics.settle_band", m.settle_band, 1.0)?,
+        current,
+        channel: channel.into(),
+        seed: f.seed.unwrap_or(0),
+        parallel: true,
+        connectivity_every: match m.connectivity_every {
+            Some(0) => return Err(l.err("metrics.connectivity_every", "must be >= 1")),
+            Some(k) => k,
+            None => {
+                if n <= 50 {
+                    1
+                } else {
+                    ((record_interval / h).round() as u64).max(1)
+                }
+            }
+        },
+        min_distance: m.min_distance.unwrap_or(true),
+    };
+    Ok(Scenario {
+        name,
+        description: f.description.unwrap_or_default(),
+        path: l.file.to_path_buf(),
+        law,
+        vehicle,
+        initial,
+        topology,
+        graph,
+        leader,
+        formation,
+        config,
+        tolerance: pos(l, "metrics.tolerance", m.tolerance, 1.0)?,
+    })
+}
+
+/// Law S's and C's neighbourhood weights (unused by fixed-graph laws).
+#[derive(Debug, Clone, Copy)]
+struct TopologyParams {
+    b: f64,
+    b0: f64,
+    hysteresis: f64,
+}
+
+fn sign(l: &Locator<'_>, sign: Option<&str>, epsilon: Option<f64>) -> Result<SignFn, InputError> {
+    match sign.unwrap_or("exact") {
+        "exact" => {
+            refuse(l, "law.epsilon", &epsilon, "with sign = \"exact\"")?;
+            Ok(SignFn::Exact)
+        }
+        "boundary_layer" => {
+            let eps = epsilon.ok_or_else(|| {
+                l.err("law.epsilon", "is required with sign = \"boundary_layer\"")
+            })?;
+            Ok(SignFn::BoundaryLayer {
+                eps: pos(l, "law.epsilon", Some(eps), 0.0)?,
+            })
+        }
+        other => Err(l.err(
+            "law.sign",
+            format!("`{other}` is not one of: exact, boundary_layer"),
+        )),
+    }
+}
+
+fn law_choice(l: &Locator<'_>, s: &LawSpec) -> Result<(LawChoice, TopologyParams), InputError> {
+    let none = TopologyParams {
+        b: 0.0,
+        b0: 0.0,
+        hysteresis: 0.0,
+    };
+    // (kind, alpha, beta, gamma, radius, sign, epsilon, topology)
+    let (kind, alpha, beta, gamma, radius, sg, eps, topo) = match s {
+        LawSpec::F(x) => (
+            LawKind::F,
+            x.alpha,
+            x.beta,
+            0.0,
+            0.0,
+            &x.sign,
+            x.epsilon,
+            none,
+        ),
+        LawSpec::A(x) => (LawKind::A, 0.0, x.beta, 0.0, 0.0, &x.sign, x.epsilon, none),
+        LawSpec::B(x) => (
+            LawKind::B,
+            x.alpha,
+            x.beta,
+            x.gamma,
+            0.0,
+            &x.sign,
+            x.epsilon,
+            none,
+        ),
+        LawSpec::S(x) => (
+            LawKind::S,
+            x.alpha,
+            x.beta,
+            x.gamma,
+            x.radius,
+            &x.sign,
+            x.epsilon,
+            TopologyParams {
+                b: pos(l, "law.b", x.b, 1.0)?,
+                b0: pos(l, "law.b0", x.b0, 1.0)?,
+                hysteresis: 0.0,
+            },
+        ),
+        LawSpec::C(x) => (
+            LawKind::C,
+            x.alpha,
+            x.beta,
+            0.0,
+            x.radius,
+            &x.sign,
+            x.epsilon,
+            TopologyParams {
+                b: pos(l, "law.b", x.b, 1.0)?,
+                b0: pos(l, "law.b0", x.b0, 1.0)?,
+                hysteresis: nonneg(l, "law.hysteresis", x.hysteresis, 0.1 * x.radius)?,
+            },
+        ),
+    };
+    if !(beta.is_finite() && beta > 0.0) {
+        return Err(l.err("law.beta", format!("must be finite and > 0, got {beta}")));
+    }
+    if !(alpha.is_finite() && alpha >= 0.0) {
+        return Err(l.err("law.alpha", format!("must be finite and >= 0, got {alpha}")));
+    }
+    if matches!(kind, LawKind::B | LawKind::S) && !(gamma.is_finite() && gamma > 0.0) {
+        return Err(l.err("law.gamma", format!("must be finite and > 0, got {gamma}")));
+    }
+    if matches!(kind, LawKind::S | LawKind::C) && !(radius.is_finite() && radius > 0.0) {
+        return Err(l.err(
+            "law.radius",
+            format!("must be finite and > 0, got {radius}"),
+        ));
+    }
+    if kind == LawKind::C && topo.hysteresis >= radius {
+        return Err(l.err(
+            "law.hysteresis",
+            format!("{} must be below law.radius = {radius}", topo.hysteresis),
+        ));
+    }
+    let choice = LawChoice {
+        kind,
+        alpha,
+        beta,
+        gamma,
+        sign: sign(l, sg.as_deref(), eps)?,
+        radius,
+    };
+    Ok((choice, topo))
+}
+
+fn vehicle(
+    l: &Locator<'_>,
+    v: Option<&VehicleSpec>,
+    order: Order,
+    law: &str,
+) -> Result<Vehicle, InputError> {
+    match v {
+        None => Ok(Vehicle::DoubleIntegrator { k_v: 1.0 }),
+        Some(VehicleSpec::DoubleIntegrator(d)) => Ok(Vehicle::DoubleIntegrator {
+            k_v: pos(l, "vehicle.k_v", d.k_v, 1.0)?,
+        }),
+        Some(VehicleSpec::SingleIntegrator(_)) => {
+            // The plant owns the rule; the message is located here.
+            PointMass1
+                .accepts(order)
+                .map_err(|e| l.err("vehicle.model", format!("law {law}: {e}")))?;
+            Ok(Vehicle::SingleIntegrator)
+        }
+        Some(VehicleSpec::Infante(s)) => {
+            let (current_estimate, model_error, k_v, limits) =
+                vessel(l, s, InfanteParams::default_limits())?;
+            let mut params = InfanteParams::default();
+            if let Some(t) = &s.params {
+                let given_iz = t.contains_key("iz");
+                params = t.clone().try_into().map_err(|e: toml::de::Error| {
+                    l.err("vehicle.params", e.message().trim().to_string())
+                })?;
+                if !given_iz {
+                    params.iz = params.m * params.length * params.length / 12.0;
+                }
+            }
+            params
+                .validate()
+                .map_err(|e| l.err("vehicle.params", e.to_string()))?;
+            Ok(Vehicle::Infante {
+                params,
+                model_error,
+                limits,
+                k_v,
+                current_estimate,
+            })
+        }
+        Some(VehicleSpec::Fossen(s)) => {
+            let (current_estimate, model_error, k_v, limits) =
+                vessel(l, s, ActuatorLimits::unlimited())?;
+            let t = s
+                .params
+                .clone()
+                .ok_or_else(|| l.err("vehicle.params", "is required for the fossen model"))?;
+            let params: FossenParams = t.try_into().map_err(|e: toml::de::Error| {
+                l.err("vehicle.params", e.message().trim().to_string())
+            })?;
+            params
+                .validate()
+                .map_err(|e| l.err("vehicle.params", e.to_string()))?;
+            shoal_hydro::Vessel::new(params).map_err(|e| l.err("vehicle.params", e.to_string()))?;
+            Ok(Vehicle::Fossen {
+                params,
+                model_error,
+                limits,
+                k_v,
+                current_estimate,
+            })
+        }
+    }
+}
+
+/// What both vessel models share: the current estimate, the model error,
+/// the velocity-loop gain and the thrust limits (`default` unless given).
+fn vessel(
+    l: &Locator<'_>,
+    v: &VesselSpec,
+    default: ActuatorLimits,
+) -> Result<([f64; 2], f64, f64, ActuatorLimits), InputError> {
+    let current_estimate = finite2(
+        l,
+        "vehicle.current_estimate",
+        v.current_estimate.unwrap_or([0.0, 0.0]),
+    )?;
+    let model_error = pos(l, "vehicle.model_error", v.model_error, 1.0)?;
+    let k_v = pos(l, "vehicle.k_v", v.k_v, 1.0)?;
+    let limits = match (v.limits, v.unlimited) {
+        (Some(_), Some(true)) => {
+            return Err(l.err("vehicle.unlimited", "conflicts with vehicle.limits"))
+        }
+        (Some(lim), _) => {
+            ActuatorLimits::new(lim).map_err(|e| l.err("vehicle.limits", e.to_string()))?
+        }
+        (None, Some(true)) => ActuatorLimits::unlimited(),
+        (None, _) => default,
+    };
+    Ok((current_estimate, model_error, k_v, limits))
+}
+
+fn speed_profile(
+    l: &Locator<'_>,
+    lo: Option<f64>,
+    hi: Option<f64>,
+    period: Option<f64>,
+) -> Result<SpeedProfile, InputError> {
+    let lo = pos(l, "leader.speed_min", lo, 1.5)?;
+    let hi = pos(l, "leader.speed_max", hi, 2.2)?;
+    if hi < lo {
+        return Err(l.err(
+            "leader.speed_max",
+            format!("{hi} is below speed_min = {lo}"),
+        ));
+    }
+    Ok(SpeedProfile::between(
+        lo,
+        hi,
+        pos(l, "leader.speed_period", period, 120.0)?,
+    ))
+}
+
+fn leader(l: &Locator<'_>, s: &LeaderSpec) -> Result<Leader, InputError> {
+    let start = |v: Option<[f64; 2]>| finite2(l, "leader.start", v.unwrap_or([0.0, 0.0]));
+    let wp_err = |e: trajectory::TrajectoryError| l.err("leader", e.to_string());
+    Ok(match s {
+        LeaderSpec::Paper4344(p) => Leader::Sinusoid(Sinusoid {
+            start: start(p.start)?,
+            ..Sinusoid::paper_43_44()
+        }),
+        LeaderSpec::Paper4546(p) => Leader::Sinusoid(Sinusoid {
+            start: start(p.start)?,
+            ..Sinusoid::paper_45_46()
+        }),
+        LeaderSpec::Sinusoid(p) => Leader::Sinusoid(Sinusoid {
+            start: start(p.start)?,
+            drift: finite2(l, "leader.drift", p.drift.unwrap_or([1.0, 0.0]))?,
+            amplitude: nonneg(l, "leader.amplitude", p.amplitude, 0.0)?,
+            period: pos(l, "leader.period", p.period, 72.0)?,
+        }),
+        LeaderSpec::ConstantVelocity(p) => Leader::Constant(ConstantVelocity {
+            start: start(p.start)?,
+            vel: finite2(l, "leader.velocity", p.velocity)?,
+        }),
+        LeaderSpec::Circle(p) => Leader::Circle(Circle {
+            center: finite2(l, "leader.center", p.center.unwrap_or([0.0, 0.0]))?,
+            radius: pos(l, "leader.radius", Some(p.radius), 0.0)?,
+            speed: {
+                if !(p.speed.is_finite() && p.speed != 0.0) {
+                    return Err(l.err("leader.speed", "must be finite and non-zero"));
+                }
+                p.speed
+            },
+            phase: p.phase.unwrap_or(0.0),
+        }),
+        LeaderSpec::Waypoints(p) => Leader::Waypoints(
+            WaypointPath::new(
+                &p.points,
+                pos(l, "leader.turn_radius", p.turn_radius, 20.0)?,
+                speed_profile(l, p.speed_min, p.speed_max, p.speed_period)?,
+            )
+            .map_err(wp_err)?,
+        ),
+        LeaderSpec::Lawnmower(p) => {
+            let pts = trajectory::lawnmower(
+                finite2(l, "leader.origin", p.origin.unwrap_or([0.0, 0.0]))?,
+                pos(l, "leader.length", Some(p.length), 0.0)?,
+                pos(l, "leader.spacing", Some(p.spacing), 0.0)?,
+                p.legs,
+            );
+            let rho = pos(l, "leader.turn_radius", p.turn_radius, 0.5 * p.spacing)?;
+            let profile = speed_profile(l, p.speed_min, p.speed_max, p.speed_period)?;
+            Leader::Waypoints(WaypointPath::new(&pts, rho, profile).map_err(wp_err)?)
+        }
+    })
+}
+
+fn followers(
+    l: &Locator<'_>,
+    s: &FollowersSpec,
+    p: usize,
+    psi0: f64,
+) -> Result<Vec<([f64; 3], [f64; 3])>, InputError> {
+    let at_least_one = |n: usize| {
+        if n == 0 {
+            Err(l.err("followers.n", "must be at least 1"))
+        } else {
+            Ok(n)
+        }
+    };
+    let (points, velocities): (Vec<Vec<f64>>, _) = match s {
+        FollowersSpec::Positions(f) => {
+            if let Some(n) = f.n {
+                if n != f.positions.len() {
+                    return Err(l.err(
+                        "followers.n",
+                        format!("n = {n} but {} positions are given", f.positions.len()),
+                    ));
+                }
+            }
+            (f.positions.clone(), &f.velocities)
+        }
+        FollowersSpec::Grid(f) => {
+            let n = at_least_one(f.n)?;
+            let origin = finite2(l, "followers.origin", f.origin.unwrap_or([0.0, 0.0]))?;
+            let sp = pos(l, "followers.spacing", Some(f.spacing), 0.0)?;
+            let pts = generators::grid_layout(n, sp, origin);
+            (pts.iter().map(|q| q.to_vec()).collect(), &f.velocities)
+        }
+        FollowersSpec::Random(f) => {
+            let n = at_least_one(f.n)?;
+            let origin = finite2(l, "followers.origin", f.origin.unwrap_or([0.0, 0.0]))?;
+            let w = pos(l, "followers.width", Some(f.width), 0.0)?;
+            let hgt = pos(l, "followers.height", Some(f.height), 0.0)?;
+            let pts = generators::random_layout(n, w, hgt, origin, f.seed.unwrap_or(0));
+            (pts.iter().map(|q| q.to_vec()).collect(), &f.velocities)
+        }
+    };
+    if points.is_empty() {
+        return Err(l.err("followers.positions", "needs at least one follower"));
+    }
+    let vels = match velocities {
+        None => vec![vec![0.0; p]; points.len()],
+        Some(v) => {
+            if v.len() != points.len() {
+                return Err(l.err(
+                    "followers.velocities",
+                    format!("{} velocities for {} followers", v.len(), points.len()),
+                ));
+            }
+            v.clone()
+        }
+    };
+    let mut out = Vec::with_capacity(points.len());
+    for (k, (q, v)) in points.iter().zip(&vels).enumerate() {
+        let field = format!("followers.positions.{k}");
+        if !(q.len() == 2 || (q.len() == 3 && p == 3)) {
+            let want = if p == 3 {
+                "[x, y] or [x, y, psi]"
+            } else {
+                "[x, y]"
+            };
+            return Err(l.err(
+                &field,
+                format!("follower {} needs {want}, got {} numbers", k + 1, q.len()),
+            ));
+        }
+        if q.iter().any(|x| !x.is_finite()) {
+            return Err(l.err(&field, format!("follower {} position is not finite", k + 1)));
+        }
+        let vfield = format!("followers.velocities.{k}");
+        if !(v.len() == 2 || (v.len() == 3 && p == 3)) || v.iter().any(|x| !x.is_finite()) {
+            return Err(l.err(
+                &vfield,
+                format!("follower {} velocity must be {} finite numbers", k + 1, p),
+            ));
+        }
+        let psi = if q.len() == 3 { q[2] } else { psi0 };
+        out.push((
+            [q[0], q[1], psi],
+            [v[0], v[1], if v.len() == 3 { v[2] } else { 0.0 }],
+        ));
+    }
+    Ok(out)
+}
+
+fn leader_links(
+    l: &Locator<'_>,
+    g: &GraphSpec,
+    raw: &[[f64; 2]],
+    leader_pos: [f64; 2],
+) -> Result<Vec<f64>, InputError> {
+    let n = raw.len();
+    let s = g.links();
+    let given = [
+        s.leader.is_some(),
+        s.leader_all.is_some(),
+        s.leader_nearest.is_some(),
+    ];
+    if given.iter().filter(|&&b| b).count() != 1 {
+        return Err(l.err("graph.leader", "give exactly one of graph.leader (one a_i0 per follower), graph.leader_all, graph.leader_nearest"));
+    }
+    if let Some(v) = s.leader {
+        refuse(
+            l,
+            "graph.leader_weight",
+            &s.leader_weight,
+            "with graph.leader",
+        )?;
+        if v.len() != n {
+            return Err(l.err(
+                "graph.leader",
+                format!("{} leader links for {n} followers", v.len()),
+            ));
+        }
+        for (i, &a) in v.iter().enumerate() {
+            if !(a.is_finite() && a >= 0.0) {
+                return Err(l.err(
+                    &format!("graph.leader.{i}"),
+                    format!("a_{}0 = {a} must be finite and >= 0", i + 1),
+                ));
+            }
+        }
+        Ok(v.to_vec())
+    } else if let Some(a) = s.leader_all {
+        refuse(
+            l,
+            "graph.leader_weight",
+            &s.leader_weight,
+            "with graph.leader_all",
+        )?;
+        Ok(vec![pos(l, "graph.leader_all", Some(a), 0.0)?; n])
+    } else {
+        let k = s.leader_nearest.unwrap_or(0);
+        if k == 0 || k > n {
+            return Err(l.err("graph.leader_nearest", format!("must be in 1..={n}")));
+        }
+        let a = pos(l, "graph.leader_weight", s.leader_weight, 1.0)?;
+        let mut order: Vec<usize> = (0..n).collect();
+        let d =
+            |i: usize| (raw[i][0] - leader_pos[0]).powi(2) + (raw[i][1] - leader_pos[1]).powi(2);
+        order.sort_by(|&i, &j| d(i).total_cmp(&d(j)).then(i.cmp(&j)));
+        let mut v = vec![0.0; n];
+        for &i in &order[..k] {
+            v[i] = a;
+        }
+        Ok(v)
+    }
+}
+
+fn graph(
+    l: &Locator<'_>,
+    g: &GraphSpec,
+    raw: &[[f64; 2]],
+    leader_pos: [f64; 2],
+) -> Result<Graph, InputError> {
+    let n = raw.len();
+    let w = pos(l, "graph.weight", g.links().weight, 1.0)?;
+    let leader = leader_links(l, g, raw, leader_pos)?;
+    let gen = |e: shoal_graph::GraphError| l.err("graph", e.to_string());
+    match g {
+        GraphSpec::Ring(_) => generators::ring(n, w, leader).map_err(gen),
+        GraphSpec::Path(_) => generators::path(n, w, leader).map_err(gen),
+        GraphSpec::Complete(_) => generators::complete(n, w, leader).map_err(gen),
+        GraphSpec::Star(s) => {
+            let c = s.center.unwrap_or(1);
+            if c == 0 || c > n {
+                return Err(l.err(
+                    "graph.center",
+                    format!("follower {c} does not exist (1..={n})"),
+                ));
+            }
+            generators::star(n, c - 1, w, leader).map_err(gen)
+        }
+        GraphSpec::Knn(s) => {
+            generators::knn(raw, s.k, w, leader).map_err(|e| l.err("graph.k", e.to_string()))
+        }
+        GraphSpec::Radius(s) => {
+            let r = pos(l, "graph.radius", Some(s.radius), 0.0)?;
+            generators::radius(raw, r, w, leader).map_err(|e| l.err("graph.radius", e.to_string()))
+        }
+        GraphSpec::Random(s) => {
+            let lo = pos(l, "graph.weight_min", s.weight_min, w)?;
+            let hi = pos(l, "graph.weight_max", s.weight_max, lo)?;
+            generators::random_connected(
+                n,
+                s.extra.unwrap_or(0),
+                (lo, hi),
+                s.seed.unwrap_or(0),
+                leader,
+            )
+            .map_err(gen)
+        }
+        GraphSpec::Edges(s) => {
+            let mut edges = Vec::with_capacity(s.edges.len());
+            for (k, e) in s.edges.iter().enumerate() {
+                let field = format!("graph.edges.{k}");
+                if !(e.len() == 2 || e.len() == 3) {
+                    return Err(l.err(
+                        &field,
+                        "an edge is [i, j] or [i, j, weight] with 1-based followers",
+                    ));
+                }
+                let idx = |x: f64| -> Result<usize, InputError> {
+                    if x.fract() != 0.0 || x < 1.0 || x > n as f64 {
+                        Err(l.err(&field, format!("follower {x} is not in 1..={n}")))
+                    } else {
+                        Ok(x as usize - 1)
+                    }
+                };
+                edges.push(Edge::new(
+                    idx(e[0])?,
+                    idx(e[1])?,
+                    if e.len() == 3 { e[2] } else { w },
+                ));
+            }
+            Graph::from_edges(n, &edges, leader).map_err(|e| match e {
+                shoal_graph::GraphError::SelfLoop { index, .. }
+                | shoal_graph::GraphError::BadWeight { index, .. }
+                | shoal_graph::GraphError::Duplicate { index, .. }
+                | shoal_graph::GraphError::OutOfRange { index, .. } => {
+                    l.err(&format!("graph.edges.{index}"), e.to_string())
+                }
+                other => l.err("graph", other.to_string()),
+            })
+        }
+    }
+}
+
+fn formation(
+    l: &Locator<'_>,
+    f: Option<&schema::FormationSpec>,
+    raw: &[[f64; 2]],
+    leader0: &shoal_consensus::LeaderState,
+) -> Result<Formation, InputError> {
+    let Some(fs) = f else {
+        return Ok(Formation::None);
+    };
+    let n = raw.len();
+    let frame = match fs.frame.as_str() {
+        "earth" => shoal_consensus::Frame::Earth,
+        "leader" => shoal_consensus::Frame::Leader,
+        other => {
+            return Err(l.err(
+                "formation.frame",
+                format!("`{other}` is not one of: earth, leader"),
+            ))
+        }
+    };
+    let formation = match (&fs.offsets, fs.from_initial.unwrap_or(false)) {
+        (Some(_), true) => {
+            return Err(l.err("formation.from_initial", "conflicts with formation.offsets"))
+        }
+        (None, false) => return Err(l.err("formation", "needs `offsets` or `from_initial = true`")),
+        (Some(o), false) => {
+            if o.len() != n {
+                return Err(l.err(
+                    "formation.offsets",
+                    format!("{} offsets for {n} followers", o.len()),
+                ));
+            }
+            for (k, d) in o.iter().enumerate() {
+                finite2(l, &format!("formation.offsets.{k}"), *d)?;
+            }
+            Formation::new(frame, o.clone())
+        }
+        // The initial shape relative to the leader, in the chosen frame.
+        (None, true) => Formation::from_initial(frame, raw, leader0),
+    };
+    Ok(formation)
+}
+
+fn channel(l: &Locator<'_>, c: &ChannelSpec) -> Result<ChannelConfig, InputError> {
+    let loss = nonneg(l, "channel.loss", c.loss, 0.0)?;
+    if loss >= 1.0 {
+        return Err(l.err("channel.loss", format!("{loss} must be below 1")));
+    }
+    Ok(ChannelConfig {
+        loss,
+        latency: nonneg(l, "channel.latency", c.latency, 0.0)?,
+        propagation: c.propagation.unwrap_or(false),
+        sound_speed: pos(l, "channel.sound_speed", c.sound_speed, 1500.0)?,
+        noise_pos: nonneg(l, "channel.noise_pos", c.noise_pos, 0.0)?,
+        noise_vel: nonneg(l, "channel.noise_vel", c.noise_vel, 0.0)?,
+    })
+}

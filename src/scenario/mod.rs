@@ -1,0 +1,207 @@
+//! Scenario files: TOML in, validated library objects out.
+//!
+//! Two phases, each in its own file: `schema` says what a file may
+//! contain (one struct per table, one per variant of a tagged table, every
+//! one refusing unknown keys), `convert` turns it into the libraries'
+//! types and checks the ranges and cross-field rules, each error located
+//! to `file:line:column` and its field. Follower indices in files are
+//! 1-based (the paper's numbering); the libraries are 0-based. The schema
+//! is documented field by field in `docs/scenarios.md`.
+
+mod convert;
+pub(crate) mod schema;
+
+use crate::input::{InputError, Locator};
+use crate::laws::LawChoice;
+use shoal_consensus::trajectory::{Circle, ConstantVelocity, Sinusoid, WaypointPath};
+use shoal_consensus::{Formation, Trajectory};
+use shoal_graph::Graph;
+use shoal_hydro::{ActuatorLimits, FossenParams, InfanteParams};
+use shoal_sim::{SimConfig, TopologySpec};
+use std::path::{Path, PathBuf};
+use toml::de::DeTable;
+
+/// The vehicle model of a scenario.
+#[derive(Debug, Clone)]
+pub enum Vehicle {
+    /// `η̇ = u` (first-order laws).
+    SingleIntegrator,
+    /// `η̈ = u`, velocity-loop gain for first-order laws.
+    DoubleIntegrator {
+        /// Velocity-loop gain (1/s).
+        k_v: f64,
+    },
+    /// INFANTE (Table 1) with computed torque.
+    Infante {
+        /// Plant parameters.
+        params: InfanteParams,
+        /// Controller-side coefficient scale.
+        model_error: f64,
+        /// Thrust limits.
+        limits: ActuatorLimits,
+        /// Velocity-loop gain (1/s).
+        k_v: f64,
+        /// The controller's estimate of the current (m/s).
+        current_estimate: [f64; 2],
+    },
+    /// A generic Fossen 3-DOF vehicle with computed torque.
+    Fossen {
+        /// Plant parameters.
+        params: FossenParams,
+        /// Controller-side coefficient scale.
+        model_error: f64,
+        /// Thrust limits.
+        limits: ActuatorLimits,
+        /// Velocity-loop gain (1/s).
+        k_v: f64,
+        /// The controller's estimate of the current (m/s).
+        current_estimate: [f64; 2],
+    },
+}
+
+impl Vehicle {
+    /// Coordinates per agent: 2 for point masses, 3 for vessels.
+    pub fn p(&self) -> usize {
+        match self {
+            Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => 2,
+            _ => 3,
+        }
+    }
+
+    /// The name used in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Vehicle::SingleIntegrator => "single_integrator",
+            Vehicle::DoubleIntegrator { .. } => "double_integrator",
+            Vehicle::Infante { .. } => "infante",
+            Vehicle::Fossen { .. } => "fossen",
+        }
+    }
+}
+
+/// The leader trajectory, rebuildable.
+#[derive(Debug, Clone)]
+pub enum Leader {
+    /// Constant velocity.
+    Constant(ConstantVelocity),
+    /// Sinusoid family.
+    Sinusoid(Sinusoid),
+    /// Circle.
+    Circle(Circle),
+    /// Waypoints.
+    Waypoints(WaypointPath),
+}
+
+impl Leader {
+    /// A boxed trajectory for the engine.
+    pub fn boxed(&self) -> Box<dyn Trajectory> {
+        match self {
+            Leader::Constant(t) => Box::new(*t),
+            Leader::Sinusoid(t) => Box::new(*t),
+            Leader::Circle(t) => Box::new(*t),
+            Leader::Waypoints(t) => Box::new(t.clone()),
+        }
+    }
+
+    /// The kind's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Leader::Constant(_) => "constant_velocity",
+            Leader::Sinusoid(_) => "sinusoid",
+            Leader::Circle(_) => "circle",
+            Leader::Waypoints(_) => "waypoints",
+        }
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Name (file stem unless given).
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// Source file.
+    pub path: PathBuf,
+    /// Law and gains.
+    pub law: LawChoice,
+    /// Vehicle model.
+    pub vehicle: Vehicle,
+    /// Initial poses and velocities, padded to 3 coordinates.
+    pub initial: Vec<([f64; 3], [f64; 3])>,
+    /// Who hears whom.
+    pub topology: TopologySpec,
+    /// The graph the theorem checks use (for S and C: at t = 0).
+    pub graph: Graph,
+    /// Leader trajectory.
+    pub leader: Leader,
+    /// Formation offsets.
+    pub formation: Formation,
+    /// Engine configuration.
+    pub config: SimConfig,
+    /// `check`'s tolerance on ‖x‖ for the predicted convergence time.
+    pub tolerance: f64,
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file, with `overrides` (`key=value`,
+    /// dotted keys) applied first.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Self, InputError> {
+        let src = std::fs::read_to_string(path).map_err(|e| InputError {
+            file: path.to_path_buf(),
+            at: None,
+            field: None,
+            message: format!("cannot read: {e}"),
+        })?;
+        Self::parse(path, &src, overrides)
+    }
+
+    /// Validates scenario text (`path` names it in errors).
+    pub fn parse(path: &Path, src: &str, overrides: &[String]) -> Result<Self, InputError> {
+        let l = Locator { file: path, src };
+        if overrides.is_empty() {
+            let doc = DeTable::parse(src).map_err(|e| l.toml_error(&e))?;
+            return convert::build(&l, doc.get_ref(), true);
+        }
+        // With overrides the document is the file's table with the
+        // overrides applied, written out again: its spans are not the
+        // file's, so errors are located by field name.
+        let mut table: toml::Table = toml::from_str(src).map_err(|e| l.toml_error(&e))?;
+        for o in overrides {
+            crate::overrides::apply(&mut table, o).map_err(|m| InputError {
+                file: path.to_path_buf(),
+                at: None,
+                field: o.split('=').next().map(|k| k.trim().to_string()),
+                message: format!("--set {o}: {m}"),
+            })?;
+        }
+        let text = toml::to_string(&table).map_err(|e| InputError {
+            file: path.to_path_buf(),
+            at: None,
+            field: None,
+            message: format!("after --set overrides: {e}"),
+        })?;
+        let doc = DeTable::parse(&text).map_err(|e| {
+            let mut err = l.toml_error(&e);
+            err.at = None;
+            err
+        })?;
+        convert::build(&l, doc.get_ref(), false).map_err(|mut e| {
+            e.message = format!("{} (after --set overrides)", e.message);
+            e
+        })
+    }
+
+    /// Initial states in `P` coordinates.
+    pub fn initial_p<const P: usize>(&self) -> Vec<([f64; P], [f64; P])> {
+        self.initial
+            .iter()
+            .map(|(p, v)| (std::array::from_fn(|k| p[k]), std::array::from_fn(|k| v[k])))
+            .collect()
+    }
+
+    /// Number of followers.
+    pub fn n(&self) -> usize {
+        self.initial.len()
+    }
+}
