@@ -90,6 +90,33 @@ pub fn locate(src: &str, path: &str) -> Option<(usize, usize)> {
     best.map(|o| line_col(src, o))
 }
 
+/// The dotted path of the innermost key whose value contains byte `offset`
+/// of a TOML document (`law.beta` for an offset inside `beta`'s value).
+pub fn field_at(src: &str, offset: usize) -> Option<String> {
+    // A `[table]` header's value span is the header alone: always look
+    // inside tables.
+    fn walk(t: &DeTable<'_>, offset: usize) -> Option<Vec<String>> {
+        for (k, v) in t.iter() {
+            let here = || vec![k.get_ref().to_string()];
+            if k.span().contains(&offset) {
+                return Some(here());
+            }
+            if let DeValue::Table(inner) = v.get_ref() {
+                if let Some(mut sub) = walk(inner, offset) {
+                    sub.insert(0, k.get_ref().to_string());
+                    return Some(sub);
+                }
+            }
+            if v.span().contains(&offset) {
+                return Some(here());
+            }
+        }
+        None
+    }
+    let doc = DeTable::parse(src).ok()?;
+    walk(doc.get_ref(), offset).map(|p| p.join("."))
+}
+
 /// Builds located errors for one file.
 #[derive(Debug, Clone)]
 pub struct Locator<'a> {
@@ -115,11 +142,21 @@ impl Locator<'_> {
     pub fn toml_error(&self, e: &toml::de::Error) -> InputError {
         let at = e.span().map(|s| line_col(self.src, s.start));
         let msg = e.message().trim().to_string();
-        let field = msg
+        // The field a message names (unknown or missing field), else the
+        // one whose value the error points into.
+        let named = msg
             .split('`')
             .nth(1)
-            .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"))
-            .map(str::to_string);
+            .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"));
+        let path = e.span().and_then(|s| field_at(self.src, s.start));
+        let field = match (named, path) {
+            // An unknown key: the error points at it.
+            (Some(n), Some(p)) if p == n || p.ends_with(&format!(".{n}")) => Some(p),
+            // A missing key: the error points at its table.
+            (Some(n), Some(p)) => Some(format!("{p}.{n}")),
+            (Some(n), None) => Some(n.to_string()),
+            (None, p) => p,
+        };
         InputError {
             file: self.file.to_path_buf(),
             at,
@@ -142,5 +179,16 @@ mod tests {
         assert_eq!(locate(src, "followers.positions.1"), Some((6, 22)));
         assert_eq!(locate(src, "time.missing"), Some((2, 2)));
         assert_eq!(line_col("a\nbc", 3), (2, 2));
+    }
+
+    #[test]
+    fn finds_the_field_an_offset_falls_in() {
+        let src = "a = 1\n[time]\ndt = \"x\"\nh = 2\n[law]\nkind = \"B\"\n";
+        let at = |needle: &str| field_at(src, src.find(needle).unwrap());
+        assert_eq!(at("\"x\"").as_deref(), Some("time.dt"));
+        assert_eq!(at("h =").as_deref(), Some("time.h"));
+        assert_eq!(at("[law]").as_deref(), Some("law"));
+        assert_eq!(at("\"B\"").as_deref(), Some("law.kind"));
+        assert_eq!(at("1").as_deref(), Some("a"));
     }
 }

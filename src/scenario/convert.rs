@@ -6,8 +6,7 @@
 //! location.
 
 use super::schema::{
-    self, ChannelSpec, FileSpec, FollowersSpec, GraphSpec, LawSpec, LeaderSpec, Tag, VehicleSpec,
-    VesselSpec,
+    self, FileSpec, FollowersSpec, GraphSpec, LawSpec, LeaderSpec, Tag, VehicleSpec, VesselSpec,
 };
 use super::{Leader, Scenario, Vehicle};
 use crate::input::{locate, InputError, Locator};
@@ -20,7 +19,7 @@ use shoal_consensus::trajectory::{
 use shoal_consensus::{Formation, Neighbourhood, Order, SignFn};
 use shoal_graph::{generators, Edge, Graph};
 use shoal_hydro::{ActuatorLimits, FossenParams, InfanteParams};
-use shoal_sim::{ChannelConfig, Plant, PointMass1, SimConfig, TopologySpec};
+use shoal_sim::{ChannelConfig, Plant, PointMass1, SimConfig, SimError, TopologySpec};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
@@ -162,33 +161,11 @@ pub(super) fn build(
             format!("`{name}` cannot be used as a directory name"),
         ));
     }
-    // Time.
+    // Time: the engine's rules (SimConfig::validate), checked with the rest
+    // of the configuration below.
     let t = &f.time;
-    let duration = pos(l, "time.duration", Some(t.duration), 0.0)?;
-    let dt = pos(l, "time.dt", Some(t.dt), 0.0)?;
-    let h = pos(l, "time.h", Some(t.h), 0.0)?;
-    let ratio = h / dt;
-    if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
-        return Err(l.err(
-            "time.dt",
-            format!(
-                "dt = {dt} s does not divide h = {h} s (h/dt = {ratio:.6} must be a whole number)"
-            ),
-        ));
-    }
-    if dt > duration {
-        return Err(l.err(
-            "time.dt",
-            format!("dt = {dt} s is longer than the duration {duration} s"),
-        ));
-    }
-    let record_interval = pos(l, "time.record_interval", t.record_interval, h)?;
-    if record_interval < dt * (1.0 - 1e-9) {
-        return Err(l.err(
-            "time.record_interval",
-            format!("{record_interval} s is shorter than dt = {dt} s"),
-        ));
-    }
+    let (duration, dt, h) = (t.duration, t.dt, t.h);
+    let record_interval = t.record_interval.unwrap_or(h);
     let (law, topology_params) = law_choice(l, &law_spec)?;
     let vehicle = vehicle(l, vehicle_spec.as_ref(), law.order(), law.name())?;
     let p = vehicle.p();
@@ -266,37 +243,55 @@ pub(super) fn build(
         ));
     }
     let formation = formation(l, f.formation.as_ref(), &raw, &l0_state)?;
-    let channel = channel(l, &f.channel)?;
-    let current = finite2(
-        l,
-        "environment.current",
-        f.environment.current.unwrap_or([0.0, 0.0]),
-    )?;
+    let c = &f.channel;
+    let channel = ChannelConfig {
+        loss: c.loss.unwrap_or(0.0),
+        latency: c.latency.unwrap_or(0.0),
+        propagation: c.propagation.unwrap_or(false),
+        sound_speed: c.sound_speed.unwrap_or(1500.0),
+        noise_pos: c.noise_pos.unwrap_or(0.0),
+        noise_vel: c.noise_vel.unwrap_or(0.0),
+    };
     let m = &f.metrics;
     let config = SimConfig {
         duration,
         dt,
         h,
         record_interval,
-        divergence_bound: pos(l, "metrics.divergence_bound", m.divergence_bound, 1e5)?,
-        settle_band: pos(l, "metrics.settle_band", m.settle_band, 1.0)?,
-        current,
+        divergence_bound: m.divergence_bound.unwrap_or(1e5),
+        settle_band: m.settle_band.unwrap_or(1.0),
+        current: f.environment.current.unwrap_or([0.0, 0.0]),
         channel: channel.into(),
         seed: f.seed.unwrap_or(0),
         parallel: true,
-        connectivity_every: match m.connectivity_every {
-            Some(0) => return Err(l.err("metrics.connectivity_every", "must be >= 1")),
-            Some(k) => k,
-            None => {
-                if n <= 50 {
-                    1
-                } else {
-                    ((record_interval / h).round() as u64).max(1)
-                }
+        connectivity_every: m.connectivity_every.unwrap_or_else(|| {
+            if n <= 50 {
+                1
+            } else {
+                ((record_interval / h).round() as u64).max(1)
             }
-        },
+        }),
         min_distance: m.min_distance.unwrap_or(true),
     };
+    config.validate().map_err(|e| {
+        let field = match e.setting() {
+            Some("duration") => "time.duration",
+            Some("dt") => "time.dt",
+            Some("h") => "time.h",
+            Some("record_interval") => "time.record_interval",
+            Some("divergence_bound") => "metrics.divergence_bound",
+            Some("settle_band") => "metrics.settle_band",
+            Some("current") => "environment.current",
+            Some("connectivity_every") => "metrics.connectivity_every",
+            Some(other) => other,
+            None => "time",
+        };
+        let why = match &e {
+            SimError::OutOfRange { why, .. } => why.clone(),
+            other => other.to_string(),
+        };
+        l.err(field, why)
+    })?;
     Ok(Scenario {
         name,
         description: f.description.unwrap_or_default(),
@@ -875,19 +870,4 @@ fn formation(
         (None, true) => Formation::from_initial(frame, raw, leader0),
     };
     Ok(formation)
-}
-
-fn channel(l: &Locator<'_>, c: &ChannelSpec) -> Result<ChannelConfig, InputError> {
-    let loss = nonneg(l, "channel.loss", c.loss, 0.0)?;
-    if loss >= 1.0 {
-        return Err(l.err("channel.loss", format!("{loss} must be below 1")));
-    }
-    Ok(ChannelConfig {
-        loss,
-        latency: nonneg(l, "channel.latency", c.latency, 0.0)?,
-        propagation: c.propagation.unwrap_or(false),
-        sound_speed: pos(l, "channel.sound_speed", c.sound_speed, 1500.0)?,
-        noise_pos: nonneg(l, "channel.noise_pos", c.noise_pos, 0.0)?,
-        noise_vel: nonneg(l, "channel.noise_vel", c.noise_vel, 0.0)?,
-    })
 }

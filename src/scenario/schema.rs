@@ -492,14 +492,16 @@ pub(super) fn tagged<T>(
             err.at = None;
         }
         // Name the field in full (`law.gamma`), and the variant.
-        if let Some(f) = err.field.take() {
-            err.field = Some(format!("{}.{f}", tag.table));
-            if !spans {
-                err.at = crate::input::locate(l.src, &format!("{}.{f}", tag.table));
-            }
-        } else {
-            err.field = Some(tag.table.into());
+        let prefix = format!("{}.", tag.table);
+        let field = match err.field.take() {
+            Some(f) if f.starts_with(&prefix) => f,
+            Some(f) => format!("{prefix}{f}"),
+            None => tag.table.to_string(),
+        };
+        if !spans {
+            err.at = crate::input::locate(l.src, &field);
         }
+        err.field = Some(field);
         err.message = match given {
             Some(_) => format!("{} (with {} = \"{name}\")", err.message, tag.key),
             None => format!("{} (without `{}`)", err.message, tag.key),

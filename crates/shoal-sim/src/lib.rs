@@ -47,7 +47,27 @@ pub enum SimError {
     /// The plant cannot take the law's commands.
     #[error("incompatible law and vehicle: {0}")]
     Incompatible(String),
-    /// Some other parameter is out of range.
+    /// A setting is out of range.
+    #[error("{setting}: {why}")]
+    OutOfRange {
+        /// The setting, as named in [`SimConfig`] (`dt`, `channel.loss`, …).
+        setting: &'static str,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// Something else about the inputs is wrong.
     #[error("{0}")]
     Invalid(String),
+}
+
+impl SimError {
+    /// The [`SimConfig`] setting at fault, if one is (the runner locates it
+    /// in the scenario file).
+    pub fn setting(&self) -> Option<&'static str> {
+        match self {
+            SimError::DtDoesNotDivideH { .. } => Some("dt"),
+            SimError::OutOfRange { setting, .. } => Some(setting),
+            _ => None,
+        }
+    }
 }

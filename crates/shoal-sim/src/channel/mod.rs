@@ -61,7 +61,7 @@ impl Channel {
     /// Checks every stage's settings.
     pub fn validate(&self) -> Result<(), crate::SimError> {
         match self.stages.iter().find_map(|s| s.invalid()) {
-            Some(why) => Err(crate::SimError::Invalid(why)),
+            Some((setting, why)) => Err(crate::SimError::OutOfRange { setting, why }),
             None => Ok(()),
         }
     }

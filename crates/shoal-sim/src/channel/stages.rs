@@ -70,15 +70,15 @@ pub trait Stage: Send + Sync + std::fmt::Debug {
     }
     /// Changes a delivered packet's reading (default nothing).
     fn perturb(&self, _packet: &Packet, _reading: &mut Reading<'_>, _rng: &mut StageRng) {}
-    /// Why the stage's settings are out of range, if they are (default:
-    /// they never are).
-    fn invalid(&self) -> Option<String> {
+    /// The setting that is out of range and why, if one is (default: none
+    /// ever is), named as in a scenario file (`channel.loss`).
+    fn invalid(&self) -> Option<(&'static str, String)> {
         None
     }
 }
 
-fn finite_nonneg(what: &str, v: f64) -> Option<String> {
-    (!(v.is_finite() && v >= 0.0)).then(|| format!("channel {what} = {v} must be finite and >= 0"))
+fn finite_nonneg(what: &'static str, v: f64) -> Option<(&'static str, String)> {
+    (!(v.is_finite() && v >= 0.0)).then(|| (what, format!("must be finite and >= 0, got {v}")))
 }
 
 /// A fixed latency added to every packet (s).
@@ -89,8 +89,8 @@ impl Stage for Latency {
     fn delay(&self, _route: &Route) -> f64 {
         self.0
     }
-    fn invalid(&self) -> Option<String> {
-        finite_nonneg("latency", self.0)
+    fn invalid(&self) -> Option<(&'static str, String)> {
+        finite_nonneg("channel.latency", self.0)
     }
 }
 
@@ -106,9 +106,14 @@ impl Stage for Propagation {
     fn delay(&self, route: &Route) -> f64 {
         route.range / self.sound_speed
     }
-    fn invalid(&self) -> Option<String> {
-        (!(self.sound_speed.is_finite() && self.sound_speed > 0.0))
-            .then(|| "sound speed must be > 0".to_string())
+    fn invalid(&self) -> Option<(&'static str, String)> {
+        let c = self.sound_speed;
+        (!(c.is_finite() && c > 0.0)).then(|| {
+            (
+                "channel.sound_speed",
+                format!("must be finite and > 0, got {c}"),
+            )
+        })
     }
 }
 
@@ -121,9 +126,9 @@ impl Stage for Loss {
     fn drops(&self, _packet: &Packet, rng: &mut StageRng) -> bool {
         rng.random::<f64>() < self.0
     }
-    fn invalid(&self) -> Option<String> {
+    fn invalid(&self) -> Option<(&'static str, String)> {
         (!(0.0..1.0).contains(&self.0))
-            .then(|| format!("channel loss {} must be in [0, 1)", self.0))
+            .then(|| ("channel.loss", format!("{} must be in [0, 1)", self.0)))
     }
 }
 
@@ -140,8 +145,8 @@ impl Stage for PositionNoise {
             r.planar[c] += self.0 * e;
         }
     }
-    fn invalid(&self) -> Option<String> {
-        finite_nonneg("noise_pos", self.0)
+    fn invalid(&self) -> Option<(&'static str, String)> {
+        finite_nonneg("channel.noise_pos", self.0)
     }
 }
 
@@ -156,7 +161,7 @@ impl Stage for VelocityNoise {
             r.vel[c] += self.0 * e;
         }
     }
-    fn invalid(&self) -> Option<String> {
-        finite_nonneg("noise_vel", self.0)
+    fn invalid(&self) -> Option<(&'static str, String)> {
+        finite_nonneg("channel.noise_vel", self.0)
     }
 }

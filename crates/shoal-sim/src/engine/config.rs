@@ -70,9 +70,17 @@ pub(crate) struct Steps {
 }
 
 impl SimConfig {
-    /// Checks every field and returns the step counts.
-    pub(crate) fn validate(&self) -> Result<Steps, SimError> {
+    /// Checks every setting: the one place these rules live (the runner
+    /// locates a violation in the scenario file through
+    /// [`SimError::setting`]).
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.steps().map(|_| ())
+    }
+
+    /// Checks every setting and returns the step counts.
+    pub(crate) fn steps(&self) -> Result<Steps, SimError> {
         let c = self;
+        let bad = |setting: &'static str, why: String| Err(SimError::OutOfRange { setting, why });
         for (name, v) in [
             ("duration", c.duration),
             ("dt", c.dt),
@@ -82,22 +90,35 @@ impl SimConfig {
             ("settle_band", c.settle_band),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(SimError::Invalid(format!(
-                    "{name} = {v} must be finite and > 0"
-                )));
+                return bad(name, format!("must be finite and > 0, got {v}"));
             }
         }
         if !(c.current[0].is_finite() && c.current[1].is_finite()) {
-            return Err(SimError::Invalid("current must be finite".into()));
+            return bad("current", format!("must be finite, got {:?}", c.current));
         }
         let ratio_f = c.h / c.dt;
         let ratio = ratio_f.round();
         if ratio < 1.0 || (ratio_f - ratio).abs() > 1e-9 * ratio_f {
             return Err(SimError::DtDoesNotDivideH { dt: c.dt, h: c.h });
         }
+        if c.dt > c.duration {
+            return bad(
+                "dt",
+                format!(
+                    "dt = {} s is longer than the duration {} s",
+                    c.dt, c.duration
+                ),
+            );
+        }
+        if c.record_interval < c.dt * (1.0 - 1e-9) {
+            return bad(
+                "record_interval",
+                format!("{} s is shorter than dt = {} s", c.record_interval, c.dt),
+            );
+        }
         c.channel.validate()?;
         if c.connectivity_every == 0 {
-            return Err(SimError::Invalid("connectivity_every must be >= 1".into()));
+            return bad("connectivity_every", "must be >= 1".into());
         }
         Ok(Steps {
             ratio: ratio as u64,

@@ -94,7 +94,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 law.name()
             )));
         }
-        let steps = config.validate()?;
+        let steps = config.steps()?;
         topology.validate()?;
         Ok(Self {
             law,
