@@ -30,12 +30,9 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         let o = sc.formation.offset(i, &l0);
         let d = [o.d[0], o.d[1], 0.0];
         let dd = [o.d_dot[0], o.d_dot[1], 0.0];
+        let e = shoal_consensus::tracking_error(q, &lp, &d);
         for c in 0..p {
-            let mut e = q[c] - lp[c] - d[c];
-            if c == 2 {
-                e = shoal_consensus::wrap_angle(e);
-            }
-            eta[c][i] = e;
+            eta[c][i] = e[c];
             vel[c][i] = v[c] - lv[c] - dd[c];
         }
     }

@@ -15,7 +15,28 @@
 //!
 //! For `P = 3` the heading coordinate has no offset.
 
+use crate::inbox::wrap_angle;
 use crate::trajectory::LeaderState;
+
+/// Follower `i`'s tracking error at pose `pos`: `η_i − η_0 − d_i` per
+/// coordinate, the heading (`P = 3`) wrapped to `(−π, π]`. The one
+/// definition behind every error metric, recorded error and theorem check
+/// (docs/theory.md §7), written in this order of operations everywhere.
+#[inline(always)]
+pub fn tracking_error<const P: usize>(pos: &[f64; P], leader: &[f64; P], d: &[f64; P]) -> [f64; P] {
+    let mut e: [f64; P] = std::array::from_fn(|c| pos[c] - leader[c] - d[c]);
+    if P == 3 {
+        e[2] = wrap_angle(e[2]);
+    }
+    e
+}
+
+/// The planar size `‖(e_x, e_y)‖` of a [`tracking_error`] (m): what the
+/// metrics, the settling band and the divergence bound measure.
+#[inline(always)]
+pub fn planar_error<const P: usize>(e: &[f64; P]) -> f64 {
+    (e[0].powi(2) + e[1].powi(2)).sqrt()
+}
 
 /// Offsets of every follower.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -88,11 +109,6 @@ impl Formation {
     /// Whether there are no offsets.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
-    }
-
-    /// Whether the offsets move (and need the leader's heading).
-    pub fn is_moving(&self) -> bool {
-        matches!(self, Formation::LeaderFrame(_))
     }
 
     /// Follower `i`'s offset given the leader's state.

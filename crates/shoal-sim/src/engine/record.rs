@@ -8,7 +8,7 @@
 use super::world::World;
 use super::Engine;
 use crate::plant::Plant;
-use shoal_consensus::{rel, Law};
+use shoal_consensus::{tracking_error, Law};
 use std::time::Instant;
 
 /// One follower's recorded values.
@@ -87,8 +87,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         for (i, (slot, r)) in w.fleet.iter().zip(rec.records.iter_mut()).enumerate() {
             let (pos, vel) = self.plant.pose(&slot.state);
             let (d, dd, _) = self.offset(i, &form);
-            let target: [f64; P] = std::array::from_fn(|c| lp[c] + d[c]);
-            let err = rel(&pos, &target);
+            let err = tracking_error(&pos, &lp, &d);
             let verr: [f64; P] = std::array::from_fn(|c| vel[c] - lv[c] - dd[c]);
             sq += err.iter().chain(&verr).map(|x| x * x).sum::<f64>();
             *r = AgentRecord {

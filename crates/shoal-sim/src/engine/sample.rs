@@ -184,6 +184,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     }
 
     /// Steps 3–5 of a sample on a concrete topology.
+    #[inline]
     fn decide<T: Topology>(&self, topo: &T, cx: Decide<'_, '_, Pl::State, P>) {
         let Decide {
             fleet,

@@ -131,17 +131,6 @@ pub enum TopologyState {
     Maintained(MaintainedEdges),
 }
 
-impl TopologyState {
-    /// `M̂` now, as a graph (fixed: the graph itself; allocates otherwise).
-    pub fn graph(&self, raw: &[[f64; 2]], leader: [f64; 2]) -> Option<Graph> {
-        match self {
-            TopologyState::Fixed(g) => Some(g.clone()),
-            TopologyState::Radius(r) => r.graph().ok(),
-            TopologyState::Maintained(m) => m.graph(raw, leader).ok(),
-        }
-    }
-}
-
 impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     /// A world at `t = 0` with followers at poses `η_i(0)` and velocities
     /// `η̇_i(0)`.
