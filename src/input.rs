@@ -38,6 +38,18 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
+impl InputError {
+    /// A mistake about the file as a whole (no line, no field).
+    pub fn in_file(file: &Path, message: impl Into<String>) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            at: None,
+            field: None,
+            message: message.into(),
+        }
+    }
+}
+
 /// 1-based (line, column) of a byte offset.
 pub fn line_col(src: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(src.len());

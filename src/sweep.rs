@@ -118,12 +118,8 @@ impl Sweep {
     /// Reads and validates a sweep file (its base scenario is validated with
     /// the first value of every axis).
     pub fn load(path: &Path) -> Result<Self, InputError> {
-        let src = std::fs::read_to_string(path).map_err(|e| InputError {
-            file: path.to_path_buf(),
-            at: None,
-            field: None,
-            message: format!("cannot read: {e}"),
-        })?;
+        let src = std::fs::read_to_string(path)
+            .map_err(|e| InputError::in_file(path, format!("cannot read: {e}")))?;
         let l = Locator {
             file: path,
             src: &src,

@@ -147,12 +147,8 @@ impl Scenario {
     /// Reads and validates a scenario file, with `overrides` (`key=value`,
     /// dotted keys) applied first.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Self, InputError> {
-        let src = std::fs::read_to_string(path).map_err(|e| InputError {
-            file: path.to_path_buf(),
-            at: None,
-            field: None,
-            message: format!("cannot read: {e}"),
-        })?;
+        let src = std::fs::read_to_string(path)
+            .map_err(|e| InputError::in_file(path, format!("cannot read: {e}")))?;
         Self::parse(path, &src, overrides)
     }
 
@@ -175,12 +171,8 @@ impl Scenario {
                 message: format!("--set {o}: {m}"),
             })?;
         }
-        let text = toml::to_string(&table).map_err(|e| InputError {
-            file: path.to_path_buf(),
-            at: None,
-            field: None,
-            message: format!("after --set overrides: {e}"),
-        })?;
+        let text = toml::to_string(&table)
+            .map_err(|e| InputError::in_file(path, format!("after --set overrides: {e}")))?;
         let doc = DeTable::parse(&text).map_err(|e| {
             let mut err = l.toml_error(&e);
             err.at = None;

@@ -50,6 +50,21 @@ impl Condition {
         }
     }
 
+    /// `gain > 0` (`strict`) or `gain >= 0`, named after the gain
+    /// (`alpha > 0`, detail `alpha = 0.3`).
+    pub fn gain_sign(gain: &str, value: f64, strict: bool) -> Self {
+        let (op, holds) = if strict {
+            (">", value > 0.0)
+        } else {
+            (">=", value >= 0.0)
+        };
+        Self::new(
+            &format!("{gain} {op} 0"),
+            holds,
+            format!("{gain} = {value}"),
+        )
+    }
+
     /// `β > bound`, with `what` naming the bound in the detail.
     pub fn beta_above(name: &str, beta: f64, bound: f64, what: &str) -> Self {
         Self::new(
@@ -247,6 +262,20 @@ impl Report {
     pub fn condition(&self, name: &str) -> Option<&Condition> {
         self.conditions.iter().find(|c| c.name == name)
     }
+}
+
+/// `(λ_min(P), λ_max(P), λ_min(Q))` over the spectrum, from the
+/// per-eigenvalue 2×2 forms `p(λ)`, `q(λ)` (each returning its (min, max)
+/// eigenvalue), for the second-order laws' Lyapunov matrices.
+pub fn lyapunov_extremes(
+    spec: &SpectralData,
+    p: impl Fn(f64) -> (f64, f64),
+    q: impl Fn(f64) -> (f64, f64),
+) -> (f64, f64, f64) {
+    let (p_min, _) = spec.range_of(|l| p(l).0);
+    let (_, p_max) = spec.range_of(|l| p(l).1);
+    let (q_min, _) = spec.range_of(|l| q(l).0);
+    (p_min, p_max, q_min)
 }
 
 /// The initial tracking error, per coordinate: `eta[c][i]` is coordinate

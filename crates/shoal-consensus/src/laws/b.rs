@@ -22,7 +22,7 @@
 use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
-use crate::theorems::{CheckInput, Condition, Report, Theorem, Zoh};
+use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Report, Theorem, Zoh};
 use shoal_graph::algebra::{
     dense_extremes, exponential_bound, gamma_max, p_dense, p_form, p_lambda, q_dense, q_lambda,
 };
@@ -79,11 +79,8 @@ impl Theorem for LawB {
             input.phi_a,
             "phi_a",
         ));
-        r.conditions.push(Condition::new(
-            "alpha > 0",
-            alpha > 0.0,
-            format!("alpha = {alpha}"),
-        ));
+        r.conditions
+            .push(Condition::gain_sign("alpha", alpha, true));
         r.conditions.push(Condition::new(
             "0 < gamma < gamma_max",
             gamma > 0.0 && gamma < gmax,
@@ -93,9 +90,8 @@ impl Theorem for LawB {
                 4.0 * alpha * lmin / (4.0 + alpha * alpha * lmin)
             ),
         ));
-        let (p_min, _) = spec.range_of(|l| p_lambda(l, gamma).0);
-        let (_, p_max) = spec.range_of(|l| p_lambda(l, gamma).1);
-        let (q_min, _) = spec.range_of(|l| q_lambda(l, alpha, gamma).0);
+        let (p_min, p_max, q_min) =
+            lyapunov_extremes(&spec, |l| p_lambda(l, gamma), |l| q_lambda(l, alpha, gamma));
         let mut p_detail = format!("lambda_min(P) = {p_min:.6e} (per-eigenvalue 2x2 formula)");
         let mut q_detail = format!("lambda_min(Q) = {q_min:.6e} (per-eigenvalue 2x2 formula)");
         if input.graph.n() <= DENSE_CROSS_CHECK {

@@ -100,11 +100,8 @@ impl Theorem for LawC {
     fn analyse(&self, input: &CheckInput<'_>) -> Result<Report, SpectrumError> {
         let Self { alpha, beta, .. } = *self;
         let (mut r, spec) = Report::start("C", input)?;
-        r.conditions.push(Condition::new(
-            "alpha >= 0",
-            alpha >= 0.0,
-            format!("alpha = {alpha}"),
-        ));
+        r.conditions
+            .push(Condition::gain_sign("alpha", alpha, false));
         let minv = m_inv_row_sum_max(input.graph);
         let bound = minv.map(|m| input.phi_v * m).unwrap_or(f64::INFINITY);
         r.conditions.push(Condition::beta_above(

@@ -47,11 +47,8 @@ impl Theorem for LawF {
     fn analyse(&self, input: &CheckInput<'_>) -> Result<Report, SpectrumError> {
         let Self { alpha, beta, .. } = *self;
         let (mut r, spec) = Report::start("F", input)?;
-        r.conditions.push(Condition::new(
-            "alpha >= 0",
-            alpha >= 0.0,
-            format!("alpha = {alpha}"),
-        ));
+        r.conditions
+            .push(Condition::gain_sign("alpha", alpha, false));
         r.conditions.push(Condition::beta_above(
             "beta > phi_v",
             beta,

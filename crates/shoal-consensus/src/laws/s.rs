@@ -19,7 +19,7 @@
 use super::{diff, relative_sums, Law, Neighbourhood, Order};
 use crate::inbox::{rel, Inbox};
 use crate::sign::SignFn;
-use crate::theorems::{CheckInput, Condition, Report, Theorem, Zoh};
+use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Report, Theorem, Zoh};
 use shoal_graph::algebra::{gamma_max, m_inv_row_sum_max, p_hat_lambda, q_hat_lambda};
 use shoal_graph::spectrum::SpectrumError;
 
@@ -81,11 +81,8 @@ impl Theorem for LawS {
         let (mut r, spec) = Report::start("S", input)?;
         let lmin = spec.extremes.lambda_min;
         let gmax = gamma_max(alpha, lmin);
-        r.conditions.push(Condition::new(
-            "alpha > 0",
-            alpha > 0.0,
-            format!("alpha = {alpha}"),
-        ));
+        r.conditions
+            .push(Condition::gain_sign("alpha", alpha, true));
         r.conditions.push(Condition::new(
             "0 < gamma < gamma_max",
             gamma > 0.0 && gamma < gmax,
@@ -99,9 +96,11 @@ impl Theorem for LawS {
             bound,
             &format!("phi_a * max_i (M^-1 1)_i (phi_a = {:.6})", input.phi_a),
         ));
-        let (p_min, _) = spec.range_of(|l| p_hat_lambda(l, gamma).0);
-        let (_, p_max) = spec.range_of(|l| p_hat_lambda(l, gamma).1);
-        let (q_min, _) = spec.range_of(|l| q_hat_lambda(l, alpha, gamma).0);
+        let (p_min, p_max, q_min) = lyapunov_extremes(
+            &spec,
+            |l| p_hat_lambda(l, gamma),
+            |l| q_hat_lambda(l, alpha, gamma),
+        );
         r.conditions.push(Condition::new(
             "P positive definite",
             p_min > 0.0,
