@@ -3,7 +3,7 @@
 use crate::laws::UseLaw;
 use crate::scenario::Scenario;
 use serde_json::{json, Value};
-use shoal_consensus::{CheckInput, InitialError, Law, Neighbourhood, Report, Theorem};
+use shoal_consensus::{num, CheckInput, InitialError, Law, Neighbourhood, Report, Theorem};
 
 /// The theorem report of a scenario, with the leader bounds used.
 #[derive(Debug, Clone)]
@@ -114,8 +114,15 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     let _ = writeln!(s, "scenario  {} ({})", sc.name, sc.path.display());
     let _ = writeln!(
         s,
-        "law       {}   alpha = {}  beta = {}  gamma = {}   h = {} s",
-        r.law, sc.law.alpha, sc.law.beta, sc.law.gamma, sc.config.h
+        "law       {}   {}   h = {} s",
+        r.law,
+        sc.law
+            .gains()
+            .iter()
+            .map(|(name, v)| format!("{name} = {v}"))
+            .collect::<Vec<_>>()
+            .join("  "),
+        sc.config.h
     );
     let which = if sc.law.neighbourhood() != Neighbourhood::Fixed {
         "M^(0)"
@@ -124,13 +131,17 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     };
     let _ = writeln!(
         s,
-        "graph     {} followers; lambda_min({which}) = {:.6}, lambda_max = {:.6}",
-        r.n, r.lambda_min, r.lambda_max
+        "graph     {} followers; lambda_min({which}) = {}, lambda_max = {}",
+        r.n,
+        num(r.lambda_min),
+        num(r.lambda_max)
     );
     let _ = writeln!(
         s,
-        "leader    phi_v = {:.6}, phi_a = {:.6} over [0, {}] s",
-        c.phi_v, c.phi_a, sc.config.duration
+        "leader    phi_v = {}, phi_a = {} over [0, {}] s",
+        num(c.phi_v),
+        num(c.phi_a),
+        sc.config.duration
     );
     if let Some(g) = r.gamma_max {
         let _ = writeln!(s, "gamma_max {g:.6}");
@@ -139,7 +150,7 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     for k in &r.conditions {
         let _ = writeln!(
             s,
-            "  [{}] {:<34} {}",
+            "  [{:<4}] {:<34} {}",
             if k.holds { "ok" } else { "FAIL" },
             k.name,
             k.detail

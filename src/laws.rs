@@ -99,6 +99,24 @@ impl LawChoice {
         }
     }
 
+    /// The gains this law has, as files name them (law C has no γ, law A
+    /// no α).
+    pub fn gains(&self) -> Vec<(&'static str, f64)> {
+        let (a, b, g, r) = (
+            ("alpha", self.alpha),
+            ("beta", self.beta),
+            ("gamma", self.gamma),
+            ("radius", self.radius),
+        );
+        match self.kind {
+            LawKind::F => vec![a, b],
+            LawKind::A => vec![b],
+            LawKind::B => vec![a, b, g],
+            LawKind::S => vec![a, b, g, r],
+            LawKind::C => vec![a, b, r],
+        }
+    }
+
     /// The law's name ([`Law::name`]).
     pub fn name(&self) -> &'static str {
         self.declared().0

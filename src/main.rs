@@ -64,8 +64,8 @@ enum Command {
     List,
     /// Run a parameter sweep / Monte Carlo study (docs/sweeps.md).
     Sweep {
-        /// Sweep file.
-        sweep: PathBuf,
+        /// Sweep file, or the name of a bundled one (e.g. sweeps/beta-h-fig5).
+        sweep: String,
         /// Output directory [default: runs/sweeps/<sweep-name>/].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -98,6 +98,9 @@ enum Command {
 
 fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<scenario::Scenario, InputError> {
     let path = resolve(name);
+    if !path.exists() {
+        return Err(InputError::in_file(&path, unknown_scenario_hint(name)));
+    }
     let mut sc = scenario::Scenario::load(&path, set)?;
     if let Some(s) = seed {
         sc.config.seed = s;
@@ -105,9 +108,45 @@ fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<scenario::Scena
     Ok(sc)
 }
 
+/// Writes to standard output. A closed pipe (`shoal list | head -1`) ends
+/// the program quietly with success: whoever read the output has what it
+/// wanted, and the run's own files are already complete.
+fn emit(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to standard output: {e}");
+        std::process::exit(2);
+    }
+}
+
 fn bad_input(e: &InputError) -> ExitCode {
     eprintln!("error: {e}");
     ExitCode::from(2)
+}
+
+/// What to say about a scenario name that is neither a file nor bundled:
+/// the bundled names in the same folder, or where to find them.
+fn unknown_scenario_hint(name: &str) -> String {
+    let dir = bundled_dir();
+    let folder = Path::new(name).parent().unwrap_or(Path::new(""));
+    let near: Vec<String> = scenarios_in(&dir.join(folder))
+        .iter()
+        .filter_map(|p| p.strip_prefix(&dir).ok())
+        .filter(|r| !r.starts_with("sweeps"))
+        .map(|r| r.with_extension("").display().to_string())
+        .collect();
+    if near.is_empty() || folder.as_os_str().is_empty() {
+        format!("no such scenario file, and `{name}` is not a bundled scenario (`shoal list` lists them)")
+    } else {
+        format!(
+            "no such scenario file, and `{name}` is not a bundled scenario; bundled ones there: {}",
+            near.join(", ")
+        )
+    }
 }
 
 fn scenarios_in(dir: &Path) -> Vec<PathBuf> {
@@ -172,7 +211,7 @@ fn main() -> ExitCode {
             match run::run(&sc, &opts) {
                 Ok(r) => {
                     if !quiet {
-                        print!("{}", run::text_summary(&sc, &r));
+                        emit(&run::text_summary(&sc, &r));
                     }
                     if r.summary.diverged() {
                         ExitCode::from(1)
@@ -198,13 +237,13 @@ fn main() -> ExitCode {
             match check::check(&sc) {
                 Ok(c) => {
                     if json {
-                        println!(
-                            "{}",
-                            serde_json::to_string_pretty(&check::to_json(&sc, &c))
+                        emit(
+                            &(serde_json::to_string_pretty(&check::to_json(&sc, &c))
                                 .expect("serialisable")
+                                + "\n"),
                         );
                     } else {
-                        print!("{}", check::to_text(&sc, &c));
+                        emit(&check::to_text(&sc, &c));
                     }
                     if c.report.all_hold() {
                         ExitCode::SUCCESS
@@ -227,7 +266,7 @@ fn main() -> ExitCode {
             no_plots,
             quiet,
         } => {
-            let sw = match sweep::Sweep::load(&sweep) {
+            let sw = match sweep::Sweep::load(&resolve(&sweep)) {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
@@ -255,19 +294,26 @@ fn main() -> ExitCode {
             match sweep::run(&sw, &opts, &interrupted) {
                 Ok(diverged) => {
                     if !quiet {
-                        println!(
-                            "sweep {}: {} runs ({} diverged) in {}/",
+                        let total = sw.runs().len();
+                        let share = match opts.shard {
+                            Some((i, n)) => format!(
+                                "shard {i}/{n}: {} of {total} runs",
+                                sweep::shard_size(total, opts.shard)
+                            ),
+                            None => format!("{total} runs"),
+                        };
+                        emit(&format!(
+                            "sweep {}: {share} ({diverged} diverged) in {}/\n",
                             sw.name,
-                            sw.runs().len(),
-                            diverged,
                             opts.out.display()
-                        );
+                        ));
                     }
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
                     eprintln!("error: {}: {e:#}", sw.path.display());
-                    ExitCode::from(1)
+                    let bad_request = e.downcast_ref::<sweep::BadRequest>().is_some();
+                    ExitCode::from(if bad_request { 2 } else { 1 })
                 }
             }
         }
@@ -285,7 +331,7 @@ fn main() -> ExitCode {
                 .partition(|p| p.strip_prefix(&dir).is_ok_and(|r| r.starts_with("sweeps")));
             for (k, p) in scenarios.iter().chain(&sweeps).enumerate() {
                 if k == scenarios.len() {
-                    println!("\nsweeps (shoal sweep scenarios/<name>.toml):");
+                    emit("\nsweeps (shoal sweep scenarios/<name>.toml):\n");
                 }
                 let rel = p.strip_prefix(&dir).unwrap_or(p).with_extension("");
                 let desc = std::fs::read_to_string(p)
@@ -297,7 +343,7 @@ fn main() -> ExitCode {
                             .map(str::to_string)
                     })
                     .unwrap_or_default();
-                println!("{:<34} {}", rel.display(), desc);
+                emit(&format!("{:<34} {}\n", rel.display(), desc));
             }
             ExitCode::SUCCESS
         }

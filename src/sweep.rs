@@ -335,6 +335,27 @@ fn manifest(sweep: &Sweep, total: usize) -> serde_json::Value {
     })
 }
 
+/// A mistake in what the user asked for (exit code 2), as opposed to a
+/// failure while running.
+#[derive(Debug)]
+pub struct BadRequest(pub String);
+
+impl std::fmt::Display for BadRequest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadRequest {}
+
+/// How many runs of the sweep `shard` holds (all of them without a shard).
+pub fn shard_size(total: usize, shard: Option<(usize, usize)>) -> usize {
+    match shard {
+        None => total,
+        Some((i, n)) => (0..total).filter(|k| k % n == i).count(),
+    }
+}
+
 /// Runs a sweep (or one shard of it). Returns how many runs diverged.
 pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyhow::Result<usize> {
     let runs_dir = opts.out.join("runs");
@@ -345,10 +366,11 @@ pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyh
     if let Ok(old) = std::fs::read_to_string(&man_path) {
         let old: serde_json::Value = serde_json::from_str(&old)?;
         if old != man {
-            anyhow::bail!(
+            return Err(BadRequest(format!(
                 "{} holds a different sweep (sweep.json differs); use another --out",
                 opts.out.display()
-            );
+            ))
+            .into());
         }
     }
     write_atomic(&man_path, &(serde_json::to_string_pretty(&man)? + "\n"))?;

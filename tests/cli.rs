@@ -551,3 +551,124 @@ fn same_seed_same_output() {
     let cb = std::fs::read(b.join("timeseries.csv")).unwrap();
     assert!(ca == cb, "timeseries differ between identical runs");
 }
+
+/// Runs `shoal args` with its standard output closed before it writes.
+fn with_closed_stdout(args: &[&str]) -> Output {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the shoal binary runs");
+    drop(child.stdout.take());
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly_without_a_panic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("fig5");
+    for args in [
+        vec!["list"],
+        vec!["check", "paper/fig5", "--json"],
+        vec!["check", "paper/fig5"],
+        vec![
+            "run",
+            "paper/fig5",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ] {
+        let o = with_closed_stdout(&args);
+        let err = stderr(&o);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+    }
+    // The run's outputs were complete before the summary was printed.
+    assert!(out.join("summary.json").exists());
+}
+
+#[test]
+fn an_unknown_scenario_name_lists_the_bundled_ones_nearby() {
+    let o = shoal(&["run", "paper/fig9", "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("paper/fig9") && err.contains("paper/fig5") && err.contains("paper/fig7"),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_reports_only_the_gains_a_law_has_in_aligned_rows() {
+    let o = shoal(&["check", "paper/fig7"]);
+    let text = stdout(&o);
+    let law = text.lines().find(|l| l.starts_with("law ")).unwrap();
+    assert!(
+        law.contains("alpha = 0.1") && law.contains("radius = 800"),
+        "{law}"
+    );
+    assert!(!law.contains("gamma"), "law C has no gamma: {law}");
+    // Verdict columns line up whatever the verdict.
+    let o = shoal(&["check", "paper/fig4"]);
+    let text = stdout(&o);
+    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("  [")).collect();
+    assert!(rows.iter().any(|r| r.contains("[FAIL]")) && rows.iter().any(|r| r.contains("[ok  ]")));
+    let name_col = |r: &str| r.find(']').unwrap();
+    assert!(
+        rows.iter().all(|r| name_col(r) == name_col(rows[0])),
+        "{rows:?}"
+    );
+}
+
+#[test]
+fn graph_errors_number_followers_from_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("loop.toml");
+    let text = GOOD.replace(
+        "kind = \"ring\"",
+        "kind = \"edges\"\nedges = [[1, 2], [3, 3]]",
+    );
+    std::fs::write(&path, &text).unwrap();
+    let o = shoal(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("edge 2: self loop at follower 3"), "{err}");
+    assert!(err.contains("graph.edges.1"), "{err}");
+}
+
+#[test]
+fn sweeps_take_bundled_names_and_a_shard_reports_its_share() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sw");
+    let o = shoal(&[
+        "sweep",
+        "sweeps/beta-h-fig5",
+        "--shard",
+        "0/40",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("shard 0/40: 2 of 42 runs"),
+        "{}",
+        stdout(&o)
+    );
+    // The same directory for another sweep is bad input: exit 2.
+    let o = shoal(&[
+        "sweep",
+        "sweeps/loss-seeds-infante",
+        "--shard",
+        "0/400",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("different sweep"));
+}

@@ -23,6 +23,18 @@ use shoal_graph::algebra::{
 use shoal_graph::spectrum::SpectrumError;
 use shoal_graph::{format_components, Graph};
 
+/// A number in a report: six decimals, as `{:.6}` prints them, but in
+/// scientific notation once it is so large (≥ 10⁹ in size) that fixed
+/// decimals would print hundreds of digits (a diverging leader bound, a
+/// near-singular `M`).
+pub fn num(x: f64) -> String {
+    if x.is_finite() && x.abs() >= 1e9 {
+        format!("{x:.6e}")
+    } else {
+        format!("{x:.6}")
+    }
+}
+
 /// A law's theorem, checked before running (the one required method).
 pub trait Theorem {
     /// The law's conditions and derived figures for this input.
@@ -70,7 +82,7 @@ impl Condition {
         Self::new(
             name,
             beta > bound,
-            format!("beta = {beta}, {what} = {bound:.6}"),
+            format!("beta = {beta}, {what} = {}", num(bound)),
         )
     }
 }
@@ -208,7 +220,7 @@ impl Report {
         let spec = SpectralData::of(g)?;
         let cwl = g.components_without_leader();
         let detail = if cwl.is_empty() {
-            format!("lambda_min(M) = {:.6}", spec.extremes.lambda_min)
+            format!("lambda_min(M) = {}", num(spec.extremes.lambda_min))
         } else {
             format!(
                 "followers (1-based) in components that cannot reach the leader: {}",
@@ -303,4 +315,18 @@ pub struct CheckInput<'a> {
     pub initial: Option<InitialError<'a>>,
     /// Tolerance on `‖x‖` for the predicted convergence time (law B).
     pub tolerance: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn numbers_stay_readable_at_any_size() {
+        assert_eq!(num(1.523087456), "1.523087");
+        assert_eq!(num(123456789.0), "123456789.000000");
+        assert_eq!(num(1e300), "1.000000e300");
+        assert_eq!(num(-2.5e12), "-2.500000e12");
+        assert!(num(f64::MAX).len() < 20);
+    }
 }

@@ -35,14 +35,15 @@ impl Edge {
     }
 }
 
-/// Why a graph could not be built.
+/// Why a graph could not be built. Messages number followers and edges
+/// from 1, as the paper and scenario files do; the fields are 0-based.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GraphError {
     /// The graph has no followers.
     #[error("the graph has no followers")]
     Empty,
     /// An edge joins a follower to itself.
-    #[error("edge {index}: self loop at follower {i} (a_ii must be 0)")]
+    #[error("edge {}: self loop at follower {} (a_ii must be 0)", .index + 1, .i + 1)]
     SelfLoop {
         /// Position of the edge in the input list.
         index: usize,
@@ -50,7 +51,7 @@ pub enum GraphError {
         i: usize,
     },
     /// An edge names a follower that does not exist.
-    #[error("edge {index}: follower index {bad} out of range (n = {n})")]
+    #[error("edge {}: follower {} does not exist (followers 1..={n})", .index + 1, .bad + 1)]
     OutOfRange {
         /// Position of the edge in the input list.
         index: usize,
@@ -60,7 +61,7 @@ pub enum GraphError {
         n: usize,
     },
     /// An edge weight is zero, negative, NaN or infinite.
-    #[error("edge {index} ({i}, {j}): weight {w} must be finite and > 0")]
+    #[error("edge {} ({}, {}): weight {w} must be finite and > 0", .index + 1, .i + 1, .j + 1)]
     BadWeight {
         /// Position of the edge in the input list.
         index: usize,
@@ -72,7 +73,7 @@ pub enum GraphError {
         w: f64,
     },
     /// The same undirected edge appears twice.
-    #[error("edge {index} ({i}, {j}) duplicates edge {first}")]
+    #[error("edge {} ({}, {}) duplicates edge {}", .index + 1, .i + 1, .j + 1, .first + 1)]
     Duplicate {
         /// Position of the repeated edge.
         index: usize,

@@ -12,7 +12,7 @@
 use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
-use crate::theorems::{CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
+use crate::theorems::{num, CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
 use shoal_graph::algebra::zoh_radius_second_order;
 use shoal_graph::spectrum::SpectrumError;
 
@@ -55,8 +55,8 @@ impl Theorem for LawA {
             "leader acceleration zero",
             input.phi_a <= 1e-12,
             format!(
-                "phi_a = {:.6}; law A's theorem (eqs. 15-21) needs a constant leader velocity",
-                input.phi_a
+                "phi_a = {}; law A's theorem (eqs. 15-21) needs a constant leader velocity",
+                num(input.phi_a)
             ),
         ));
         let (_, rho) = spec.range_of(|l| zoh_radius_second_order(l, 0.0, input.h));

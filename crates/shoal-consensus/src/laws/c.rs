@@ -17,7 +17,7 @@
 use super::{relative_sums, Law, Neighbourhood, Order};
 use crate::inbox::{rel, Heard, Inbox};
 use crate::sign::SignFn;
-use crate::theorems::{CheckInput, Condition, Report, Theorem, Zoh};
+use crate::theorems::{num, CheckInput, Condition, Report, Theorem, Zoh};
 use shoal_graph::algebra::m_inv_row_sum_max;
 use shoal_graph::spectrum::SpectrumError;
 
@@ -108,7 +108,7 @@ impl Theorem for LawC {
             "beta > phi_v * max_i (M^-1 1)_i",
             beta,
             bound,
-            &format!("phi_v * max_i (M^-1 1)_i (phi_v = {:.6})", input.phi_v),
+            &format!("phi_v * max_i (M^-1 1)_i (phi_v = {})", num(input.phi_v)),
         ));
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
         r.m_inv_row_sum_max = minv;

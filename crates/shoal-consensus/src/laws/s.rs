@@ -19,7 +19,7 @@
 use super::{diff, relative_sums, Law, Neighbourhood, Order};
 use crate::inbox::{rel, Inbox};
 use crate::sign::SignFn;
-use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Report, Theorem, Zoh};
+use crate::theorems::{lyapunov_extremes, num, CheckInput, Condition, Report, Theorem, Zoh};
 use shoal_graph::algebra::{gamma_max, m_inv_row_sum_max, p_hat_lambda, q_hat_lambda};
 use shoal_graph::spectrum::SpectrumError;
 
@@ -94,7 +94,7 @@ impl Theorem for LawS {
             "beta > phi_a * max_i (M^-1 1)_i",
             beta,
             bound,
-            &format!("phi_a * max_i (M^-1 1)_i (phi_a = {:.6})", input.phi_a),
+            &format!("phi_a * max_i (M^-1 1)_i (phi_a = {})", num(input.phi_a)),
         ));
         let (p_min, p_max, q_min) = lyapunov_extremes(
             &spec,
@@ -120,9 +120,9 @@ impl Theorem for LawS {
         // "SPEC §9.3" is docs/theory.md §9, item 3 (report text is output:
         // kept as it was).
         r.notes.push(format!(
-            "the paper states beta > phi_a ({}: beta = {beta}, phi_a = {:.6}); that is not sufficient when the sign term is multiplied by M^ (SPEC §9.3)",
+            "the paper states beta > phi_a ({}: beta = {beta}, phi_a = {}); that is not sufficient when the sign term is multiplied by M^ (SPEC §9.3)",
             if beta > input.phi_a { "holds" } else { "fails" },
-            input.phi_a
+            num(input.phi_a)
         ));
         r.notes.push("conditions are evaluated on the initial radius graph; the run tracks lambda_min(M^(t)) along the way".into());
         Ok(r)
