@@ -102,6 +102,29 @@ pub fn locate(src: &str, path: &str) -> Option<(usize, usize)> {
     best.map(|o| line_col(src, o))
 }
 
+/// A serde message in the words of a scenario file: `f64` is a number,
+/// `usize`/`u64` a whole number, a sequence an array, a struct a table.
+fn plain(msg: &str) -> String {
+    let mut m = msg.to_string();
+    for (serde, file) in [
+        ("expected f64", "expected a number"),
+        ("expected usize", "expected a whole number (0 or more)"),
+        ("expected u64", "expected a whole number (0 or more)"),
+        ("expected u32", "expected a whole number (0 or more)"),
+        ("expected a sequence", "expected an array"),
+        ("expected an array of length", "expected an array of length"),
+        ("invalid type: floating point", "invalid type: the number"),
+        ("invalid type: sequence", "invalid type: an array"),
+        ("invalid type: map", "invalid type: a table"),
+    ] {
+        m = m.replace(serde, file);
+    }
+    if let Some(i) = m.find("expected struct ") {
+        m.replace_range(i.., "expected a table");
+    }
+    m
+}
+
 /// The dotted path of the innermost key whose value contains byte `offset`
 /// of a TOML document (`law.beta` for an offset inside `beta`'s value).
 pub fn field_at(src: &str, offset: usize) -> Option<String> {
@@ -153,7 +176,7 @@ impl Locator<'_> {
     /// names one, the field.
     pub fn toml_error(&self, e: &toml::de::Error) -> InputError {
         let at = e.span().map(|s| line_col(self.src, s.start));
-        let msg = e.message().trim().to_string();
+        let msg = plain(e.message().trim());
         // The field a message names (unknown or missing field), else the
         // one whose value the error points into.
         let named = msg
@@ -169,6 +192,22 @@ impl Locator<'_> {
             (Some(n), None) => Some(n.to_string()),
             (None, p) => p,
         };
+        // The parser says only "duplicate key": name it from its line.
+        if msg.starts_with("duplicate key") && field.is_none() {
+            let key = at
+                .and_then(|(line, _)| self.src.lines().nth(line - 1))
+                .and_then(|l| l.split('=').next())
+                .map(|k| k.trim().trim_matches(['[', ']']).trim().to_string())
+                .filter(|k| !k.is_empty());
+            if let Some(k) = key {
+                return InputError {
+                    file: self.file.to_path_buf(),
+                    at,
+                    field: Some(k.clone()),
+                    message: format!("`{k}` is given twice"),
+                };
+            }
+        }
         InputError {
             file: self.file.to_path_buf(),
             at,
@@ -191,6 +230,22 @@ mod tests {
         assert_eq!(locate(src, "followers.positions.1"), Some((6, 22)));
         assert_eq!(locate(src, "time.missing"), Some((2, 2)));
         assert_eq!(line_col("a\nbc", 3), (2, 2));
+    }
+
+    #[test]
+    fn serde_words_become_the_file_s_words() {
+        assert_eq!(
+            plain("invalid type: string \"x\", expected f64"),
+            "invalid type: string \"x\", expected a number"
+        );
+        assert_eq!(
+            plain("invalid type: floating point `2.5`, expected usize"),
+            "invalid type: the number `2.5`, expected a whole number (0 or more)"
+        );
+        assert_eq!(
+            plain("invalid type: integer `3`, expected struct LawSpec"),
+            "invalid type: integer `3`, expected a table"
+        );
     }
 
     #[test]

@@ -399,6 +399,7 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
 
 /// Runs a scenario and writes its outputs.
 pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
+    let started = Instant::now();
     let checked = check::check(sc)?;
     let conditions = check::to_json(sc, &checked);
     let staging = staging_dir(&opts.out);
@@ -433,7 +434,10 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
         plots::write_all(&staging, sc, &rec.plot, &checked, opts.animate)
             .map_err(|e| anyhow::anyhow!("drawing plots: {e}"))?;
     }
-    let json = summary_json(sc, &summary, &conditions);
+    let mut json = summary_json(sc, &summary, &conditions);
+    // The whole command's time (analysis, simulation, recording, outputs,
+    // plots; all but writing this file), beside the loop's `wall_time_s`.
+    json["run_wall_time_s"] = json!(started.elapsed().as_secs_f64());
     std::fs::write(
         staging.join("summary.json"),
         serde_json::to_string_pretty(&json)? + "\n",
@@ -495,8 +499,11 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
     }
     let _ = writeln!(
         t,
-        "speed      {} steps in {:.3} s loop time, {:.3e} agent-steps/s",
-        s.steps, s.wall_time_s, s.agent_steps_per_s
+        "speed      {} steps in {:.3} s loop time ({:.3} s the whole run), {:.3e} agent-steps/s",
+        s.steps,
+        s.wall_time_s,
+        j["run_wall_time_s"].as_f64().unwrap_or(f64::NAN),
+        s.agent_steps_per_s
     );
     let o = &s.overall;
     let band = sc.config.settle_band;

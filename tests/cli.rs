@@ -61,6 +61,7 @@ const SUMMARY_KEYS: &[&str] = &[
     "n_followers",
     "steps",
     "wall_time_s",
+    "run_wall_time_s",
     "agent_steps_per_s",
     "diverged",
     "metrics",
@@ -93,6 +94,12 @@ fn every_bundled_scenario_runs_and_writes_the_documented_outputs() {
         for k in SUMMARY_KEYS {
             assert!(s.get(k).is_some(), "{sc}: summary.json lacks `{k}`");
         }
+        // The whole command takes at least as long as its loop.
+        let (run, lp) = (&s["run_wall_time_s"], &s["wall_time_s"]);
+        assert!(
+            run.as_f64().unwrap() >= lp.as_f64().unwrap(),
+            "{sc}: {run} < {lp}"
+        );
         for k in [
             "rms_error",
             "max_error",
@@ -378,8 +385,26 @@ fn mistakes() -> Vec<(&'static str, String, &'static str, &'static str)> {
         (
             "wrong type",
             GOOD.replace("beta = 1.0", "beta = \"big\""),
-            "",
+            "law.beta",
             "beta = \"big\"",
+        ),
+        (
+            "duplicate key",
+            GOOD.replace("dt = 0.01", "dt = 0.01\ndt = 0.02"),
+            "dt",
+            "dt = 0.02",
+        ),
+        (
+            "fraction where a count is due",
+            GOOD.replace("[followers]", "[followers]\nn = 2.5"),
+            "followers.n",
+            "n = 2.5",
+        ),
+        (
+            "key of another law",
+            GOOD.replace("gamma = 0.1", "gamma = 0.1\nradius = 5.0"),
+            "law.radius",
+            "radius = 5.0",
         ),
         (
             "dt does not divide h",
