@@ -840,8 +840,8 @@ fn formation(
     };
     let n = raw.len();
     let frame = match fs.frame.as_str() {
-        "earth" => shoal_consensus::Frame::Earth,
-        "leader" => shoal_consensus::Frame::Leader,
+        "earth" => shoal_consensus::OffsetFrame::Earth,
+        "leader" => shoal_consensus::OffsetFrame::Leader,
         other => {
             return Err(l.err(
                 "formation.frame",

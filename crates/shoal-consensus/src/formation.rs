@@ -63,7 +63,7 @@ pub struct Offset {
 
 /// The frame formation offsets are given in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Frame {
+pub enum OffsetFrame {
     /// Earth frame: constant offsets.
     Earth,
     /// The leader's frame (x ahead, y to port): offsets rotate with ψ_0.
@@ -72,17 +72,17 @@ pub enum Frame {
 
 impl Formation {
     /// Offsets given in `frame`.
-    pub fn new(frame: Frame, offsets: Vec<[f64; 2]>) -> Self {
+    pub fn new(frame: OffsetFrame, offsets: Vec<[f64; 2]>) -> Self {
         match frame {
-            Frame::Earth => Formation::Earth(offsets),
-            Frame::Leader => Formation::LeaderFrame(offsets),
+            OffsetFrame::Earth => Formation::Earth(offsets),
+            OffsetFrame::Leader => Formation::LeaderFrame(offsets),
         }
     }
 
     /// The formation the followers start in: each follower's initial
     /// position relative to the leader's (`leader` at `t = 0`), expressed
     /// in `frame` (rotated by `−ψ_0` for the leader frame).
-    pub fn from_initial(frame: Frame, positions: &[[f64; 2]], leader: &LeaderState) -> Self {
+    pub fn from_initial(frame: OffsetFrame, positions: &[[f64; 2]], leader: &LeaderState) -> Self {
         let l0 = leader.pos;
         let (sn, cs) = leader.heading().sin_cos();
         let offsets = positions
@@ -90,8 +90,8 @@ impl Formation {
             .map(|p| {
                 let d = [p[0] - l0[0], p[1] - l0[1]];
                 match frame {
-                    Frame::Leader => [cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]],
-                    Frame::Earth => d,
+                    OffsetFrame::Leader => [cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]],
+                    OffsetFrame::Earth => d,
                 }
             })
             .collect();

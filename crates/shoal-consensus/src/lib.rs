@@ -28,7 +28,7 @@ pub mod trajectory;
 #[cfg(test)]
 pub(crate) mod test_support;
 
-pub use formation::{planar_error, tracking_error, Formation, FormationAt, Frame, Offset};
+pub use formation::{planar_error, tracking_error, Formation, FormationAt, Offset, OffsetFrame};
 pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox};
 pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawS, Neighbourhood, Order};
 pub use sign::{sgn, SignFn};

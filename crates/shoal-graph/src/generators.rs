@@ -1,6 +1,7 @@
 //! Graph generators: the paper's cyclic pursuit ring, paths, stars, complete
 //! graphs, k-nearest and radius (disk) graphs over planar positions, and
-//! seeded random connected graphs.
+//! seeded random connected graphs; and the follower layouts those
+//! geometric graphs are drawn over (a grid, seeded uniform positions).
 //!
 //! Every generator takes the leader links `a_i0` (one per follower) and a
 //! uniform edge weight, and returns a validated [`Graph`]. Indices are
@@ -251,6 +252,27 @@ pub fn random_connected(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn layouts_are_where_they_say_and_seeded() {
+        let g = grid_layout(5, 2.0, [10.0, -1.0]);
+        assert_eq!(
+            g,
+            vec![
+                [10.0, -1.0],
+                [12.0, -1.0],
+                [14.0, -1.0],
+                [10.0, 1.0],
+                [12.0, 1.0]
+            ]
+        );
+        let a = random_layout(50, 30.0, 20.0, [5.0, 5.0], 7);
+        assert_eq!(a, random_layout(50, 30.0, 20.0, [5.0, 5.0], 7));
+        assert_ne!(a, random_layout(50, 30.0, 20.0, [5.0, 5.0], 8));
+        assert!(a
+            .iter()
+            .all(|p| (5.0..35.0).contains(&p[0]) && (5.0..25.0).contains(&p[1])));
+    }
 
     #[test]
     fn shapes() {
