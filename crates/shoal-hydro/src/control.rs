@@ -51,8 +51,8 @@ impl ActuatorLimits {
     }
 
     /// Clips `τ` component-wise; returns the clipped forces and whether any
-    /// component was clipped. A non-finite component becomes 0 and counts
-    /// as saturated (never propagates NaN into the plant).
+    /// component was clipped. A non-finite component (NaN or ±∞) becomes 0
+    /// and counts as saturated: nothing non-finite reaches the plant.
     #[inline]
     pub fn saturate(&self, tau: [f64; 3]) -> ([f64; 3], bool) {
         match self.saturate_lanes(tau) {
@@ -81,7 +81,7 @@ impl ActuatorLimits {
         let out = std::array::from_fn(|k| {
             let t = tau[k];
             let m = self.tau_max[k].min(f64::MAX);
-            if t.is_nan() {
+            if !t.is_finite() {
                 0.0
             } else if t > m {
                 m
@@ -244,6 +244,13 @@ mod tests {
         let lim = ActuatorLimits::new([1.0, 2.0, 3.0]).unwrap();
         let (t, s) = lim.saturate([f64::NAN, 5.0, -1.0]);
         assert_eq!(t, [0.0, 2.0, -1.0]);
+        assert!(s);
+        // Infinities too, limited or not.
+        let (t, s) = lim.saturate([f64::INFINITY, f64::NEG_INFINITY, 0.5]);
+        assert_eq!(t, [0.0, 0.0, 0.5]);
+        assert!(s);
+        let (t, s) = ActuatorLimits::unlimited().saturate([f64::NEG_INFINITY, 1e6, 0.0]);
+        assert_eq!(t, [0.0, 1e6, 0.0]);
         assert!(s);
         assert!(ActuatorLimits::new([1.0, 0.0, 1.0]).is_err());
     }

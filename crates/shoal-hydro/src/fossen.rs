@@ -450,7 +450,8 @@ impl FossenParams {
         (m_eta, c_eta, d_eta)
     }
 
-    /// Checks that every parameter is finite.
+    /// Checks that every coefficient is finite and every damping derivative
+    /// (`x_u` … `n_rr`) dissipative (`≤ 0`).
     pub fn validate(&self) -> Result<(), HydroError> {
         let named = [
             ("m", self.m),
@@ -470,6 +471,14 @@ impl FossenParams {
         for (name, value) in named {
             if !value.is_finite() {
                 return Err(HydroError::NotFinite { name, value });
+            }
+        }
+        for (name, value) in &named[7..] {
+            if *value > 0.0 {
+                return Err(HydroError::NotDissipative {
+                    name,
+                    value: *value,
+                });
             }
         }
         Ok(())
@@ -507,6 +516,22 @@ mod tests {
             y_vv: -30.0,
             n_rr: -8.0,
         }
+    }
+
+    #[test]
+    fn energy_creating_damping_is_refused() {
+        assert!(sample().validate().is_ok());
+        let bad = FossenParams {
+            y_vv: 30.0,
+            ..sample()
+        };
+        let e = bad.validate().unwrap_err();
+        assert!(e.to_string().contains("y_vv"), "{e}");
+        let bad = FossenParams {
+            x_u: 1e-3,
+            ..sample()
+        };
+        assert!(bad.validate().is_err());
     }
 
     fn vel() -> impl Strategy<Value = Vector3<f64>> {

@@ -79,6 +79,17 @@ pub enum HydroError {
     /// The mass matrix is not symmetric positive definite.
     #[error("mass matrix M = M_RB + M_A is not positive definite ({0})")]
     MassNotPositive(String),
+    /// A damping derivative is positive: in SNAME notation `D = −diag(…)`,
+    /// so a positive derivative feeds energy into the vehicle.
+    #[error(
+        "damping `{name}` = {value} must be <= 0 (SNAME sign; a positive value feeds energy in)"
+    )]
+    NotDissipative {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// A limit or gain is not positive.
     #[error("`{name}` = {value} must be > 0")]
     NotPositive {
