@@ -101,11 +101,11 @@ fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<scenario::Scena
     if !path.exists() {
         return Err(InputError::in_file(&path, unknown_scenario_hint(name)));
     }
-    let mut sc = scenario::Scenario::load(&path, set)?;
-    if let Some(s) = seed {
-        sc.config.seed = s;
-    }
-    Ok(sc)
+    // `--seed` is the file's `seed`: it drives every random draw,
+    // random layouts and graphs included.
+    let mut set = set.to_vec();
+    set.extend(seed.map(|s| format!("seed={s}")));
+    scenario::Scenario::load(&path, &set)
 }
 
 /// Writes to standard output. A closed pipe (`shoal list | head -1`) ends

@@ -269,8 +269,9 @@ impl Sweep {
         for ((key, _), v) in self.axes.iter().zip(values) {
             set.push(format!("{key}={v}"));
         }
+        // The run's seed is the file's `seed` (random layouts included).
+        set.push(format!("seed={seed}"));
         let mut sc = Scenario::load(&self.base, &set)?;
-        sc.config.seed = seed;
         // Runs execute side by side; each one stays on one thread.
         sc.config.parallel = false;
         Ok(sc)

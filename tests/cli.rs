@@ -697,3 +697,33 @@ fn sweeps_take_bundled_names_and_a_shard_reports_its_share() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("different sweep"));
 }
+
+#[test]
+fn the_seed_reaches_random_layouts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("random.toml");
+    let text = GOOD.replace(
+        "positions = [[0.0, 1.0], [1.0, 0.0], [2.0, 2.0]]",
+        "layout = \"random\"\nn = 3\nwidth = 50.0\nheight = 50.0",
+    );
+    std::fs::write(&path, &text).unwrap();
+    let first_rows = |seed: &str, name: &str| {
+        let out = tmp.path().join(name);
+        let o = shoal(&[
+            "run",
+            path.to_str().unwrap(),
+            "--seed",
+            seed,
+            "--no-plots",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+        csv.lines().take(5).collect::<Vec<_>>().join("\n")
+    };
+    let a = first_rows("1", "a");
+    assert_eq!(a, first_rows("1", "b"), "same seed, same start");
+    assert_ne!(a, first_rows("2", "c"), "--seed must move a random layout");
+}

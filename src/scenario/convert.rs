@@ -172,7 +172,13 @@ pub(super) fn build(
     let leader = leader(l, &leader_spec)?;
     let traj = leader.boxed();
     let l0_state = traj.state(0.0);
-    let initial = followers(l, &followers_spec, p, l0_state.heading())?;
+    let initial = followers(
+        l,
+        &followers_spec,
+        p,
+        l0_state.heading(),
+        f.seed.unwrap_or(0),
+    )?;
     let n = initial.len();
     let raw: Vec<[f64; 2]> = initial.iter().map(|(p, _)| [p[0], p[1]]).collect();
     let l0 = l0_state.pos;
@@ -223,7 +229,7 @@ pub(super) fn build(
             let g = graph_spec.as_ref().ok_or_else(|| {
                 l.err("graph", format!("law {} needs a [graph] table", law.name()))
             })?;
-            let g = graph(l, g, &raw, l0)?;
+            let g = graph(l, g, &raw, l0, f.seed.unwrap_or(0))?;
             (TopologySpec::Fixed(g.clone()), g)
         }
     };
@@ -597,11 +603,14 @@ fn leader(l: &Locator<'_>, s: &LeaderSpec) -> Result<Leader, InputError> {
     })
 }
 
+/// The followers' initial states; a random layout without its own seed
+/// uses the scenario's `seed`.
 fn followers(
     l: &Locator<'_>,
     s: &FollowersSpec,
     p: usize,
     psi0: f64,
+    seed: u64,
 ) -> Result<Vec<([f64; 3], [f64; 3])>, InputError> {
     let at_least_one = |n: usize| {
         if n == 0 {
@@ -634,7 +643,7 @@ fn followers(
             let origin = finite2(l, "followers.origin", f.origin.unwrap_or([0.0, 0.0]))?;
             let w = pos(l, "followers.width", Some(f.width), 0.0)?;
             let hgt = pos(l, "followers.height", Some(f.height), 0.0)?;
-            let pts = generators::random_layout(n, w, hgt, origin, f.seed.unwrap_or(0));
+            let pts = generators::random_layout(n, w, hgt, origin, f.seed.unwrap_or(seed));
             (pts.iter().map(|q| q.to_vec()).collect(), &f.velocities)
         }
     };
@@ -750,11 +759,14 @@ fn leader_links(
     }
 }
 
+/// The fixed graph; a random graph without its own seed uses the
+/// scenario's `seed`.
 fn graph(
     l: &Locator<'_>,
     g: &GraphSpec,
     raw: &[[f64; 2]],
     leader_pos: [f64; 2],
+    seed: u64,
 ) -> Result<Graph, InputError> {
     let n = raw.len();
     let w = pos(l, "graph.weight", g.links().weight, 1.0)?;
@@ -788,7 +800,7 @@ fn graph(
                 n,
                 s.extra.unwrap_or(0),
                 (lo, hi),
-                s.seed.unwrap_or(0),
+                s.seed.unwrap_or(seed),
                 leader,
             )
             .map_err(gen)
