@@ -140,7 +140,7 @@ pub(super) enum LawSpec {
 
 // ---- [vehicle], tag `model` ---------------------------------------------
 
-/// The fields of the point-mass models.
+/// The single integrator takes no field (first-order laws only).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct SingleIntegratorSpec {}
