@@ -103,6 +103,10 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
             "verdict": format!("{:?}", r.zoh.verdict).to_lowercase(),
         },
         "notes": r.notes,
+        "outputs": {
+            "timeseries_rows": sc.output_estimate().rows,
+            "timeseries_bytes": sc.output_estimate().bytes,
+        },
     })
 }
 
@@ -185,6 +189,21 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     for note in &r.notes {
         let _ = writeln!(s, "note      {note}");
     }
+    let out = sc.output_estimate();
+    let beyond = if out.bytes > crate::limits::DEFAULT_MAX_OUTPUT_BYTES as f64 {
+        format!(
+            " (beyond run's default limit of {}: see --max-output-gb)",
+            crate::limits::bytes(crate::limits::DEFAULT_MAX_OUTPUT_BYTES as f64)
+        )
+    } else {
+        String::new()
+    };
+    let _ = writeln!(
+        s,
+        "outputs   timeseries.csv about {} rows, {}{beyond}",
+        crate::limits::count(out.rows),
+        crate::limits::bytes(out.bytes)
+    );
     let _ = writeln!(
         s,
         "verdict   {}",

@@ -11,6 +11,7 @@
 pub mod check;
 pub mod input;
 pub mod laws;
+pub mod limits;
 mod overrides;
 mod plots;
 pub mod run;

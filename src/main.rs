@@ -48,6 +48,10 @@ enum Command {
         /// No progress bar and no text summary.
         #[arg(long)]
         quiet: bool,
+        /// Refuse a timeseries.csv larger than this many GB (estimated
+        /// before running; `shoal check` prints the estimate).
+        #[arg(long, value_name = "GB", default_value_t = shoal::limits::DEFAULT_MAX_OUTPUT_BYTES as f64 / 1e9)]
+        max_output_gb: f64,
     },
     /// Check a scenario's graph and gains against the theorems (docs/theory.md §6).
     Check {
@@ -196,11 +200,19 @@ fn main() -> ExitCode {
             no_plots,
             animate,
             quiet,
+            max_output_gb,
         } => {
             let sc = match load(&scenario, &set, seed) {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
+            if !(max_output_gb >= 0.0) {
+                eprintln!("error: --max-output-gb: must be a number of GB >= 0");
+                return ExitCode::from(2);
+            }
+            if let Err(e) = sc.check_output_size(max_output_gb * 1e9) {
+                return bad_input(&e);
+            }
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
             let opts = run::RunOptions {
                 out,

@@ -507,12 +507,11 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
     );
     let o = &s.overall;
     let band = sc.config.settle_band;
-    // `settling_time` is the last time some error was above the band: the
-    // end of the run when a follower is still outside it.
-    let settled = if o.final_error > band {
-        format!("not settled (band {band} m)")
-    } else {
-        format!("settled (band {band} m) by {:.2} s", o.settling_time)
+    // `settling_time` is absent when a follower ends outside the band or
+    // the run diverged.
+    let settled = match o.settling_time {
+        Some(ts) => format!("settled (band {band} m) by {ts:.2} s"),
+        None => format!("not settled (band {band} m)"),
     };
     let _ = writeln!(
         t,

@@ -285,7 +285,7 @@ fn metric(name: &str, s: &shoal_sim::Summary) -> Option<f64> {
         "rms_error" => Some(o.rms_error),
         "max_error" => Some(o.max_error),
         "final_error" => Some(o.final_error),
-        "settling_time" => Some(o.settling_time),
+        "settling_time" => o.settling_time,
         "effort" => Some(o.effort),
         "chattering" => Some(o.chattering),
         "saturation_time" => Some(o.saturation_time),

@@ -465,6 +465,15 @@ fn mistakes() -> Vec<(&'static str, String, &'static str, &'static str)> {
             "loss = 1.0",
         ),
         (
+            "a fleet larger than memory",
+            GOOD.replace(
+                "positions = [[0.0, 1.0], [1.0, 0.0], [2.0, 2.0]]",
+                "layout = \"grid\"\nn = 1000000000000\nspacing = 1.0",
+            ),
+            "followers.n",
+            "n = 1000000000000",
+        ),
+        (
             "second-order law on a single integrator",
             GOOD.to_string() + "\n[vehicle]\nmodel = \"single_integrator\"\n",
             "vehicle.model",
@@ -726,4 +735,78 @@ fn the_seed_reaches_random_layouts() {
     let a = first_rows("1", "a");
     assert_eq!(a, first_rows("1", "b"), "same seed, same start");
     assert_ne!(a, first_rows("2", "c"), "--seed must move a random layout");
+}
+
+#[test]
+fn a_formation_from_the_initial_shape_needs_no_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("shape.toml");
+    std::fs::write(&path, format!("{GOOD}\n[formation]\nfrom_initial = true\n")).unwrap();
+    let out = tmp.path().join("out");
+    let o = shoal(&[
+        "run",
+        path.to_str().unwrap(),
+        "--no-plots",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The followers keep their initial offsets: no error at t = 0.
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(s["metrics"]["max_error"].as_f64().unwrap() < 0.5, "{s}");
+}
+
+#[test]
+fn a_run_whose_outputs_exceed_the_limit_is_refused_before_it_starts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("long.toml");
+    let text = GOOD.replace("duration = 10.0", "duration = 1e9");
+    std::fs::write(&path, &text).unwrap();
+    let out = tmp.path().join("out");
+    let o = shoal(&[
+        "run",
+        path.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("time.record_interval") && err.contains("TB"),
+        "{err}"
+    );
+    assert!(!out.exists() && !tmp.path().join("out.incomplete").exists());
+    // `check` says how large the outputs will be.
+    let o = shoal(&["check", path.to_str().unwrap()]);
+    assert!(
+        stdout(&o).contains("timeseries.csv about 4.00e10 rows"),
+        "{}",
+        stdout(&o)
+    );
+    // The user may raise the limit: a small run under a tiny limit is
+    // refused, under the default it runs.
+    std::fs::write(&path, GOOD).unwrap();
+    let o = shoal(&[
+        "run",
+        path.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+        "--max-output-gb",
+        "0.00001",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = shoal(&[
+        "run",
+        path.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }

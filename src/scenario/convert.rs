@@ -614,10 +614,11 @@ fn followers(
 ) -> Result<Vec<([f64; 3], [f64; 3])>, InputError> {
     let at_least_one = |n: usize| {
         if n == 0 {
-            Err(l.err("followers.n", "must be at least 1"))
-        } else {
-            Ok(n)
+            return Err(l.err("followers.n", "must be at least 1"));
         }
+        crate::limits::fleet_fits(n, crate::limits::memory_total())
+            .map_err(|why| l.err("followers.n", why))?;
+        Ok(n)
     };
     let (points, velocities): (Vec<Vec<f64>>, _) = match s {
         FollowersSpec::Positions(f) => {
@@ -851,7 +852,7 @@ fn formation(
         return Ok(Formation::None);
     };
     let n = raw.len();
-    let frame = match fs.frame.as_str() {
+    let frame = match fs.frame.as_deref().unwrap_or("earth") {
         "earth" => shoal_consensus::OffsetFrame::Earth,
         "leader" => shoal_consensus::OffsetFrame::Leader,
         other => {

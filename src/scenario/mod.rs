@@ -196,4 +196,37 @@ impl Scenario {
     pub fn n(&self) -> usize {
         self.initial.len()
     }
+
+    /// How large `timeseries.csv` will be ([`crate::limits`]).
+    pub fn output_estimate(&self) -> crate::limits::OutputEstimate {
+        crate::limits::timeseries(
+            self.n(),
+            self.vehicle.p(),
+            self.config.duration,
+            self.config.record_interval,
+        )
+    }
+
+    /// Refuses a run whose `timeseries.csv` would exceed `max_bytes`,
+    /// naming `time.record_interval` in the file.
+    pub fn check_output_size(&self, max_bytes: f64) -> Result<(), InputError> {
+        let e = self.output_estimate();
+        if e.bytes <= max_bytes {
+            return Ok(());
+        }
+        let src = std::fs::read_to_string(&self.path).unwrap_or_default();
+        let l = Locator {
+            file: &self.path,
+            src: &src,
+        };
+        Err(l.err(
+            "time.record_interval",
+            format!(
+                "timeseries.csv would hold about {} rows ({}), beyond the output limit of {}: record less often (a larger time.record_interval), shorten time.duration, or raise the limit with --max-output-gb",
+                crate::limits::count(e.rows),
+                crate::limits::bytes(e.bytes),
+                crate::limits::bytes(max_bytes)
+            ),
+        ))
+    }
 }

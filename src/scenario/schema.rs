@@ -62,7 +62,8 @@ pub(super) struct TimeSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct FormationSpec {
-    pub frame: String,
+    /// `earth` (the default) or `leader`.
+    pub frame: Option<String>,
     pub offsets: Option<Vec<[f64; 2]>>,
     pub from_initial: Option<bool>,
 }

@@ -2,8 +2,11 @@
 //!
 //! Per follower, with `e_i(t) = ‖(η_i − η_0 − d_i)_{x,y}‖` the planar
 //! tracking error, integrated at every plant step `dt`:
-//! * `rms_error = √(∫e²dt / T)`, `max_error`, `final_error` (at the last step);
+//! * `rms_error = √(∫e²dt / T)`, `max_error` (over every step and the
+//!   initial error at t = 0), `final_error` (at the last step);
 //! * `settling_time`: the last time `e_i` was above the band ε (0 if never);
+//!   `None` when the follower ends outside the band or the run diverged —
+//!   a run that has not settled has no settling time;
 //! * `effort = ∫‖u‖dt` (point masses) or `∫‖τ‖dt` (vessels, N·s);
 //! * `chattering`: total variation of the command per second,
 //!   `Σ_k ‖u_k − u_{k−1}‖₁ / T` over control samples;
@@ -39,8 +42,9 @@ pub struct ErrorStats {
     pub max_error: f64,
     /// Planar tracking error at the end (m).
     pub final_error: f64,
-    /// Last time the error was above the settling band (s); 0 if never.
-    pub settling_time: f64,
+    /// Last time the error was above the settling band (s); 0 if never;
+    /// `None` if the error ends above the band or the run diverged.
+    pub settling_time: Option<f64>,
     /// `∫‖u‖dt` or `∫‖τ‖dt`.
     pub effort: f64,
     /// Total variation of the command per second.
@@ -50,13 +54,14 @@ pub struct ErrorStats {
 }
 
 impl AgentAcc {
-    pub(crate) fn stats(&self, duration: f64) -> ErrorStats {
+    pub(crate) fn stats(&self, duration: f64, band: f64, diverged: bool) -> ErrorStats {
         let t = duration.max(f64::MIN_POSITIVE);
+        let settled = !diverged && self.last <= band;
         ErrorStats {
             rms_error: (self.sum_sq / t).sqrt(),
             max_error: self.max,
             final_error: self.last,
-            settling_time: self.last_outside,
+            settling_time: settled.then_some(self.last_outside),
             effort: self.effort,
             chattering: self.chatter / t,
             saturation_time: self.sat_time,
@@ -65,20 +70,25 @@ impl AgentAcc {
 }
 
 /// Combines per-follower statistics into the overall ones.
-pub(crate) fn overall(accs: &[AgentAcc], duration: f64) -> ErrorStats {
+pub(crate) fn overall(accs: &[AgentAcc], duration: f64, band: f64, diverged: bool) -> ErrorStats {
     let n = accs.len().max(1) as f64;
     let t = duration.max(f64::MIN_POSITIVE);
     let mut o = ErrorStats::default();
     let mut sum_sq = 0.0;
+    let mut settling = Some(0.0_f64);
     for a in accs {
         sum_sq += a.sum_sq;
         o.max_error = o.max_error.max(a.max);
         o.final_error = o.final_error.max(a.last);
-        o.settling_time = o.settling_time.max(a.last_outside);
+        settling = match (settling, a.stats(duration, band, diverged).settling_time) {
+            (Some(s), Some(a)) => Some(s.max(a)),
+            _ => None,
+        };
         o.effort += a.effort;
         o.chattering += a.chatter / t;
         o.saturation_time = o.saturation_time.max(a.sat_time);
     }
+    o.settling_time = settling;
     o.rms_error = (sum_sq / (n * t)).sqrt();
     o.chattering /= n;
     o

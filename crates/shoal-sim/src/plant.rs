@@ -5,11 +5,16 @@
 //! | plant | first-order command `u` (velocity) | second-order command `a` (acceleration) |
 //! |---|---|---|
 //! | [`PointMass1`] (single integrator, p = 2) | applied directly: `η̇ = u + V_c` | refused ([`SimError::Incompatible`]) |
-//! | [`PointMass2`] (double integrator, p = 2) | velocity loop `a = k_v(u − η̇)` | applied directly: `η̈ = a` (RK4 with a held input is exact here; its closed form is used) |
+//! | [`PointMass2`] (double integrator, p = 2) | velocity loop `a = k_v(u − η̇)`, a continuous loop integrated with the plant (its exact solution) | applied directly: `η̈ = a` (RK4 with a held input is exact here; its closed form is used) |
 //! | [`Marine`] (3-DOF vessel, p = 3) | velocity loop, then computed torque | computed torque `τ = M̂ν̇_d − f̂(ν)`, saturated |
 //!
-//! The inner loops (velocity loop, computed torque) run at `dt` from the
-//! vehicle's own state, holding the consensus command between samples.
+//! The consensus command is held between samples (period `h`). A point
+//! mass's velocity loop is continuous: the acceleration follows the
+//! velocity inside each step. A vessel's inner loops (velocity loop and
+//! computed torque) are its digital autopilot, running at rate `1/dt` from
+//! the vehicle's own state with `τ` held over each step — what a thruster
+//! controller does, and first order in `dt` by design: `dt` is the
+//! autopilot's period, not only an integration step.
 //! Vessels carry their heading's sine and cosine in [`VesselState`], so a
 //! step needs no libm call in the common case (see [`Trig`]), and
 //! [`Plant::step_quad`] steps four of them side by side in SIMD lanes.
@@ -313,11 +318,10 @@ impl Plant<2> for PointMass2 {
         dt: f64,
         current: [f64; 2],
     ) -> ([f64; 4], Actuation) {
-        let a = if first {
-            velocity_loop(self.k_v, *cmd, [s[2], s[3]])
-        } else {
-            *cmd
-        };
+        if first {
+            return self.velocity_loop_step(s, cmd, dt);
+        }
+        let a = *cmd;
         // RK4 with the input held over the step is exact for η̈ = a; this is
         // its closed form (equal to rounding, and the hot path of swarms).
         let _ = current;
@@ -332,6 +336,40 @@ impl Plant<2> for PointMass2 {
             next,
             Actuation {
                 effort: norm(&a),
+                ..Actuation::default()
+            },
+        )
+    }
+}
+
+impl PointMass2 {
+    /// One step of the velocity loop `η̈ = k_v(u − η̇)` coupled with the
+    /// plant, `u` held: the exact solution
+    /// `η̇(dt) = u + (η̇₀ − u)e^{−k_v dt}`,
+    /// `η(dt) = η₀ + u dt + (η̇₀ − u)(1 − e^{−k_v dt})/k_v`
+    /// (the acceleration follows the velocity inside the step; it is not
+    /// held). The effort is `∫‖a‖dt / dt` over the step, which is
+    /// `‖k_v(u − η̇₀)‖ (1 − e^{−k_v dt})/(k_v dt)` since `a` keeps its
+    /// direction.
+    #[inline]
+    fn velocity_loop_step(&self, s: &[f64; 4], u: &[f64; 2], dt: f64) -> ([f64; 4], Actuation) {
+        let k = self.k_v;
+        let a0 = velocity_loop(k, *u, [s[2], s[3]]);
+        // (1 − e^{−k dt})/k, → dt as k → 0 (no loop: the velocity is kept).
+        let decayed = -(-k * dt).exp_m1();
+        let gain = if k > 0.0 { decayed / k } else { dt };
+        let keep = 1.0 - decayed;
+        let dv = [s[2] - u[0], s[3] - u[1]];
+        let next = [
+            s[0] + u[0] * dt + dv[0] * gain,
+            s[1] + u[1] * dt + dv[1] * gain,
+            u[0] + dv[0] * keep,
+            u[1] + dv[1] * keep,
+        ];
+        (
+            next,
+            Actuation {
+                effort: norm(&a0) * gain / dt,
                 ..Actuation::default()
             },
         )
@@ -509,6 +547,40 @@ mod tests {
             assert!((s[k] - want).abs() < 1e-12, "{} vs {want}", s[k]);
             assert!((s[2 + k] - (v0[k] + a[k] * t)).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_velocity_loop_is_integrated_with_the_plant_not_held() {
+        // η̈ = k_v(u − η̇), u held for 1 s, stepped at dt = 0.05 against a
+        // fine RK4 of the coupled system (dt = 1e-4). Holding the loop's
+        // acceleration over each dt (the old step) is first order in dt and
+        // misses by ~1e-2 m here; the closed form agrees to rounding.
+        let p = PointMass2 { k_v: 2.0 };
+        let (x0, v0, u) = ([1.0, -2.0], [0.5, 0.25], [1.3, -0.7]);
+        let coupled = |x: &[f64; 4]| [x[2], x[3], p.k_v * (u[0] - x[2]), p.k_v * (u[1] - x[3])];
+        let mut fine = [x0[0], x0[1], v0[0], v0[1]];
+        let h = 1e-4;
+        for _ in 0..10_000 {
+            let k1 = coupled(&fine);
+            let k2 = coupled(&fine.axpy(0.5 * h, &k1));
+            let k3 = coupled(&fine.axpy(0.5 * h, &k2));
+            let k4 = coupled(&fine.axpy(h, &k3));
+            fine = fine.axpy(h / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+        }
+        let mut s = p.state_at(x0, v0);
+        let mut held = s;
+        for _ in 0..20 {
+            s = p.step(&s, &u, true, 0.05, [0.0, 0.0]).0;
+            let a = velocity_loop(p.k_v, u, [held[2], held[3]]);
+            held = p.step(&held, &a, false, 0.05, [0.0, 0.0]).0;
+        }
+        for k in 0..4 {
+            assert!((s[k] - fine[k]).abs() < 1e-10, "{s:?} vs {fine:?}");
+        }
+        assert!(
+            (held[0] - fine[0]).abs() > 1e-3,
+            "the held loop is not exact"
+        );
     }
 
     #[test]

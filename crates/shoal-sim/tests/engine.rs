@@ -490,6 +490,50 @@ fn divergence_stops_the_run_without_non_finite_output() {
     }
     assert!(rec.all_finite, "a recorded frame held a non-finite value");
     assert!(s.overall.rms_error.is_finite() || s.overall.rms_error.is_infinite());
+    // A diverged run has no settling time (not the divergence time).
+    assert_eq!(s.overall.settling_time, None);
+    assert!(s.per_agent.iter().all(|a| a.settling_time.is_none()));
+}
+
+#[test]
+fn max_error_includes_the_initial_error_and_settling_needs_the_band_at_the_end() {
+    // Followers start 300 m from their places and the law pulls them in:
+    // the largest error is the one at t = 0.
+    let e = Engine::new(
+        ring_law_b(),
+        PointMass2::default(),
+        Box::new(ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [0.0, 0.0],
+        }),
+        Formation::None,
+        TopologySpec::Fixed(ring()),
+        SimConfig {
+            duration: 60.0,
+            dt: 0.01,
+            h: 0.05,
+            ..SimConfig::default()
+        },
+    )
+    .unwrap();
+    let init: Vec<([f64; 2], [f64; 2])> = (0..5)
+        .map(|k| ([300.0, 10.0 * k as f64], [0.0, 0.0]))
+        .collect();
+    let mut w = e.world(&init).unwrap();
+    let s = e.run(&mut w, &mut ());
+    let e0 = (300.0f64.powi(2) + 40.0f64.powi(2)).sqrt();
+    assert_eq!(s.per_agent[4].max_error, e0);
+    assert_eq!(s.overall.max_error, e0);
+    assert!(s.overall.final_error < 1.0, "{}", s.overall.final_error);
+    let ts = s.overall.settling_time.expect("settled");
+    assert!(ts > 0.0 && ts < 60.0, "{ts}");
+    // Cut short, the same run ends outside the band: not settled.
+    let mut w = e.world(&init).unwrap();
+    e.advance(&mut w, &mut (), 100);
+    let s = e.summary(&w, 1.0);
+    assert!(s.overall.final_error > 1.0);
+    assert_eq!(s.overall.settling_time, None);
+    assert_eq!(s.overall.max_error, e0);
 }
 
 #[test]

@@ -176,6 +176,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     pub fn summary(&self, w: &World<Pl::State, P>, wall: f64) -> Summary {
         let duration = w.clock.t;
         let accs: Vec<AgentAcc> = w.fleet.iter().map(|s| s.acc).collect();
+        let band = self.config.settle_band;
+        let diverged = matches!(w.outcome, Outcome::Diverged { .. });
         let mut connectivity = w.links.connectivity.clone();
         if let (Some(c), TopologyState::Maintained(m)) = (connectivity.as_mut(), &w.links.topology)
         {
@@ -188,8 +190,11 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             t_end: w.clock.t,
             wall_time_s: wall,
             agent_steps_per_s: (w.fleet.len() as f64 * w.clock.steps as f64) / wall,
-            overall: metrics::overall(&accs, duration),
-            per_agent: accs.iter().map(|a| a.stats(duration)).collect(),
+            overall: metrics::overall(&accs, duration, band, diverged),
+            per_agent: accs
+                .iter()
+                .map(|a| a.stats(duration, band, diverged))
+                .collect(),
             min_distance: w.recording.min_distance,
             connectivity,
             packets: w.mailbox.channel.as_ref().map(|c| c.stats()),

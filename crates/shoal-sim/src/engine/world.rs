@@ -8,7 +8,8 @@ use crate::metrics::{AgentAcc, Connectivity, Outcome};
 use crate::plant::Plant;
 use crate::{SimError, TopologySpec};
 use shoal_consensus::{
-    Law, Link, MaintainedEdges, Message, RadiusNeighbours, Reach, Topology, LEADER,
+    planar_error, tracking_error, Law, Link, MaintainedEdges, Message, RadiusNeighbours, Reach,
+    Topology, LEADER,
 };
 use shoal_graph::{Graph, SpatialGrid};
 
@@ -198,12 +199,29 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 *radius,
             ),
         };
+        // The metrics start from the error at t = 0, so that `max_error`
+        // includes the initial error (docs/theory.md §7).
+        let leader0 = self.trajectory.state(0.0);
+        let (lp0, _, _) = leader0.coords::<P>();
+        let form0 = self.formation.at(&leader0);
         let fleet = initial
             .iter()
-            .map(|(p, v)| Slot {
-                state: self.plant.state_at(*p, *v),
-                held: [0.0; P],
-                acc: AgentAcc::default(),
+            .enumerate()
+            .map(|(i, (p, v))| {
+                let state = self.plant.state_at(*p, *v);
+                let (pos, _) = self.plant.pose(&state);
+                let (d, _, _) = self.offset(i, &form0);
+                let e0 = planar_error(&tracking_error(&pos, &lp0, &d));
+                Slot {
+                    state,
+                    held: [0.0; P],
+                    acc: AgentAcc {
+                        max: e0,
+                        last: e0,
+                        last_outside: 0.0,
+                        ..AgentAcc::default()
+                    },
+                }
             })
             .collect();
         let channel = (!self.config.channel.is_perfect()).then(|| {
