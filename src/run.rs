@@ -50,9 +50,7 @@ pub const PLOT_AGENTS: usize = 200;
 struct Recorder {
     csv: Option<csv::Writer<BufWriter<File>>>,
     error: Option<std::io::Error>,
-    plot: PlotData,
-    keep_every: usize,
-    frames_seen: usize,
+    plot: Option<PlotData>,
 }
 
 impl Recorder {
@@ -122,10 +120,8 @@ impl<const P: usize> Observer<P> for Recorder {
             }
             self.row(&v, f.t, i + 1);
         }
-        let keep = self.frames_seen % self.keep_every == 0;
-        self.frames_seen += 1;
-        if keep {
-            self.plot.push(f);
+        if let Some(p) = self.plot.as_mut() {
+            p.push(f);
         }
     }
 }
@@ -278,9 +274,7 @@ pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
     let mut rec = Recorder {
         csv: None,
         error: None,
-        plot: PlotData::new(0),
-        keep_every: usize::MAX,
-        frames_seen: 1,
+        plot: None,
     };
     dispatch(sc, &mut rec, true)
 }
@@ -417,9 +411,9 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     let mut rec = Recorder {
         csv: Some(w),
         error: None,
-        plot: PlotData::new(sc.n().min(PLOT_AGENTS)),
-        keep_every: frames.div_ceil(2000).max(1),
-        frames_seen: 0,
+        plot: opts
+            .plots
+            .then(|| PlotData::new(sc.n().min(PLOT_AGENTS), sc.n(), frames, sc.config.duration)),
     };
     let summary = dispatch(sc, &mut rec, opts.quiet)?;
     if let Some(e) = rec.error.take() {
@@ -430,8 +424,8 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
         .expect("writer present")
         .flush()
         .context("writing timeseries.csv")?;
-    if opts.plots {
-        plots::write_all(&staging, sc, &rec.plot, &checked, opts.animate)
+    if let Some(plot) = &rec.plot {
+        plots::write_all(&staging, sc, plot, &checked, opts.animate)
             .map_err(|e| anyhow::anyhow!("drawing plots: {e}"))?;
     }
     let mut json = summary_json(sc, &summary, &conditions);

@@ -289,3 +289,31 @@ fn shards_merge_to_the_unsharded_sweep() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
 }
+
+#[test]
+fn every_metric_gets_its_plot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = sweep_file(tmp.path(), 2.0, 1);
+    let out = tmp.path().join("out");
+    let o = shoal(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for name in [
+        "final_error_heatmap",
+        "rms_error_heatmap",
+        "diverged_heatmap",
+    ] {
+        for ext in ["png", "svg"] {
+            let p = out.join(format!("{name}.{ext}"));
+            assert!(p.metadata().is_ok_and(|m| m.len() > 1000), "{}", p.display());
+        }
+    }
+    // The colour bar's label names the metric.
+    let svg = std::fs::read_to_string(out.join("rms_error_heatmap.svg")).unwrap();
+    assert!(svg.matches("rms_error").count() >= 2, "title and colour bar");
+}

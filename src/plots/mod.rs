@@ -1,0 +1,335 @@
+//! The paper's panels as PNG and SVG (plotters, with an embedded DejaVu
+//! Sans so nothing depends on system fonts), an optional GIF, and the
+//! sweep plots.
+//!
+//! * [`data`]: what the plots receive — min/max envelopes, never dropped
+//!   samples, so no extreme is hidden.
+//! * [`style`]: shared layout — equal-aspect plan views, readable ticks,
+//!   legends and colour bars beside the data.
+//! * [`run_panels`], [`sweep_panels`]: the figures.
+
+pub mod data;
+mod run_panels;
+pub mod style;
+mod sweep_panels;
+
+pub use data::PlotData;
+
+use crate::check::Check;
+use crate::scenario::Scenario;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use shoal_consensus::{Neighbourhood, Order};
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+/// Registers the embedded font (once).
+pub(crate) fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .map_err(|_| ())
+            .expect("the embedded DejaVu Sans is a valid font");
+    });
+}
+
+type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// A figure that can be drawn on any backend.
+trait Figure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// A figure from a closure generic over the backend, written out per use
+/// by [`figure!`].
+macro_rules! figure {
+    ($name:ident { $($field:ident : $ty:ty),* $(,)? } => |$root:ident, $self_:ident| $body:expr) => {
+        struct $name<'a> { $($field: $ty,)* _life: std::marker::PhantomData<&'a ()> }
+        impl Figure for $name<'_> {
+            fn draw<DB: DrawingBackend>(&self, $root: &DrawingArea<DB, Shift>) -> DrawResult<()>
+            where
+                DB::ErrorType: 'static,
+            {
+                let $self_ = self;
+                $body
+            }
+        }
+    };
+}
+
+/// Draws `fig` into `<dir>/<name>.png` and `<dir>/<name>.svg`.
+fn save(dir: &Path, name: &str, size: (u32, u32), fig: &impl Figure) -> DrawResult<()> {
+    let png = dir.join(format!("{name}.png"));
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        fig.draw(&root)?;
+        root.present()?;
+    }
+    let svg = dir.join(format!("{name}.svg"));
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        fig.draw(&root)?;
+        root.present()?;
+    }
+    Ok(())
+}
+
+figure!(Trajectories { d: &'a PlotData, title: &'a str } => |root, f| run_panels::trajectories(root, f.d, f.title));
+figure!(TimeSeries { d: &'a PlotData, series: Vec<&'a data::Envelope>, title: &'a str, ylabel: &'a str }
+    => |root, f| run_panels::time_series(root, f.d, &f.series, f.title, f.ylabel));
+figure!(Bound { d: &'a PlotData, k1: f64, k2: f64 } => |root, f| run_panels::bound(root, f.d, f.k1, f.k2));
+figure!(Single { e: &'a data::Envelope, title: &'a str, ylabel: &'a str }
+    => |root, f| run_panels::single(root, f.e, f.title, f.ylabel));
+figure!(Forces { d: &'a PlotData } => |root, f| run_panels::forces(root, f.d));
+figure!(SweepLine { l: sweep_panels::Line<'a> } => |root, f| sweep_panels::line(root, &f.l));
+figure!(SweepHeat { h: sweep_panels::Heat<'a> } => |root, f| sweep_panels::heat(root, &f.h));
+
+const NO: std::marker::PhantomData<&()> = std::marker::PhantomData;
+
+/// Writes every plot that applies to the scenario.
+pub fn write_all(
+    dir: &Path,
+    sc: &Scenario,
+    d: &PlotData,
+    check: &Check,
+    animate: bool,
+) -> DrawResult<()> {
+    register_font();
+    if d.is_empty() {
+        return Ok(());
+    }
+    let size = (1100, 800);
+    let title = format!("{}: law {} trajectories", sc.name, sc.law.name());
+    save(
+        dir,
+        "trajectories",
+        (1100, 850),
+        &Trajectories {
+            d,
+            title: &title,
+            _life: NO,
+        },
+    )?;
+    fn comp(src: &[[data::Envelope; 2]], c: usize) -> Vec<&data::Envelope> {
+        src.iter().map(|e| &e[c]).collect()
+    }
+    let mut panels = vec![
+        (
+            "error_x",
+            comp(&d.err, 0),
+            "X position tracking error",
+            "x - x0 - d_x (m)",
+        ),
+        (
+            "error_y",
+            comp(&d.err, 1),
+            "Y position tracking error",
+            "y - y0 - d_y (m)",
+        ),
+    ];
+    if sc.law.order() == Order::Second {
+        panels.push((
+            "velocity_error_x",
+            comp(&d.verr, 0),
+            "X velocity tracking error",
+            "vx - vx0 (m/s)",
+        ));
+        panels.push((
+            "velocity_error_y",
+            comp(&d.verr, 1),
+            "Y velocity tracking error",
+            "vy - vy0 (m/s)",
+        ));
+    }
+    for (name, series, title, ylabel) in panels {
+        let fig = TimeSeries {
+            d,
+            series,
+            title,
+            ylabel,
+            _life: NO,
+        };
+        save(dir, name, size, &fig)?;
+    }
+    // Laws whose theorem gives `k1 e^{-k2 t}` (law B) get the bound panel.
+    if let (Some(k1), Some(k2)) = (check.report.k1, check.report.k2) {
+        save(
+            dir,
+            "bound",
+            size,
+            &Bound {
+                d,
+                k1,
+                k2,
+                _life: NO,
+            },
+        )?;
+    }
+    let conn = match sc.law.neighbourhood() {
+        Neighbourhood::Radius => Some((
+            &d.lambda,
+            "lambda_min(M^(t)) (law S connectivity)",
+            "lambda_min",
+        )),
+        Neighbourhood::Maintained => Some((
+            &d.slack,
+            "minimum slack R - d over maintained edges (law C)",
+            "R - d (m)",
+        )),
+        Neighbourhood::Fixed => None,
+    };
+    if let Some((e, title, ylabel)) = conn {
+        if !e.points().is_empty() {
+            save(
+                dir,
+                "connectivity",
+                size,
+                &Single {
+                    e,
+                    title,
+                    ylabel,
+                    _life: NO,
+                },
+            )?;
+        }
+    }
+    if d.p == 3 {
+        save(dir, "forces", (1100, 950), &Forces { d, _life: NO })?;
+    }
+    if animate {
+        run_panels::gif(&dir.join("formation.gif"), d)?;
+    }
+    Ok(())
+}
+
+/// Sweep plots: for one axis, every metric against it with error bars
+/// (mean ± std over seeds); for two, a heat map of every metric's mean and
+/// one of the divergence fraction.
+pub fn sweep_plots(
+    dir: &Path,
+    sweep: &crate::sweep::Sweep,
+    records: &[crate::sweep::RunRecord],
+) -> DrawResult<()> {
+    register_font();
+    if records.is_empty() || sweep.metrics.is_empty() {
+        return Ok(());
+    }
+    // Per grid point: axis values, each metric's values, runs, diverged.
+    type Point = (Vec<String>, Vec<Vec<f64>>, usize, usize);
+    let mut points: std::collections::BTreeMap<usize, Point> = Default::default();
+    for r in records {
+        let e = points.entry(r.point).or_insert_with(|| {
+            (
+                r.values.clone(),
+                vec![Vec::new(); sweep.metrics.len()],
+                0,
+                0,
+            )
+        });
+        for (m, v) in r.metrics.iter().enumerate() {
+            if let Some(v) = v {
+                e.1[m].push(*v);
+            }
+        }
+        e.2 += 1;
+        e.3 += usize::from(r.diverged);
+    }
+    let file_key = |k: &str| k.replace('.', "_");
+    if sweep.axes.len() == 1 {
+        let (key, values) = &sweep.axes[0];
+        let numeric = values.iter().all(|v| v.parse::<f64>().is_ok());
+        for (m, metric) in sweep.metrics.iter().enumerate() {
+            let rows: Vec<(f64, f64, f64)> = points
+                .values()
+                .filter_map(|(vals, ms, _, _)| {
+                    let x = if numeric {
+                        vals[0].parse::<f64>().ok()?
+                    } else {
+                        values.iter().position(|v| v == &vals[0])? as f64
+                    };
+                    let s = crate::sweep::stats(&ms[m]);
+                    Some((x, s[0]?, s[1]?))
+                })
+                .collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let l = sweep_panels::Line {
+                rows: &rows,
+                labels: (!numeric).then_some(values.as_slice()),
+                key,
+                metric,
+            };
+            save(
+                dir,
+                &format!("{metric}_vs_{}", file_key(key)),
+                (1100, 750),
+                &SweepLine { l, _life: NO },
+            )?;
+        }
+    } else if sweep.axes.len() == 2 {
+        let (k0, v0) = &sweep.axes[0];
+        let (k1, v1) = &sweep.axes[1];
+        let cell = |vals: &[String]| {
+            Some((
+                v0.iter().position(|v| v == &vals[0])?,
+                v1.iter().position(|v| v == &vals[1])?,
+            ))
+        };
+        for (m, metric) in sweep.metrics.iter().enumerate() {
+            let mut mean = vec![vec![None; v1.len()]; v0.len()];
+            for (vals, ms, _, _) in points.values() {
+                if let Some((i, j)) = cell(vals) {
+                    mean[i][j] = crate::sweep::stats(&ms[m])[0];
+                }
+            }
+            let title = format!("mean {metric} over seeds");
+            let h = sweep_panels::Heat {
+                cells: &mean,
+                xs: v0,
+                ys: v1,
+                kx: k0,
+                ky: k1,
+                title: &title,
+                unit: metric,
+                log: true,
+            };
+            save(
+                dir,
+                &format!("{metric}_heatmap"),
+                (1100, 850),
+                &SweepHeat { h, _life: NO },
+            )?;
+        }
+        let mut div = vec![vec![None; v1.len()]; v0.len()];
+        for (vals, _, runs, diverged) in points.values() {
+            if let Some((i, j)) = cell(vals) {
+                div[i][j] = Some(*diverged as f64 / (*runs).max(1) as f64);
+            }
+        }
+        let h = sweep_panels::Heat {
+            cells: &div,
+            xs: v0,
+            ys: v1,
+            kx: k0,
+            ky: k1,
+            title: "fraction of runs diverged",
+            unit: "fraction",
+            log: false,
+        };
+        save(
+            dir,
+            "diverged_heatmap",
+            (1100, 850),
+            &SweepHeat { h, _life: NO },
+        )?;
+    }
+    Ok(())
+}
