@@ -310,10 +310,17 @@ fn every_metric_gets_its_plot() {
     ] {
         for ext in ["png", "svg"] {
             let p = out.join(format!("{name}.{ext}"));
-            assert!(p.metadata().is_ok_and(|m| m.len() > 1000), "{}", p.display());
+            assert!(
+                p.metadata().is_ok_and(|m| m.len() > 1000),
+                "{}",
+                p.display()
+            );
         }
     }
     // The colour bar's label names the metric.
     let svg = std::fs::read_to_string(out.join("rms_error_heatmap.svg")).unwrap();
-    assert!(svg.matches("rms_error").count() >= 2, "title and colour bar");
+    assert!(
+        svg.matches("rms_error").count() >= 2,
+        "title and colour bar"
+    );
 }

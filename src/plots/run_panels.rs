@@ -95,12 +95,6 @@ where
                 ("sans-serif", 13).into_font().color(&grey),
             )])?;
     }
-    chart.draw_series(DashedLineSeries::new(
-        lead.iter().map(|p| (p[0], p[1])),
-        10,
-        6,
-        BLACK.stroke_width(1),
-    ))?;
     for (i, path) in paths.iter().enumerate() {
         let c = color(i);
         chart.draw_series(LineSeries::new(
@@ -121,6 +115,13 @@ where
             }
         }
     }
+    // The leader on top: followers that chatter around it would hide it.
+    chart.draw_series(DashedLineSeries::new(
+        lead.iter().map(|p| (p[0], p[1])),
+        10,
+        6,
+        BLACK.stroke_width(1),
+    ))?;
     if let Some((a, b)) = d.leader.ends() {
         chart.draw_series([Circle::new((a[0], a[1]), 5, BLACK.stroke_width(1))])?;
         chart.draw_series([Circle::new((b[0], b[1]), 5, BLACK.filled())])?;
@@ -315,14 +316,35 @@ where
     DB::ErrorType: 'static,
 {
     let pts = e.points();
-    let (main, _) = with_side(root, title)?;
-    let x = range(pts.iter().map(|p| p.0));
+    let (main, side) = with_side(root, title)?;
+    let (Some(a), Some(b)) = (pts.first(), pts.last()) else {
+        return Ok(());
+    };
+    let x = if b.0 > a.0 {
+        (a.0, b.0)
+    } else {
+        range([a.0].into_iter())
+    };
     let y = range(pts.iter().map(|p| p.1).chain([0.0]));
     let mut chart = linear_chart(&main, x, y, "t (s)", ylabel)?;
+    // Zero is the threshold of both connectivity panels (M^ > 0, R - d > 0).
+    chart.draw_series(DashedLineSeries::new(
+        [(x.0, 0.0), (x.1, 0.0)],
+        8,
+        5,
+        RED.stroke_width(1),
+    ))?;
     chart.draw_series(LineSeries::new(
         pts.iter().copied(),
         color(0).stroke_width(1),
     ))?;
+    legend(
+        &side,
+        &[
+            Entry::new(ylabel, color(0), Mark::Line),
+            Entry::new("lost at 0", RED, Mark::Dashed),
+        ],
+    )?;
     Ok(())
 }
 
