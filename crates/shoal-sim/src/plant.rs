@@ -8,13 +8,13 @@
 //! | [`PointMass2`] (double integrator, p = 2) | velocity loop `a = k_v(u − η̇)`, a continuous loop integrated with the plant (its exact solution) | applied directly: `η̈ = a` (RK4 with a held input is exact here; its closed form is used) |
 //! | [`Marine`] (3-DOF vessel, p = 3) | velocity loop, then computed torque | computed torque `τ = M̂ν̇_d − f̂(ν)`, saturated |
 //!
-//! The consensus command is held between samples (period `h`). A point
-//! mass's velocity loop is continuous: the acceleration follows the
-//! velocity inside each step. A vessel's inner loops (velocity loop and
-//! computed torque) are its digital autopilot, running at rate `1/dt` from
-//! the vehicle's own state with `τ` held over each step — what a thruster
-//! controller does, and first order in `dt` by design: `dt` is the
-//! autopilot's period, not only an integration step.
+//! The consensus command is held between samples (period `h`). The
+//! velocity loop of a first-order law is continuous: its acceleration
+//! follows the vehicle's velocity inside each step (the double
+//! integrator's exact solution; for vessels every RK4 stage recomputes the
+//! loop and the computed torque from the stage's state). A second-order
+//! law's computed torque is evaluated at the start of each step `dt` and
+//! held over it, as a thruster controller running at rate `1/dt` does.
 //! Vessels carry their heading's sine and cosine in [`VesselState`], so a
 //! step needs no libm call in the common case (see [`Trig`]), and
 //! [`Plant::step_quad`] steps four of them side by side in SIMD lanes.
@@ -413,7 +413,10 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
         dt: f64,
         current: [f64; 2],
     ) -> (VesselState, Actuation) {
-        let f = self.forces(s, cmd, first);
+        if first {
+            return self.velocity_loop_step(s, cmd, dt, current);
+        }
+        let f = self.controller.forces_at(&s.x, s.trig, *cmd);
         let next = self.plant.rk4_at(&s.x, s.trig, &f.tau, dt, current);
         (s.stepped(next, f.tau), actuation(&f))
     }
@@ -426,7 +429,11 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
         dt: f64,
         current: [f64; 2],
     ) -> [(VesselState, Actuation); 4] {
-        match self.step_lanes(s, cmd, first, dt, current) {
+        // First-order commands take the coupled step one vessel at a time.
+        match (!first)
+            .then(|| self.step_lanes(s, cmd, dt, current))
+            .flatten()
+        {
             Some(out) => out,
             None => {
                 let one = |k: usize| self.step(s[k], cmd[k], first, dt, current);
@@ -447,7 +454,6 @@ impl<H: Hydrodynamics> Marine<H> {
         &self,
         s: [&VesselState; 4],
         cmd: [&[f64; 3]; 4],
-        first: bool,
         dt: f64,
         current: [f64; 2],
     ) -> Option<[(VesselState, Actuation); 4]> {
@@ -456,13 +462,7 @@ impl<H: Hydrodynamics> Marine<H> {
             sin: f64x4::new(s.map(|s| s.trig.sin)),
             cos: f64x4::new(s.map(|s| s.trig.cos)),
         };
-        let held = pack(cmd);
-        let a = if first {
-            let [xd, yd] = trig.to_earth([x[3], x[4]]);
-            velocity_loop(self.k_v, held, [xd, yd, x[5]])
-        } else {
-            held
-        };
+        let a = pack(cmd);
         let torque = self.controller.torque_lanes(&x, trig, a);
         let (tau, saturated) = self.controller.limits().saturate_lanes(torque)?;
         let next = self.plant.rk4_lanes(&x, trig, &tau, dt, current)?;
@@ -485,17 +485,42 @@ impl<H: Hydrodynamics> Marine<H> {
         Some([out(0), out(1), out(2), out(3)])
     }
 
-    /// The computed torque for a held command (through the velocity loop
-    /// for first-order laws).
-    #[inline(always)]
-    fn forces(&self, s: &VesselState, cmd: &[f64; 3], first: bool) -> ForceCommand {
-        let a = if first {
-            let (_, eta_dot) = self.pose(s);
-            velocity_loop(self.k_v, *cmd, eta_dot)
-        } else {
-            *cmd
+    /// A first-order command `u` through the velocity loop, integrated
+    /// with the vessel: every RK4 stage recomputes the loop's acceleration
+    /// `k_v(u − η̇)` and the computed torque (saturated) from the stage's
+    /// own state, so the inner loop is continuous, not held over the step.
+    /// The force reported is the RK4-weighted mean of the stages'; the
+    /// actuators count as saturated if any stage saturated.
+    fn velocity_loop_step(
+        &self,
+        s: &VesselState,
+        u: &[f64; 3],
+        dt: f64,
+        current: [f64; 2],
+    ) -> (VesselState, Actuation) {
+        let stage = |x: &[f64; 6], trig: Trig| {
+            let [xd, yd] = trig.to_earth([x[3], x[4]]);
+            let a = velocity_loop(self.k_v, *u, [xd, yd, x[5]]);
+            let f = self.controller.forces_at(x, trig, a);
+            (self.plant.derivative_at(x, trig, &f.tau, current), f)
         };
-        self.controller.forces_at(&s.x, s.trig, a)
+        let x0 = &s.x;
+        let (k1, f1) = stage(x0, s.trig);
+        let x2 = x0.axpy(0.5 * dt, &k1);
+        let (k2, f2) = stage(&x2, Trig::of(x2[2]));
+        let x3 = x0.axpy(0.5 * dt, &k2);
+        let (k3, f3) = stage(&x3, Trig::of(x3[2]));
+        let x4 = x0.axpy(dt, &k3);
+        let (k4, f4) = stage(&x4, Trig::of(x4[2]));
+        let next = x0.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+        let tau: [f64; 3] = std::array::from_fn(|c| {
+            (f1.tau[c] + 2.0 * f2.tau[c] + 2.0 * f3.tau[c] + f4.tau[c]) / 6.0
+        });
+        let act = Actuation {
+            effort: effort(&tau),
+            saturated: f1.saturated || f2.saturated || f3.saturated || f4.saturated,
+        };
+        (s.stepped(next, tau), act)
     }
 }
 
@@ -633,9 +658,9 @@ mod tests {
             let still = m.state_at([0.0, 9.0, 2.0], [0.0, 0.0, 0.0]);
             let group = [&s, &other, &still, &s];
             let cmds = [&cmd, &[0.0, 0.01, 0.0], &[5.0, -3.0, 1.0], &[0.0; 3]];
+            // (second-order commands by the lanes, not the fallback)
+            assert!(m.step_lanes(group, cmds, dt, cur).is_some());
             for first in [false, true] {
-                // (and by the lanes, not the one-at-a-time fallback)
-                assert!(m.step_lanes(group, cmds, first, dt, cur).is_some());
                 let quad = m.step_quad(group, cmds, first, dt, cur);
                 for k in 0..4 {
                     assert_eq!(quad[k], m.step(group[k], cmds[k], first, dt, cur));
@@ -648,6 +673,36 @@ mod tests {
                 "{s:?} vs {x:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_vessels_velocity_loop_is_integrated_with_it() {
+        // INFANTE under a first-order command for 20 s at dt = 0.05 against
+        // the same coupled system at dt = 0.0005: fourth order, so they
+        // agree closely; holding the loop's torque over each dt (what a
+        // second-order command does) is first order and misses by far more.
+        let m = infante(shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2]);
+        let s0 = m.state_at([0.0, 0.0, 0.2], [1.5, 0.1, 0.0]);
+        let u = [1.8, 0.6, 0.05];
+        let run = |dt: f64, steps: usize, held: bool| {
+            let mut s = s0;
+            for _ in 0..steps {
+                s = if held {
+                    let (_, eta_dot) = m.pose(&s);
+                    let a = velocity_loop(m.k_v, u, eta_dot);
+                    m.step(&s, &a, false, dt, [0.0; 2]).0
+                } else {
+                    m.step(&s, &u, true, dt, [0.0; 2]).0
+                };
+            }
+            *s.coords()
+        };
+        let fine = run(0.0005, 40_000, false);
+        let coarse = run(0.05, 400, false);
+        let held = run(0.05, 400, true);
+        let gap = |a: &[f64; 6]| (0..2).map(|k| (a[k] - fine[k]).abs()).fold(0.0, f64::max);
+        assert!(gap(&coarse) < 1e-4, "coupled: {} m", gap(&coarse));
+        assert!(gap(&held) > 10.0 * gap(&coarse), "held: {} m", gap(&held));
     }
 
     #[test]
