@@ -390,54 +390,104 @@ where
 /// The formation over time as an animated GIF: equal aspect, labelled
 /// axes in metres, the time in each frame's title.
 pub fn gif(path: &std::path::Path, d: &PlotData) -> DrawResult<()> {
-    let root = BitMapBackend::gif(path, (760, 560), 60)?.into_drawing_area();
-    let snaps = &d.snapshots();
-    let all = || snaps.iter().flat_map(|s| s.pos.iter().chain([&s.leader]));
-    let probe = root.titled("t", ("sans-serif", 18))?;
-    let w = probe.dim_in_pixel();
-    let (xr, yr) = equal_aspect(
-        range(all().map(|p| p[0])),
-        range(all().map(|p| p[1])),
-        plot_pixels((w.0.saturating_sub(super::style::SIDE), w.1)),
-    );
-    for (k, s) in snaps.iter().enumerate() {
+    let root = BitMapBackend::gif(path, GIF_SIZE, 60)?.into_drawing_area();
+    let snaps = d.snapshots();
+    let view = gif_view(&snaps);
+    for k in 0..snaps.len() {
         root.fill(&WHITE)?;
-        let (main, side) = with_side(&root, &format!("t = {:.1} s", s.t))?;
-        let mut chart = linear_chart(&main, xr, yr, "x (m)", "y (m)")?;
-        chart.draw_series(DashedLineSeries::new(
-            snaps[..=k].iter().map(|q| (q.leader[0], q.leader[1])),
-            6,
-            4,
-            BLACK.stroke_width(1),
-        ))?;
-        chart.draw_series([Circle::new((s.leader[0], s.leader[1]), 6, BLACK.filled())])?;
-        let from = k.saturating_sub(50);
-        for i in 0..s.pos.len() {
-            chart.draw_series(LineSeries::new(
-                snaps[from..=k].iter().map(|q| (q.pos[i][0], q.pos[i][1])),
-                color(i).mix(0.5),
-            ))?;
-            chart.draw_series([Circle::new(
-                (s.pos[i][0], s.pos[i][1]),
-                4,
-                color(i).filled(),
-            )])?;
-        }
-        legend(
-            &side,
-            &[
-                Entry::new("leader", BLACK, Mark::Dot),
-                Entry::new("followers", color(0), Mark::Dot),
-            ],
-        )?;
+        gif_frame(&root, &snaps, k, view)?;
         root.present()?;
     }
+    Ok(())
+}
+
+/// Size of the GIF (px).
+const GIF_SIZE: (u32, u32) = (760, 560);
+
+/// The GIF's fixed, equal-aspect view over every frame.
+fn gif_view(snaps: &[super::data::Snapshot]) -> ((f64, f64), (f64, f64)) {
+    let all = || snaps.iter().flat_map(|s| s.pos.iter().chain([&s.leader]));
+    // The title takes about 30 px above the chart.
+    let area = (
+        GIF_SIZE.0.saturating_sub(super::style::SIDE),
+        GIF_SIZE.1.saturating_sub(30),
+    );
+    equal_aspect(
+        range(all().map(|p| p[0])),
+        range(all().map(|p| p[1])),
+        plot_pixels(area),
+    )
+}
+
+/// Frame `k` of the GIF: the leader's path so far, the followers' recent
+/// tracks, labelled axes in metres and the time in the title.
+fn gif_frame<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    snaps: &[super::data::Snapshot],
+    k: usize,
+    (xr, yr): ((f64, f64), (f64, f64)),
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let s = &snaps[k];
+    let (main, side) = with_side(root, &format!("t = {:.1} s", s.t))?;
+    let mut chart = linear_chart(&main, xr, yr, "x (m)", "y (m)")?;
+    chart.draw_series(DashedLineSeries::new(
+        snaps[..=k].iter().map(|q| (q.leader[0], q.leader[1])),
+        6,
+        4,
+        BLACK.stroke_width(1),
+    ))?;
+    chart.draw_series([Circle::new((s.leader[0], s.leader[1]), 6, BLACK.filled())])?;
+    let from = k.saturating_sub(50);
+    for i in 0..s.pos.len() {
+        chart.draw_series(LineSeries::new(
+            snaps[from..=k].iter().map(|q| (q.pos[i][0], q.pos[i][1])),
+            color(i).mix(0.5),
+        ))?;
+        chart.draw_series([Circle::new(
+            (s.pos[i][0], s.pos[i][1]),
+            4,
+            color(i).filled(),
+        )])?;
+    }
+    legend(
+        &side,
+        &[
+            Entry::new("leader", BLACK, Mark::Dot),
+            Entry::new("followers", color(0), Mark::Dot),
+        ],
+    )?;
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_gif_frame_has_labelled_equal_aspect_axes() {
+        super::super::register_font();
+        let snap = |t: f64, x: f64| super::super::data::Snapshot {
+            t,
+            leader: [x, 0.0],
+            pos: vec![[x - 10.0, 5.0], [x - 10.0, -5.0]],
+        };
+        let snaps = vec![snap(0.0, 0.0), snap(50.0, 100.0), snap(100.0, 200.0)];
+        let (xr, yr) = gif_view(&snaps);
+        let px = plot_pixels((GIF_SIZE.0 - super::super::style::SIDE, GIF_SIZE.1 - 30));
+        assert!(((xr.1 - xr.0) / px.0 - (yr.1 - yr.0) / px.1).abs() < 1e-9);
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, GIF_SIZE).into_drawing_area();
+            gif_frame(&root, &snaps, 1, (xr, yr)).unwrap();
+            root.present().unwrap();
+        }
+        for label in ["t = 50.0 s", "x (m)", "y (m)", "leader", "followers"] {
+            assert!(svg.contains(label), "{label} missing");
+        }
+    }
 
     #[test]
     fn the_zoom_starts_after_the_transient() {
