@@ -73,9 +73,14 @@ enum Command {
         /// Output directory [default: runs/sweeps/<sweep-name>/].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Runs in parallel [default: all cores].
+        /// Runs in parallel [default: SLURM_CPUS_PER_TASK inside a Slurm
+        /// job, else all cores].
         #[arg(long)]
         jobs: Option<usize>,
+        /// Count the runs (of the shard) and time one as a pilot, to
+        /// estimate the wall time; writes nothing.
+        #[arg(long)]
+        dry_run: bool,
         /// Skip runs already finished in the output directory.
         #[arg(long)]
         resume: bool,
@@ -91,7 +96,7 @@ enum Command {
     },
     /// Join the output directories of sweep shards.
     SweepMerge {
-        /// Shard output directories.
+        /// Shard output directories, or directories holding them.
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
         /// Where to write the merged sweep.
@@ -277,6 +282,7 @@ fn main() -> ExitCode {
             shard,
             no_plots,
             quiet,
+            dry_run,
         } => {
             let sw = match sweep::Sweep::load(&resolve(&sweep)) {
                 Ok(s) => s,
@@ -290,10 +296,33 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
+            let jobs = jobs.unwrap_or_else(sweep::default_jobs);
+            if dry_run {
+                return match sweep::dry_run(&sw, shard, jobs) {
+                    Ok(d) => {
+                        let which = match shard {
+                            Some((i, n)) => {
+                                format!("shard {i}/{n}: {} of {} runs", d.runs, d.total)
+                            }
+                            None => format!("{} runs", d.runs),
+                        };
+                        emit(&format!(
+                            "sweep {}: {which}; pilot run {}; about {} with --jobs {jobs}\n",
+                            sw.name,
+                            sweep::duration_text(d.pilot_s),
+                            sweep::duration_text(d.estimate_s)
+                        ));
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("error: {}: {e:#}", sw.path.display());
+                        ExitCode::from(2)
+                    }
+                };
+            }
             let opts = sweep::SweepOptions {
                 out: out.unwrap_or_else(|| PathBuf::from("runs/sweeps").join(&sw.name)),
-                jobs: jobs
-                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+                jobs,
                 resume,
                 shard,
                 quiet,
@@ -329,13 +358,15 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::SweepMerge { dirs, out } => match sweep::merge(&dirs, &out) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: sweep-merge: {e:#}");
-                ExitCode::from(2)
+        Command::SweepMerge { dirs, out } => {
+            match sweep::shard_dirs(&dirs, &out).and_then(|d| sweep::merge(&d, &out)) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: sweep-merge: {e:#}");
+                    ExitCode::from(2)
+                }
             }
-        },
+        }
         Command::List => {
             let dir = bundled_dir();
             let (sweeps, scenarios): (Vec<PathBuf>, Vec<PathBuf>) = scenarios_in(&dir)

@@ -357,6 +357,117 @@ pub fn shard_size(total: usize, shard: Option<(usize, usize)>) -> usize {
     }
 }
 
+/// What `shoal sweep --dry-run` reports: the runs a shard holds and an
+/// estimate of its wall time from a pilot (its first run, timed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DryRun {
+    /// Runs in the whole sweep.
+    pub total: usize,
+    /// Runs in this shard (all of them without `--shard`).
+    pub runs: usize,
+    /// Wall time of the pilot run (s), the whole `simulate` call.
+    pub pilot_s: f64,
+    /// `pilot_s × runs / min(jobs, runs)` (s): runs are alike in a grid over
+    /// gains or seeds; a grid over durations or fleet sizes is not, and the
+    /// estimate says only what its first run costs.
+    pub estimate_s: f64,
+}
+
+/// A wall time for people: seconds below two minutes, then minutes, then
+/// hours (three significant figures).
+pub fn duration_text(s: f64) -> String {
+    let three = |v: f64| {
+        let d = if v > 0.0 {
+            (2 - v.log10().floor() as i32).clamp(0, 6) as usize
+        } else {
+            0
+        };
+        format!("{v:.d$}")
+    };
+    if s < 120.0 {
+        format!("{} s", three(s))
+    } else if s < 7200.0 {
+        format!("{} min", three(s / 60.0))
+    } else {
+        format!("{} h", three(s / 3600.0))
+    }
+}
+
+/// Counts the shard's runs and times its first one; writes nothing.
+pub fn dry_run(
+    sweep: &Sweep,
+    shard: Option<(usize, usize)>,
+    jobs: usize,
+) -> anyhow::Result<DryRun> {
+    let all = sweep.runs();
+    let mine: Vec<&RunSpec> = all
+        .iter()
+        .filter(|r| shard.is_none_or(|(i, n)| r.index % n == i))
+        .collect();
+    let pilot_s = match mine.first() {
+        Some(r) => {
+            let sc = sweep
+                .scenario(&r.values, r.seed)
+                .map_err(|e| BadRequest(e.to_string()))?;
+            let started = std::time::Instant::now();
+            crate::run::simulate(&sc)?;
+            started.elapsed().as_secs_f64()
+        }
+        None => 0.0,
+    };
+    let lanes = jobs.max(1).min(mine.len().max(1));
+    Ok(DryRun {
+        total: all.len(),
+        runs: mine.len(),
+        pilot_s,
+        estimate_s: pilot_s * mine.len() as f64 / lanes as f64,
+    })
+}
+
+/// Runs in parallel when `--jobs` is not given: Slurm's
+/// `SLURM_CPUS_PER_TASK` inside a job, else every core.
+pub fn default_jobs() -> usize {
+    std::env::var("SLURM_CPUS_PER_TASK")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|n| *n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// The shard directories to merge: each argument that holds a
+/// `sweep.json`, or else every subdirectory of it that does (a directory
+/// of shards), leaving out `out` itself.
+pub fn shard_dirs(args: &[PathBuf], out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    };
+    let mut dirs = Vec::new();
+    for a in args {
+        if a.join("sweep.json").is_file() {
+            dirs.push(a.clone());
+            continue;
+        }
+        let rd = std::fs::read_dir(a)
+            .map_err(|e| BadRequest(format!("{}: not a shard directory ({e})", a.display())))?;
+        let mut inner: Vec<PathBuf> = rd
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.join("sweep.json").is_file() && !same(p, out))
+            .collect();
+        if inner.is_empty() {
+            return Err(BadRequest(format!(
+                "{}: holds no sweep.json, and no shard directory holding one",
+                a.display()
+            ))
+            .into());
+        }
+        inner.sort();
+        dirs.extend(inner);
+    }
+    Ok(dirs)
+}
+
 /// Runs a sweep (or one shard of it). Returns how many runs diverged.
 pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyhow::Result<usize> {
     let runs_dir = opts.out.join("runs");
@@ -671,6 +782,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wall_times_read_in_seconds_minutes_hours() {
+        assert_eq!(duration_text(0.00314), "0.00314 s");
+        assert_eq!(duration_text(12.34), "12.3 s");
+        assert_eq!(duration_text(600.0), "10.0 min");
+        assert_eq!(duration_text(9000.0), "2.50 h");
+    }
 
     #[test]
     fn stats_of_a_sample() {

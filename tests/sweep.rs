@@ -324,3 +324,62 @@ fn every_metric_gets_its_plot() {
         "title and colour bar"
     );
 }
+
+#[test]
+fn a_directory_of_shards_merges_and_a_dry_run_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = sweep_file(tmp.path(), 5.0, 2);
+    let whole = tmp.path().join("whole");
+    assert!(run_sweep(&f, &whole, &[]).status.success());
+    let parent = tmp.path().join("shards");
+    for i in 0..3 {
+        let d = parent.join(format!("shard-{i}"));
+        let o = run_sweep(&f, &d, &["--shard", &format!("{i}/3")]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    // The merged folder may sit among the shards: it is left out next time.
+    let merged = parent.join("merged");
+    for _ in 0..2 {
+        let o = shoal(&[
+            "sweep-merge",
+            parent.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(results(&whole), results(&merged));
+    }
+    let o = shoal(&[
+        "sweep-merge",
+        tmp.path().join("nothing-here").to_str().unwrap(),
+        "--out",
+        tmp.path().join("m2").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    // A dry run counts the shard's runs and times a pilot, and writes nothing.
+    let dry = tmp.path().join("dry");
+    let o = shoal(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--dry-run",
+        "--shard",
+        "1/3",
+        "--out",
+        dry.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("shard 1/3: 4 of 12 runs") && text.contains("pilot run"),
+        "{text}"
+    );
+    assert!(!dry.exists());
+    // Inside a Slurm job, --jobs follows SLURM_CPUS_PER_TASK.
+    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(["sweep", f.to_str().unwrap(), "--dry-run"])
+        .env("SLURM_CPUS_PER_TASK", "3")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("with --jobs 3"), "{text}");
+}

@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# End to end on a real single-node Slurm (tests/slurm/cluster.sh): the
+# shipped job scripts (contrib/slurm/) run a sweep as a job array and merge
+# it after `--dependency=afterok`; the merged results.csv must equal an
+# unsharded run of the same sweep (timing column aside). Then one array
+# task is cancelled mid-way (scancel) and resubmitted alone: no finished run
+# may be lost or redone, none may appear twice.
+#
+#   tests/slurm/run.sh [PATH-TO-SHOAL]     (default target/release/shoal)
+#
+# Fails, saying why, if Slurm cannot be installed or started. Leaves no
+# daemon running and nothing outside its temporary directory (besides the
+# installed packages).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+root=$(pwd)
+shoal=$(realpath "${1:-target/release/shoal}")
+[ -x "$shoal" ] || { echo "slurm test: no shoal binary at $shoal (cargo build --release)" >&2; exit 1; }
+tmp=$(mktemp -d /tmp/shoal-slurm.XXXXXX)
+# shellcheck source=tests/slurm/cluster.sh
+source tests/slurm/cluster.sh
+cleanup() {
+  cluster_stop
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+trap 'echo "slurm test: FAILED at line $LINENO" >&2' ERR
+fail() {
+  echo "slurm test: FAILED: $*" >&2
+  for f in "$tmp"/log/*.out "$tmp"/cluster/log/*.log; do
+    [ -f "$f" ] && { echo "--- $f" >&2; tail -20 "$f" >&2; }
+  done
+  exit 1
+}
+cluster_start "$tmp/cluster" || fail "could not start a single-node Slurm"
+mkdir -p "$tmp/log"
+
+# 16 runs of about a second each (a long fig5), 4 shards of 4.
+sweep="$tmp/sweep.toml"
+cat >"$sweep" <<TOML
+name = "slurm-test"
+base = "$root/scenarios/paper/fig5.toml"
+set = ["time.duration=60000"]
+seeds = 4
+metrics = ["rms_error", "final_error"]
+
+[[axis]]
+key = "law.beta"
+values = [1.0, 1.5, 2.0, 2.5]
+TOML
+shards=4
+"$shoal" sweep "$sweep" --out "$tmp/reference" --quiet --no-plots --jobs 2 ||
+  fail "the unsharded sweep failed"
+
+# results.csv without its wall_time_s column.
+results() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time_s") w = i }
+           { out = ""; for (i = 1; i <= NF; i++) if (i != w) out = out (out == "" ? "" : ",") $i; print out }' "$1"
+}
+submit() { # args: out-dir, array spec; prints the job id
+  sbatch --parsable --array="$2" --cpus-per-task=1 -o "$tmp/log/%A_%a.out" \
+    --export=ALL,SHOAL="$shoal" contrib/slurm/sweep-array.sh "$sweep" "$1" "$shards"
+}
+wait_gone() { # job id: wait until no task of it is queued or running
+  for _ in $(seq 1 600); do
+    [ -z "$(squeue -h -j "$1" 2>/dev/null)" ] && return 0
+    sleep 0.2
+  done
+  fail "job $1 still queued after 120 s"
+}
+count() { # json files in a directory (0 if it does not exist yet)
+  local c=0 f
+  for f in "$1"/*.json; do [ -e "$f" ] && c=$((c + 1)); done
+  echo "$c"
+}
+state() { scontrol show job "$1" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' | head -1; }
+
+echo "slurm test: array + merge after afterok" >&2
+jid=$(submit "$tmp/a" "0-$((shards - 1))")
+mid=$(sbatch --parsable --dependency=afterok:"$jid" -o "$tmp/log/merge-a.out" \
+  --export=ALL,SHOAL="$shoal" contrib/slurm/merge.sh "$tmp/a")
+wait_gone "$jid"
+wait_gone "$mid"
+[ "$(state "$mid")" = COMPLETED ] || fail "the merge job ended $(state "$mid")"
+[ -f "$tmp/a/merged/results.csv" ] || fail "no merged results.csv"
+diff <(results "$tmp/reference/results.csv") <(results "$tmp/a/merged/results.csv") >&2 ||
+  fail "merged results differ from the unsharded run"
+
+echo "slurm test: a task cancelled mid-way, then resubmitted" >&2
+jid=$(submit "$tmp/b" "0-$((shards - 1))")
+victim=$((shards - 1))
+runs="$tmp/b/shard-$victim/runs"
+for _ in $(seq 1 600); do
+  n=$(count "$runs")
+  [ "$n" -ge 1 ] && break
+  sleep 0.1
+done
+[ "$n" -ge 1 ] || fail "task $victim wrote no run in 60 s"
+scancel "${jid}_$victim"
+wait_gone "$jid"
+[ "$(state "${jid}_$victim")" = CANCELLED ] || fail "task $victim ended $(state "${jid}_$victim"), not CANCELLED"
+before=$(ls "$runs"/*.json)
+kept=$(count "$runs")
+[ "$kept" -lt 4 ] || fail "task $victim finished all its runs before it was cancelled (make them longer)"
+# Finished runs must survive untouched: remember their contents.
+for f in $before; do cp "$f" "$tmp/log/kept-$(basename "$f")"; done
+echo "slurm test: cancelled with $kept of 4 runs done; resubmitting task $victim" >&2
+jid2=$(submit "$tmp/b" "$victim")
+mid=$(sbatch --parsable --dependency=afterok:"$jid2" -o "$tmp/log/merge-b.out" \
+  --export=ALL,SHOAL="$shoal" contrib/slurm/merge.sh "$tmp/b")
+wait_gone "$jid2"
+wait_gone "$mid"
+[ "$(state "$mid")" = COMPLETED ] || fail "the merge after resubmission ended $(state "$mid")"
+for f in $before; do
+  cmp -s "$f" "$tmp/log/kept-$(basename "$f")" || fail "finished run $f was redone or changed"
+done
+total=$(find "$tmp"/b/shard-*/runs -name '*.json' | wc -l)
+[ "$total" -eq 16 ] || fail "$total run files across the shards, expected 16"
+dups=$(find "$tmp"/b/shard-*/runs -name '*.json' -printf '%f\n' | sort | uniq -d)
+[ -z "$dups" ] || fail "runs present twice: $dups"
+diff <(results "$tmp/reference/results.csv") <(results "$tmp/b/merged/results.csv") >&2 ||
+  fail "results after the resubmission differ from the unsharded run"
+echo "slurm test: passed" >&2
