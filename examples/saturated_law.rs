@@ -85,11 +85,7 @@ impl Theorem for SaturatedLaw {
         let scale = self.kp / self.lp;
         let alpha = (self.kv / self.lv) / scale;
         let scaled = SpectralData {
-            extremes: shoal_graph::spectrum::Extremes {
-                lambda_min: scale * spec.extremes.lambda_min,
-                lambda_max: scale * spec.extremes.lambda_max,
-                method: spec.extremes.method,
-            },
+            extremes: spec.extremes.scaled(scale),
             eigenvalues: spec
                 .eigenvalues
                 .as_ref()

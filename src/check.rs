@@ -81,6 +81,8 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
         "n_followers": r.n,
         "lambda_min": r.lambda_min,
         "lambda_max": r.lambda_max,
+        "lambda_min_interval": [r.lambda_min_interval.lo, r.lambda_min_interval.hi],
+        "lambda_max_interval": [r.lambda_max_interval.lo, r.lambda_max_interval.hi],
         "gamma_max": r.gamma_max,
         "components_without_leader": cwl,
         "conditions": conditions,
@@ -139,6 +141,12 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
         r.n,
         num(r.lambda_min),
         num(r.lambda_max)
+    );
+    let (a, b) = (r.lambda_min_interval, r.lambda_max_interval);
+    let _ = writeln!(
+        s,
+        "          certain: lambda_min in [{:.9e}, {:.9e}], lambda_max in [{:.9e}, {:.9e}]",
+        a.lo, a.hi, b.lo, b.hi
     );
     let _ = writeln!(
         s,

@@ -180,6 +180,10 @@ pub struct Report {
     pub lambda_min: f64,
     /// `λ_max(M)`.
     pub lambda_max: f64,
+    /// Where `λ_min` lies for certain (the spectrum's accuracy).
+    pub lambda_min_interval: shoal_graph::spectrum::Interval,
+    /// Where `λ_max` lies for certain.
+    pub lambda_max_interval: shoal_graph::spectrum::Interval,
     /// γ_max(α, λ_min) for laws B and S.
     pub gamma_max: Option<f64>,
     /// Components (0-based follower indices) that cannot reach the leader.
@@ -237,6 +241,8 @@ impl Report {
             n: g.n(),
             lambda_min: spec.extremes.lambda_min,
             lambda_max: spec.extremes.lambda_max,
+            lambda_min_interval: spec.extremes.min_interval,
+            lambda_max_interval: spec.extremes.max_interval,
             gamma_max: None,
             components_without_leader: cwl,
             conditions,

@@ -56,11 +56,7 @@ impl SpectralData {
         if g.n() <= spectrum::DENSE_LIMIT {
             let ev = spectrum::dense_eigenvalues(g)?;
             Ok(Self {
-                extremes: Extremes {
-                    lambda_min: ev[0].max(0.0),
-                    lambda_max: ev[ev.len() - 1],
-                    method: spectrum::Method::Dense,
-                },
+                extremes: Extremes::dense(&ev),
                 eigenvalues: Some(ev),
             })
         } else {

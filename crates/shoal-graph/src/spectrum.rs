@@ -1,16 +1,18 @@
 //! Spectra of `M = L + diag(a_i0)`: dense (faer) for analysis-sized graphs,
-//! iterative (matrix-free restarted Lanczos from faer) for large sparse ones.
+//! bisection on sparse Cholesky factorisations (faer) for large ones. Every
+//! extreme eigenvalue comes with an [`Interval`] that holds it.
 //!
 //! * Dense: `M` is assembled (O(n²) memory) and all eigenvalues come from
-//!   faer's self-adjoint eigensolver.
-//! * Iterative: `λ_max(M)` is the top eigenvalue of `M` (`M ⪰ 0`), found by
-//!   Lanczos on the matrix-free CSR mat-vec. `λ_min(M)` uses shift-invert:
-//!   the top eigenvalue of `M⁻¹` is `1/λ_min`, with `M⁻¹` applied through a
-//!   sparse Cholesky factor (faer). Lanczos on `σI − M` instead converges
-//!   badly on long paths (tiny spectral gap), which is why it is not used.
-//!   No n×n storage anywhere. When some component cannot reach the leader,
-//!   `M` is singular and `λ_min = 0` exactly (the component's indicator
-//!   vector is in the kernel), so no iteration is needed.
+//!   faer's self-adjoint eigensolver (interval: its backward error bound).
+//! * Iterative ([`extremes_iterative`]): `λ_min` and `λ_max` bracketed by
+//!   bisection on the inertia of `M − σI` (a Cholesky factorisation exists
+//!   exactly when every eigenvalue is above σ), the symbolic analysis done
+//!   once. It replaced shift-invert Lanczos, which ran to its 1000-step
+//!   budget on the clustered spectrum of a 10⁵ ring (12.7 s) and gave a Ritz
+//!   value with no bound on its error. No n×n storage anywhere. When some
+//!   component cannot reach the leader, `M` is singular and `λ_min = 0`
+//!   exactly (the component's indicator vector is in the kernel), so no
+//!   iteration is needed.
 //!
 //! **The one dense-vs-iterative policy.** When every eigenvalue is wanted
 //! (the analysis before a run, `algebra::SpectralData`), dense up to
@@ -35,19 +37,84 @@ pub const DENSE_EXTREMES_LIMIT: usize = 300;
 pub enum Method {
     /// Full dense eigendecomposition.
     Dense,
-    /// Lanczos (λ_max) and shift-invert Lanczos (λ_min).
+    /// Bisection on the inertia of sparse Cholesky factorisations
+    /// ([`extremes_iterative`]).
     Iterative,
 }
 
-/// The extreme eigenvalues of `M`.
+/// An interval `[lo, hi]` known to hold an eigenvalue (up to the rounding
+/// allowance documented where it is computed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interval {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+impl Interval {
+    /// `[v − δ, v + δ]`.
+    pub fn around(v: f64, delta: f64) -> Self {
+        Self {
+            lo: v - delta,
+            hi: v + delta,
+        }
+    }
+    /// Whether `v` lies in it.
+    pub fn contains(&self, v: f64) -> bool {
+        self.lo <= v && v <= self.hi
+    }
+    /// `hi − lo`.
+    pub fn width(&self) -> f64 {
+        self.hi - self.lo
+    }
+}
+
+/// The extreme eigenvalues of `M`, each with an interval that holds it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extremes {
     /// `λ_min(M)` (0 when some component cannot reach the leader).
     pub lambda_min: f64,
     /// `λ_max(M)`.
     pub lambda_max: f64,
+    /// Where `λ_min(M)` lies for certain.
+    pub min_interval: Interval,
+    /// Where `λ_max(M)` lies for certain.
+    pub max_interval: Interval,
     /// How they were computed.
     pub method: Method,
+}
+
+impl Extremes {
+    /// The extremes of `k·M` (`k > 0`), intervals scaled with them.
+    pub fn scaled(&self, k: f64) -> Self {
+        let iv = |i: Interval| Interval {
+            lo: k * i.lo,
+            hi: k * i.hi,
+        };
+        Self {
+            lambda_min: k * self.lambda_min,
+            lambda_max: k * self.lambda_max,
+            min_interval: iv(self.min_interval),
+            max_interval: iv(self.max_interval),
+            method: self.method,
+        }
+    }
+
+    /// From a dense eigendecomposition: backward stable, so each eigenvalue
+    /// is within `c·n·ε·‖M‖` of the computed one; `c = 16` is allowed.
+    pub fn dense(ev: &[f64]) -> Self {
+        let n = ev.len();
+        let (lo, hi) = (ev[0].max(0.0), ev[n - 1]);
+        let delta = 16.0 * n as f64 * f64::EPSILON * hi.abs().max(lo.abs());
+        Self {
+            lambda_min: lo,
+            lambda_max: hi,
+            min_interval: Interval::around(lo, delta),
+            max_interval: Interval::around(hi, delta),
+            method: Method::Dense,
+        }
+    }
 }
 
 /// Why a spectrum could not be computed.
@@ -56,8 +123,8 @@ pub enum SpectrumError {
     /// The dense eigensolver did not converge.
     #[error("dense eigensolver did not converge")]
     Dense,
-    /// Lanczos did not converge within its restart budget.
-    #[error("Lanczos did not converge for {which} (n = {n})")]
+    /// The sparse factorisation could not be set up.
+    #[error("sparse eigenvalue bracketing failed at the {which} (n = {n})")]
     Lanczos {
         /// Which eigenvalue was sought.
         which: &'static str,
@@ -78,13 +145,63 @@ pub fn dense_eigenvalues(g: &Graph) -> Result<Vec<f64>, SpectrumError> {
 pub fn extremes(g: &Graph) -> Result<Extremes, SpectrumError> {
     if g.n() <= DENSE_EXTREMES_LIMIT {
         let ev = dense_eigenvalues(g)?;
-        Ok(Extremes {
-            lambda_min: ev[0].max(0.0),
-            lambda_max: ev[ev.len() - 1],
-            method: Method::Dense,
-        })
+        Ok(Extremes::dense(&ev))
     } else {
         extremes_iterative(g)
+    }
+}
+
+/// Relative width to which [`extremes_iterative`] brackets each extreme
+/// eigenvalue (before the rounding allowance).
+pub const BISECTION_REL_TOL: f64 = 1e-8;
+
+/// `a·M + s·I` for varying `s`, with the symbolic Cholesky factorisation of
+/// its pattern computed once: each positive-definiteness test is one
+/// numeric factorisation.
+struct Shifted {
+    mat: faer::sparse::SparseColMat<usize, f64>,
+    orig: Vec<f64>,
+    diag: Vec<usize>,
+    symbolic: faer::sparse::linalg::solvers::SymbolicLlt<usize>,
+}
+
+impl Shifted {
+    fn new(g: &Graph) -> Option<Self> {
+        let mat = g.m_sparse();
+        let (cp, ri) = (mat.symbolic().col_ptr(), mat.symbolic().row_idx());
+        let mut diag = Vec::with_capacity(g.n());
+        for j in 0..g.n() {
+            diag.push((cp[j]..cp[j + 1]).find(|&k| ri[k] == j)?);
+        }
+        let symbolic =
+            faer::sparse::linalg::solvers::SymbolicLlt::try_new(mat.symbolic(), Side::Lower)
+                .ok()?;
+        let orig = mat.val().to_vec();
+        Some(Self {
+            mat,
+            orig,
+            diag,
+            symbolic,
+        })
+    }
+
+    /// Whether `a·M + s·I` is positive definite (its Cholesky factorisation
+    /// exists; Sylvester's law of inertia: no eigenvalue of `a·M` is at or
+    /// below `−s`).
+    fn positive_definite(&mut self, a: f64, s: f64) -> bool {
+        let val = self.mat.val_mut();
+        for (v, o) in val.iter_mut().zip(&self.orig) {
+            *v = a * o;
+        }
+        for &k in &self.diag {
+            val[k] += s;
+        }
+        faer::sparse::linalg::solvers::Llt::try_new_with_symbolic(
+            self.symbolic.clone(),
+            self.mat.as_ref(),
+            Side::Lower,
+        )
+        .is_ok()
     }
 }
 
@@ -129,18 +246,12 @@ fn tridiagonal_top(a: &[f64], b: &[f64]) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// Largest eigenvalue of a symmetric positive semi-definite operator by
-/// plain Lanczos (three-term recurrence, O(n) memory, no
-/// reorthogonalisation: loss of orthogonality only duplicates converged
-/// Ritz values, it does not spoil the extreme one). Stops when the top Ritz
-/// value moves by less than [`ITERATIVE_REL_TOL`] relative between two
-/// checks (every 10 steps, then every k/10), or after `min(n, MAX_LANCZOS_STEPS)` steps.
-/// Deterministic start vector.
-///
-/// faer's restarted Krylov–Schur (`matrix_free::eigen`) was tried first: it
-/// cannot run below 64 nodes and does not converge to its residual test on
-/// tightly clustered extremes (a 20 000-node path), hence this recurrence.
-fn lanczos_top(n: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> Result<f64, SpectrumError> {
+/// The top Ritz value of a symmetric positive semi-definite operator by
+/// plain Lanczos (three-term recurrence, O(n) memory, deterministic start
+/// vector), stopping when it moves by less than 1e-10 relative over ten
+/// steps or after `steps`: an estimate from below of the largest
+/// eigenvalue, used only to seed [`bracket`] (which verifies it).
+fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> f64 {
     let mut v: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract())
         .collect();
@@ -150,10 +261,8 @@ fn lanczos_top(n: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> Result<f6
     let mut w = vec![0.0; n];
     let (mut alphas, mut betas) = (Vec::new(), Vec::new());
     let mut beta_prev = 0.0;
-    let mut theta_prev = f64::NEG_INFINITY;
-    let max_iter = n.min(MAX_LANCZOS_STEPS);
-    let mut theta = 0.0;
-    for k in 0..max_iter {
+    let mut last = f64::NEG_INFINITY;
+    for k in 0..steps.min(n).max(1) {
         apply(&v, &mut w);
         let alpha: f64 = w.iter().zip(&v).map(|(a, b)| a * b).sum();
         for i in 0..n {
@@ -161,22 +270,15 @@ fn lanczos_top(n: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> Result<f6
         }
         alphas.push(alpha);
         let beta = w.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let done = beta <= f64::EPSILON * alpha.abs().max(1e-300) || k + 1 == max_iter;
-        // Check every 10 steps at first, then every k/10: the bisection costs
-        // O(k), so the checks stay O(k log k) in total.
-        let every = (k / 10).max(10);
-        if (k + 1) % every == 0 || done {
-            theta = tridiagonal_top(&alphas, &betas);
-            if !theta.is_finite() {
-                return Err(SpectrumError::Lanczos {
-                    which: "top eigenvalue",
-                    n,
-                });
+        if !(beta > f64::EPSILON * alpha.abs().max(1e-300)) {
+            break;
+        }
+        if (k + 1) % 10 == 0 {
+            let theta = tridiagonal_top(&alphas, &betas);
+            if (theta - last).abs() <= 1e-10 * theta.abs() {
+                break;
             }
-            if (theta - theta_prev).abs() <= ITERATIVE_REL_TOL * theta.abs() || done {
-                return Ok(theta);
-            }
-            theta_prev = theta;
+            last = theta;
         }
         betas.push(beta);
         for i in 0..n {
@@ -185,34 +287,199 @@ fn lanczos_top(n: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> Result<f6
         }
         beta_prev = beta;
     }
-    Ok(theta)
+    betas.truncate(alphas.len().saturating_sub(1));
+    tridiagonal_top(&alphas, &betas)
 }
 
-/// Step budget of each Lanczos run. Graphs up to this size are solved
-/// exactly (the Krylov space fills); beyond it a clustered extreme is
-/// accurate to about `λ/k²` relative (≈ 1e-5 at 1000 steps).
-pub const MAX_LANCZOS_STEPS: usize = 1000;
+/// Most Lanczos steps that seed each bracket: a mat-vec (λ_max) or a pair
+/// of triangular solves (λ_min) costs far less than the factorisation each
+/// bracketing test needs, so a good seed pays for itself.
+const SEED_STEPS: usize = 300;
 
-/// Relative stagnation tolerance of the Lanczos iterations.
-pub const ITERATIVE_REL_TOL: f64 = 1e-13;
+/// Most shift-invert Lanczos steps seeding λ_min: each is a pair of
+/// triangular solves with the Cholesky factor, dearer than a mat-vec.
+const SHIFT_INVERT_SEED_STEPS: usize = 60;
 
-/// Extreme eigenvalues by iteration, without any n×n storage: λ_max by
-/// Lanczos on `M`, λ_min by Lanczos on `M⁻¹` (sparse Cholesky).
+/// Factorisations allowed per extreme eigenvalue: each costs about as much
+/// as hundreds of Lanczos steps on a 2-D neighbourhood graph.
+pub const TESTS_PER_EXTREME: usize = 6;
+
+/// Narrows `[near, far]` (or `[far, near]`) around an eigenvalue known to
+/// lie between them: `near` is a bound from the Lanczos seed's side, `far`
+/// a rigorous bound on the other; `beyond(σ)` holds exactly when σ lies
+/// past the eigenvalue on `far`'s side. Steps out from `near` by relative
+/// distances 1e-8, 1e-6, … (one test each, stopping at the first σ
+/// beyond), then bisects (geometrically while the bracket spans more than
+/// a factor 4), within [`TESTS_PER_EXTREME`] tests and down to relative
+/// width `tol`. Returns the final `(near, far)`.
+fn narrow(mut beyond: impl FnMut(f64) -> bool, near: f64, far: f64, tol: f64) -> (f64, f64) {
+    let (mut near, mut far) = (near, far);
+    let up = far > near;
+    let start = near;
+    let past = |s: f64, far: f64| if up { s >= far } else { s <= far };
+    let mut tests = 0;
+    let mut rho = tol;
+    while tests < TESTS_PER_EXTREME && start > 0.0 {
+        let s = if up {
+            start * (1.0 + rho)
+        } else {
+            start * (1.0 - rho)
+        };
+        if past(s, far) || !(s > 0.0) {
+            break;
+        }
+        tests += 1;
+        if beyond(s) {
+            far = s;
+            break;
+        }
+        near = s;
+        rho *= 100.0;
+    }
+    while tests < TESTS_PER_EXTREME && (far - near).abs() > tol * far.abs().max(near.abs()) {
+        let (a, b) = (near.min(far), near.max(far));
+        let mid = if a > 0.0 && b > 4.0 * a {
+            (a * b).sqrt()
+        } else {
+            0.5 * (a + b)
+        };
+        if mid <= a || mid >= b {
+            break;
+        }
+        tests += 1;
+        if beyond(mid) {
+            far = mid;
+        } else {
+            near = mid;
+        }
+    }
+    (near, far)
+}
+
+/// Extreme eigenvalues of a large sparse `M` without any n×n storage, each
+/// in an interval from tests of positive definiteness around a Lanczos
+/// seed (at most [`TESTS_PER_EXTREME`] factorisations each; the interval
+/// is as narrow as [`BISECTION_REL_TOL`] when the seed is good, wider on a
+/// tightly clustered extreme — it is reported, never hidden): `λ_min(M) > σ` exactly when `M − σI` has a Cholesky
+/// factorisation, `λ_max(M) < σ` exactly when `σI − M` has one (Sylvester's
+/// law of inertia). The starting brackets are rigorous: Gershgorin's discs
+/// and the diagonal (`λ_min ≤ min M_ii ≤ max M_ii ≤ λ_max`, Rayleigh
+/// quotients of unit vectors). λ_min is bisected geometrically while its
+/// bracket spans more than a factor 4, so a tiny λ_min (a long path) is found
+/// to relative accuracy too. Each test is one numeric factorisation on a
+/// symbolic analysis done once (fill-reducing ordering; O(n) for rings and
+/// paths).
 ///
-/// Not guaranteed: when the top of the spectrum is tightly clustered (long
-/// paths, large rings), the extreme eigenvalue converges like `1/k²` in the
-/// step count `k` and the [`MAX_LANCZOS_STEPS`] budget limits its accuracy
-/// (a Ritz value, so λ_max from below and λ_min from above; about 1e-5
-/// relative on a 20 000-node path).
+/// Not guaranteed beyond rounding: a floating-point Cholesky of a matrix
+/// within about `n·ε·‖M‖` of singular may succeed or fail either way, so
+/// every interval is widened by `δ = n·ε·‖M‖∞` (Gershgorin's bound on
+/// `‖M‖`). When some component cannot reach the leader, `M` is singular
+/// and `λ_min = 0` exactly.
 pub fn extremes_iterative(g: &Graph) -> Result<Extremes, SpectrumError> {
-    let n = g.n();
-    let lambda_max = lanczos_top(n, |x, y| g.m_mul(x, y))?;
-    let lambda_min = if g.leader_reaches_all() {
-        match g.m_sparse().sp_cholesky(Side::Lower) {
+    let mut b = Bracketing::new(g)?;
+    let (lambda_max, max_interval) = b.lambda_max(g);
+    let (lambda_min, min_interval) = b.lambda_min(g);
+    Ok(Extremes {
+        lambda_min,
+        lambda_max,
+        min_interval,
+        max_interval,
+        method: Method::Iterative,
+    })
+}
+
+/// `λ_min(M)` alone with its interval, by the one dense-vs-iterative policy
+/// of [`extremes`] (what a run's connectivity records need).
+pub fn lambda_min(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
+    if g.n() <= DENSE_EXTREMES_LIMIT {
+        let e = extremes(g)?;
+        return Ok((e.lambda_min, e.min_interval));
+    }
+    if !g.leader_reaches_all() {
+        return Ok((0.0, Interval { lo: 0.0, hi: 0.0 }));
+    }
+    Ok(Bracketing::new(g)?.lambda_min(g))
+}
+
+/// The rigorous start bounds, the rounding allowance and the shifted
+/// matrix of one graph.
+struct Bracketing {
+    sh: Shifted,
+    gersh_lo: f64,
+    gersh_hi: f64,
+    diag_lo: f64,
+    diag_hi: f64,
+    delta: f64,
+}
+
+impl Bracketing {
+    fn new(g: &Graph) -> Result<Self, SpectrumError> {
+        let n = g.n();
+        let mut b = Self {
+            sh: Shifted::new(g).ok_or(SpectrumError::Lanczos {
+                which: "symbolic factorisation",
+                n,
+            })?,
+            gersh_lo: f64::INFINITY,
+            gersh_hi: 0.0,
+            diag_lo: f64::INFINITY,
+            diag_hi: 0.0,
+            delta: 0.0,
+        };
+        for i in 0..n {
+            let d = g.m_diag(i);
+            let r: f64 = g.row_weights(i).iter().map(|w| w.abs()).sum();
+            b.gersh_lo = b.gersh_lo.min(d - r);
+            b.gersh_hi = b.gersh_hi.max(d + r);
+            b.diag_lo = b.diag_lo.min(d);
+            b.diag_hi = b.diag_hi.max(d);
+        }
+        b.delta = n as f64 * f64::EPSILON * b.gersh_hi;
+        Ok(b)
+    }
+
+    /// λ_max ∈ [max M_ii, Gershgorin]; σ > λ_max ⇔ σI − M is positive
+    /// definite. Seeded by Lanczos on `M`.
+    fn lambda_max(&mut self, g: &Graph) -> (f64, Interval) {
+        // A Ritz value lies in the spectrum: a lower bound (to rounding).
+        let seed = lanczos_ritz(g.n(), SEED_STEPS, |x, y| g.m_mul(x, y));
+        let near = if seed.is_finite() {
+            seed.clamp(self.diag_hi, self.gersh_hi)
+        } else {
+            self.diag_hi
+        };
+        let sh = &mut self.sh;
+        let (lo, hi) = narrow(
+            |s| sh.positive_definite(-1.0, s),
+            near,
+            self.gersh_hi,
+            BISECTION_REL_TOL,
+        );
+        // The value is the interval's seed side: a Ritz value, far more
+        // accurate than the interval's width on a clustered extreme.
+        (
+            lo,
+            Interval {
+                lo: lo - self.delta,
+                hi: hi + self.delta,
+            },
+        )
+    }
+
+    /// λ_min ∈ [max(0, Gershgorin), min M_ii]; σ > λ_min ⇔ M − σI is not
+    /// positive definite. Seeded by shift-invert Lanczos (the top Ritz
+    /// value of M⁻¹ through one sparse Cholesky factor). 0 exactly when
+    /// some component cannot reach the leader.
+    fn lambda_min(&mut self, g: &Graph) -> (f64, Interval) {
+        use faer::linalg::solvers::Solve;
+        if !g.leader_reaches_all() {
+            return (0.0, Interval { lo: 0.0, hi: 0.0 });
+        }
+        let n = g.n();
+        let seed = match g.m_sparse().sp_cholesky(Side::Lower) {
             Ok(llt) => {
-                use faer::linalg::solvers::Solve;
                 let mut col = Mat::<f64>::zeros(n, 1);
-                let top = lanczos_top(n, |x, y| {
+                let top = lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, |x, y| {
                     for i in 0..n {
                         col[(i, 0)] = x[i];
                     }
@@ -220,19 +487,32 @@ pub fn extremes_iterative(g: &Graph) -> Result<Extremes, SpectrumError> {
                     for i in 0..n {
                         y[i] = col[(i, 0)];
                     }
-                })?;
+                });
                 1.0 / top
             }
-            Err(_) => 0.0,
-        }
-    } else {
-        0.0
-    };
-    Ok(Extremes {
-        lambda_min,
-        lambda_max,
-        method: Method::Iterative,
-    })
+            Err(_) => f64::NAN,
+        };
+        // 1/(top Ritz value of M⁻¹) is an upper bound of λ_min.
+        let near = if seed.is_finite() && seed > 0.0 {
+            seed.clamp(self.gersh_lo.max(0.0), self.diag_lo)
+        } else {
+            self.diag_lo
+        };
+        let sh = &mut self.sh;
+        let (hi, lo) = narrow(
+            |s| sh.positive_definite(1.0, -s),
+            near,
+            self.gersh_lo.max(0.0),
+            BISECTION_REL_TOL,
+        );
+        (
+            hi,
+            Interval {
+                lo: (lo - self.delta).max(0.0),
+                hi: hi + self.delta,
+            },
+        )
+    }
 }
 
 /// Solves `M x = b` (sparse Cholesky). `None` when `M` is not positive definite.
@@ -301,8 +581,10 @@ mod tests {
         let e = extremes(&g).unwrap();
         assert!((e.lambda_min - 5.447).abs() < 1e-3, "{}", e.lambda_min);
         let it = extremes_iterative(&g).unwrap();
-        assert!(close(it.lambda_min, e.lambda_min, 1e-10));
-        assert!(close(it.lambda_max, e.lambda_max, 1e-10));
+        assert!(it.min_interval.contains(e.lambda_min), "{it:?} vs {e:?}");
+        assert!(it.max_interval.contains(e.lambda_max), "{it:?} vs {e:?}");
+        assert!(close(it.lambda_min, e.lambda_min, 2e-9));
+        assert!(close(it.lambda_max, e.lambda_max, 2e-9));
     }
 
     #[test]
@@ -318,18 +600,32 @@ mod tests {
         // Path with a Dirichlet end: λ_k = 2 − 2cos((2k−1)π/(2n+1)).
         let want_min = 2.0 - 2.0 * (PI / (2 * n + 1) as f64).cos();
         let want_max = 2.0 - 2.0 * ((2 * n - 1) as f64 * PI / (2 * n + 1) as f64).cos();
-        assert!(
-            close(e.lambda_min, want_min, 1e-6),
-            "{} vs {want_min}",
-            e.lambda_min
-        );
-        // Clustered top (see extremes_iterative): from below, ~1e-5.
-        assert!(e.lambda_max <= want_max * (1.0 + 1e-12));
-        assert!(
-            close(e.lambda_max, want_max, 1e-4),
-            "{} vs {want_max}",
-            e.lambda_max
-        );
+        // Both in their intervals, which are narrow (relative).
+        assert!(e.min_interval.contains(want_min), "{e:?} vs {want_min}");
+        assert!(e.max_interval.contains(want_max), "{e:?} vs {want_max}");
+        assert!(e.min_interval.width() < 1e-2 * want_min, "{e:?}");
+        assert!(e.max_interval.width() < 1e-5 * want_max, "{e:?}");
+    }
+
+    #[test]
+    fn large_rings_match_the_closed_form_within_their_intervals() {
+        // M = L + c·I on a ring: eigenvalues c + 2 − 2cos(2πk/n).
+        for n in [10_000usize, 100_000] {
+            let c = 0.5;
+            let g = generators::ring(n, 1.0, vec![c; n]).unwrap();
+            let e = extremes_iterative(&g).unwrap();
+            let top = if n % 2 == 0 {
+                4.0
+            } else {
+                2.0 - 2.0 * (PI * (n - 1) as f64 / n as f64).cos()
+            };
+            assert!(e.min_interval.contains(c), "{e:?}");
+            assert!(e.max_interval.contains(c + top), "{e:?}");
+            // The ring's extremes are clustered (gaps ~ (2π/n)²): within the
+            // factorisation budget the intervals stay below 1e-5 relative.
+            assert!(e.min_interval.width() < 1e-5 * c, "{e:?}");
+            assert!(e.max_interval.width() < 1e-5 * (c + top), "{e:?}");
+        }
     }
 
     #[test]

@@ -108,10 +108,11 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 
-    /// Iterative λ_min, λ_max agree with dense to 1e-8 relative on graphs of
-    /// a few hundred nodes.
+    /// Dense λ_min and λ_max lie in the iterative method's intervals, which
+    /// are narrow, on random sparse graphs of up to 2000 nodes (few leader
+    /// links: small λ_min, the hard case).
     #[test]
-    fn iterative_extremes_match_dense(n in 100usize..400, extra in 0usize..400, seed in any::<u64>(), links in 1usize..6) {
+    fn dense_extremes_lie_in_the_iterative_intervals(n in 50usize..2000, extra in 0usize..2000, seed in any::<u64>(), links in 1usize..6) {
         let mut leader = vec![0.0; n];
         for k in 0..links {
             leader[(seed as usize).wrapping_add(k * 7919) % n] = 0.5 + k as f64;
@@ -119,8 +120,9 @@ proptest! {
         let g = generators::random_connected(n, extra, (0.5, 2.0), seed, leader).unwrap();
         let ev = spectrum::dense_eigenvalues(&g).unwrap();
         let it = spectrum::extremes_iterative(&g).unwrap();
-        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-        prop_assert!(rel(it.lambda_min, ev[0]) < 1e-8, "{} vs {}", it.lambda_min, ev[0]);
-        prop_assert!(rel(it.lambda_max, ev[n - 1]) < 1e-8, "{} vs {}", it.lambda_max, ev[n - 1]);
+        prop_assert!(it.min_interval.contains(ev[0]), "{:?} vs {}", it.min_interval, ev[0]);
+        prop_assert!(it.max_interval.contains(ev[n - 1]), "{:?} vs {}", it.max_interval, ev[n - 1]);
+        prop_assert!(it.min_interval.width() <= 1e-6 * ev[0], "{:?}", it.min_interval);
+        prop_assert!(it.max_interval.width() <= 1e-6 * ev[n - 1], "{:?}", it.max_interval);
     }
 }

@@ -47,8 +47,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                         // `shoal_graph::spectrum`.
                         r.graph()
                             .ok()
-                            .and_then(|g| shoal_graph::spectrum::extremes(&g).ok())
-                            .map(|e| e.lambda_min)
+                            .and_then(|g| shoal_graph::spectrum::lambda_min(&g).ok())
+                            .map(|(l, _)| l)
                             .unwrap_or(0.0)
                     };
                     conn.lambda_samples += 1;
