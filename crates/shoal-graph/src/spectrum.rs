@@ -298,7 +298,7 @@ const SEED_STEPS: usize = 300;
 
 /// Most shift-invert Lanczos steps seeding λ_min: each is a pair of
 /// triangular solves with the Cholesky factor, dearer than a mat-vec.
-const SHIFT_INVERT_SEED_STEPS: usize = 60;
+const SHIFT_INVERT_SEED_STEPS: usize = 20;
 
 /// Factorisations allowed per extreme eigenvalue: each costs about as much
 /// as hundreds of Lanczos steps on a 2-D neighbourhood graph.
