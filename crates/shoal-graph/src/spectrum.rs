@@ -250,7 +250,7 @@ fn tridiagonal_top(a: &[f64], b: &[f64]) -> f64 {
 /// plain Lanczos (three-term recurrence, O(n) memory, deterministic start
 /// vector), stopping when it moves by less than 1e-10 relative over ten
 /// steps or after `steps`: an estimate from below of the largest
-/// eigenvalue, used only to seed [`bracket`] (which verifies it).
+/// eigenvalue, used only to seed [`narrow`] (which moves the other end).
 fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> f64 {
     let mut v: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract())
@@ -358,17 +358,19 @@ fn narrow(mut beyond: impl FnMut(f64) -> bool, near: f64, far: f64, tol: f64) ->
 
 /// Extreme eigenvalues of a large sparse `M` without any n×n storage, each
 /// in an interval from tests of positive definiteness around a Lanczos
-/// seed (at most [`TESTS_PER_EXTREME`] factorisations each; the interval
-/// is as narrow as [`BISECTION_REL_TOL`] when the seed is good, wider on a
-/// tightly clustered extreme — it is reported, never hidden): `λ_min(M) > σ` exactly when `M − σI` has a Cholesky
-/// factorisation, `λ_max(M) < σ` exactly when `σI − M` has one (Sylvester's
-/// law of inertia). The starting brackets are rigorous: Gershgorin's discs
-/// and the diagonal (`λ_min ≤ min M_ii ≤ max M_ii ≤ λ_max`, Rayleigh
-/// quotients of unit vectors). λ_min is bisected geometrically while its
-/// bracket spans more than a factor 4, so a tiny λ_min (a long path) is found
-/// to relative accuracy too. Each test is one numeric factorisation on a
-/// symbolic analysis done once (fill-reducing ordering; O(n) for rings and
-/// paths).
+/// seed: `λ_min(M) > σ` exactly when `M − σI` has a Cholesky factorisation,
+/// `λ_max(M) < σ` exactly when `σI − M` has one (Sylvester's law of
+/// inertia). Ritz values lie in the spectrum, so the Lanczos seed on `M`
+/// bounds λ_max from below and the shift-invert seed (through one sparse
+/// Cholesky factor of `M`) bounds λ_min from above; a short search moves the
+/// other end from the rigorous start bounds (Gershgorin's discs and the
+/// diagonal, `λ_min ≤ min M_ii ≤ max M_ii ≤ λ_max`) with at most
+/// [`TESTS_PER_EXTREME`] factorisations, each one numeric factorisation on
+/// a symbolic analysis done once (fill-reducing ordering; O(n) for rings
+/// and paths). The interval is as narrow as [`BISECTION_REL_TOL`] when the
+/// seed is good and wider on a tightly clustered extreme (a 10⁵ ring:
+/// about 1e-6 relative); it is reported, never hidden. The value given is
+/// the seed's side of the interval.
 ///
 /// Not guaranteed beyond rounding: a floating-point Cholesky of a matrix
 /// within about `n·ε·‖M‖` of singular may succeed or fail either way, so
