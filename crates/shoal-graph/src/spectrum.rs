@@ -189,6 +189,11 @@ impl Shifted {
     /// exists; Sylvester's law of inertia: no eigenvalue of `a·M` is at or
     /// below `−s`).
     fn positive_definite(&mut self, a: f64, s: f64) -> bool {
+        self.factor(a, s).is_some()
+    }
+
+    /// The Cholesky factor of `a·M + s·I`, if it is positive definite.
+    fn factor(&mut self, a: f64, s: f64) -> Option<faer::sparse::linalg::solvers::Llt<usize, f64>> {
         let val = self.mat.val_mut();
         for (v, o) in val.iter_mut().zip(&self.orig) {
             *v = a * o;
@@ -201,7 +206,7 @@ impl Shifted {
             self.mat.as_ref(),
             Side::Lower,
         )
-        .is_ok()
+        .ok()
     }
 }
 
@@ -478,8 +483,9 @@ impl Bracketing {
             return (0.0, Interval { lo: 0.0, hi: 0.0 });
         }
         let n = g.n();
-        let seed = match g.m_sparse().sp_cholesky(Side::Lower) {
-            Ok(llt) => {
+        // The factor of M itself, on the symbolic analysis already done.
+        let seed = match self.sh.factor(1.0, 0.0) {
+            Some(llt) => {
                 let mut col = Mat::<f64>::zeros(n, 1);
                 let top = lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, |x, y| {
                     for i in 0..n {
@@ -492,7 +498,7 @@ impl Bracketing {
                 });
                 1.0 / top
             }
-            Err(_) => f64::NAN,
+            None => f64::NAN,
         };
         // 1/(top Ritz value of M⁻¹) is an upper bound of λ_min.
         let near = if seed.is_finite() && seed > 0.0 {
