@@ -65,6 +65,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
 /// The `--json` object (also embedded in `summary.json`).
 pub fn to_json(sc: &Scenario, c: &Check) -> Value {
     let r = &c.report;
+    let out = sc.output_estimate();
     let conditions: Vec<Value> = r
         .conditions
         .iter()
@@ -106,8 +107,8 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
         },
         "notes": r.notes,
         "outputs": {
-            "timeseries_rows": sc.output_estimate().rows,
-            "timeseries_bytes": sc.output_estimate().bytes,
+            "timeseries_rows": out.rows,
+            "timeseries_bytes": out.bytes,
         },
     })
 }

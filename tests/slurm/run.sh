@@ -74,17 +74,23 @@ count() { # json files in a directory (0 if it does not exist yet)
   echo "$c"
 }
 state() { scontrol show job "$1" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' | head -1; }
+# merge_after JOB OUT NAME: contrib/slurm/merge.sh after `afterok:JOB`;
+# the merged results.csv must equal the unsharded run's.
+merge_after() {
+  local m
+  m=$(sbatch --parsable --dependency=afterok:"$1" -o "$tmp/log/merge-$3.out" \
+    --export=ALL,SHOAL="$shoal" contrib/slurm/merge.sh "$2")
+  wait_gone "$1"
+  wait_gone "$m"
+  [ "$(state "$m")" = COMPLETED ] || fail "merge $3 ended $(state "$m")"
+  [ -f "$2/merged/results.csv" ] || fail "merge $3 wrote no results.csv"
+  diff <(results "$tmp/reference/results.csv") <(results "$2/merged/results.csv") >&2 ||
+    fail "merge $3: results differ from the unsharded run"
+}
 
 echo "slurm test: array + merge after afterok" >&2
 jid=$(submit "$tmp/a" "0-$((shards - 1))")
-mid=$(sbatch --parsable --dependency=afterok:"$jid" -o "$tmp/log/merge-a.out" \
-  --export=ALL,SHOAL="$shoal" contrib/slurm/merge.sh "$tmp/a")
-wait_gone "$jid"
-wait_gone "$mid"
-[ "$(state "$mid")" = COMPLETED ] || fail "the merge job ended $(state "$mid")"
-[ -f "$tmp/a/merged/results.csv" ] || fail "no merged results.csv"
-diff <(results "$tmp/reference/results.csv") <(results "$tmp/a/merged/results.csv") >&2 ||
-  fail "merged results differ from the unsharded run"
+merge_after "$jid" "$tmp/a" a
 
 echo "slurm test: a task cancelled mid-way, then resubmitted" >&2
 jid=$(submit "$tmp/b" "0-$((shards - 1))")
@@ -106,11 +112,7 @@ kept=$(count "$runs")
 for f in $before; do cp "$f" "$tmp/log/kept-$(basename "$f")"; done
 echo "slurm test: cancelled with $kept of 4 runs done; resubmitting task $victim" >&2
 jid2=$(submit "$tmp/b" "$victim")
-mid=$(sbatch --parsable --dependency=afterok:"$jid2" -o "$tmp/log/merge-b.out" \
-  --export=ALL,SHOAL="$shoal" contrib/slurm/merge.sh "$tmp/b")
-wait_gone "$jid2"
-wait_gone "$mid"
-[ "$(state "$mid")" = COMPLETED ] || fail "the merge after resubmission ended $(state "$mid")"
+merge_after "$jid2" "$tmp/b" b
 for f in $before; do
   cmp -s "$f" "$tmp/log/kept-$(basename "$f")" || fail "finished run $f was redone or changed"
 done
@@ -118,6 +120,4 @@ total=$(find "$tmp"/b/shard-*/runs -name '*.json' | wc -l)
 [ "$total" -eq 16 ] || fail "$total run files across the shards, expected 16"
 dups=$(find "$tmp"/b/shard-*/runs -name '*.json' -printf '%f\n' | sort | uniq -d)
 [ -z "$dups" ] || fail "runs present twice: $dups"
-diff <(results "$tmp/reference/results.csv") <(results "$tmp/b/merged/results.csv") >&2 ||
-  fail "results after the resubmission differ from the unsharded run"
 echo "slurm test: passed" >&2
