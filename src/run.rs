@@ -15,7 +15,7 @@ use shoal_consensus::{Law, Theorem};
 use shoal_hydro::{ComputedTorque, Hydrodynamics, Vessel};
 use shoal_sim::{Engine, Frame, Marine, Observer, Outcome, Plant, PointMass1, PointMass2, Summary};
 use std::fs::File;
-use std::io::{BufWriter, IsTerminal};
+use std::io::{BufWriter, IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -37,7 +37,7 @@ pub struct RunOptions {
 pub struct RunResult {
     /// The engine's summary.
     pub summary: Summary,
-    /// `summary.json` as written.
+    /// `summary.json` as written, `per_agent` aside (streamed to the file).
     pub json: Value,
     /// Where the outputs are.
     pub out: PathBuf,
@@ -48,77 +48,87 @@ pub const PLOT_AGENTS: usize = 200;
 
 /// Streams frames to `timeseries.csv` and keeps a decimated copy for plots.
 struct Recorder {
-    csv: Option<csv::Writer<BufWriter<File>>>,
+    csv: Option<BufWriter<File>>,
     error: Option<std::io::Error>,
     plot: Option<PlotData>,
 }
 
-impl Recorder {
-    fn row(&mut self, fields: &[f64], t: f64, agent: usize) {
-        let Some(w) = self.csv.as_mut() else { return };
-        let mut rec = csv::StringRecord::new();
-        rec.push_field(&format_f(t));
-        rec.push_field(&agent.to_string());
-        for &v in fields {
-            rec.push_field(&format_f(v));
-        }
-        if let Err(e) = w.write_record(&rec) {
-            self.error.get_or_insert(std::io::Error::other(e));
-        }
+/// Followers formatted per parallel task when a frame is written (big
+/// enough to amortise the task, small enough to share 2 cores evenly).
+const ROWS_PER_TASK: usize = 4096;
+
+/// Appends one CSV row (`t, agent, fields…`) to `out`. Fields are numbers,
+/// so no quoting is needed; each is the shortest representation that reads
+/// back to the same `f64` (deterministic across platforms), `-0` written
+/// as `0`.
+fn push_row(out: &mut Vec<u8>, t: f64, agent: usize, fields: &[f64]) {
+    push_f(out, t);
+    let _ = write!(out, ",{agent}");
+    for &v in fields {
+        out.push(b',');
+        push_f(out, v);
+    }
+    out.push(b'\n');
+}
+
+fn push_f(out: &mut Vec<u8>, v: f64) {
+    if v == 0.0 {
+        out.push(b'0');
+    } else {
+        let _ = write!(out, "{v}");
     }
 }
 
-fn format_f(v: f64) -> String {
-    // Shortest round-trip representation (deterministic across platforms).
-    let s = format!("{v}");
-    if s == "-0" {
-        "0".into()
+/// The CSV fields of one follower, in [`header`]'s order after `t, agent`.
+fn agent_fields<const P: usize>(a: &shoal_sim::AgentRecord<P>) -> ([f64; 18], usize) {
+    let mut v = [0.0; 18];
+    if P == 2 {
+        v[..10].copy_from_slice(&[
+            a.pos[0], a.pos[1], a.vel[0], a.vel[1], a.err[0], a.err[1], a.verr[0], a.verr[1],
+            a.cmd[0], a.cmd[1],
+        ]);
+        (v, 10)
     } else {
-        s
+        let blocks: [&[f64]; 6] = [&a.pos, &a.vel, &a.err, &a.verr, &a.cmd, &a.force];
+        for (block, src) in blocks.into_iter().enumerate() {
+            v[3 * block..3 * block + 3].copy_from_slice(&src[..3]);
+        }
+        (v, 18)
     }
 }
 
 impl<const P: usize> Observer<P> for Recorder {
     fn record(&mut self, f: &Frame<'_, P>) {
-        // Leader row (agent 0): its state, zero errors and commands.
-        let mut lead = Vec::with_capacity(20);
-        if P == 2 {
-            lead.extend([
-                f.leader_pos[0],
-                f.leader_pos[1],
-                f.leader_vel[0],
-                f.leader_vel[1],
-            ]);
-            lead.extend([0.0; 6]);
-        } else {
-            lead.extend([
-                f.leader_pos[0],
-                f.leader_pos[1],
-                f.leader_pos[2],
-                f.leader_vel[0],
-                f.leader_vel[1],
-                f.leader_vel[2],
-            ]);
-            lead.extend([0.0; 12]);
-        }
-        self.row(&lead, f.t, 0);
-        for (i, a) in f.agents.iter().enumerate() {
-            let mut v = Vec::with_capacity(20);
-            if P == 2 {
-                v.extend([
-                    a.pos[0], a.pos[1], a.vel[0], a.vel[1], a.err[0], a.err[1], a.verr[0],
-                    a.verr[1], a.cmd[0], a.cmd[1],
-                ]);
-            } else {
-                v.extend([a.pos[0], a.pos[1], a.pos[2], a.vel[0], a.vel[1], a.vel[2]]);
-                v.extend([
-                    a.err[0], a.err[1], a.err[2], a.verr[0], a.verr[1], a.verr[2],
-                ]);
-                v.extend([
-                    a.cmd[0], a.cmd[1], a.cmd[2], a.force[0], a.force[1], a.force[2],
-                ]);
+        use rayon::prelude::*;
+        if let Some(w) = self.csv.as_mut() {
+            // Leader row (agent 0): its state, zero errors and commands.
+            let mut lead = [0.0; 18];
+            lead[..P].copy_from_slice(&f.leader_pos);
+            lead[P..2 * P].copy_from_slice(&f.leader_vel);
+            let width = if P == 2 { 10 } else { 18 };
+            let mut head = Vec::with_capacity(256);
+            push_row(&mut head, f.t, 0, &lead[..width]);
+            // Rows are formatted in parallel, chunk by chunk, and written
+            // in order: the file does not depend on the thread count.
+            let chunks: Vec<Vec<u8>> = f
+                .agents
+                .par_chunks(ROWS_PER_TASK)
+                .enumerate()
+                .map(|(c, agents)| {
+                    let mut out = Vec::with_capacity(agents.len() * 24 * (width + 2));
+                    for (k, a) in agents.iter().enumerate() {
+                        let (v, m) = agent_fields(a);
+                        push_row(&mut out, f.t, c * ROWS_PER_TASK + k + 1, &v[..m]);
+                    }
+                    out
+                })
+                .collect();
+            let written = std::iter::once(&head)
+                .chain(&chunks)
+                .try_for_each(|b| w.write_all(b));
+            if let Err(e) = written {
+                self.error.get_or_insert(e);
             }
-            self.row(&v, f.t, i + 1);
         }
         if let Some(p) = self.plot.as_mut() {
             p.push(f);
@@ -315,7 +325,9 @@ fn stats_json(s: &shoal_sim::ErrorStats) -> Value {
     })
 }
 
-/// The `summary.json` object.
+/// The `summary.json` object, all but `per_agent` (one entry per follower:
+/// [`SummaryFile`] writes them straight from the summary, which for a swarm
+/// is most of the file).
 pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     let mut metrics = stats_json(&s.overall);
     metrics["min_distance"] = json!(s.min_distance);
@@ -326,16 +338,6 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
             json!({"status": "diverged", "t": t, "agent": agent + 1, "reason": reason}),
         ),
     };
-    let per_agent: Vec<Value> = s
-        .per_agent
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            let mut v = stats_json(a);
-            v["agent"] = json!(i + 1);
-            v
-        })
-        .collect();
     let mut out = json!({
         "scenario": sc.name,
         "description": sc.description,
@@ -355,7 +357,6 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
         "diverged": diverged,
         "outcome": outcome,
         "metrics": metrics,
-        "per_agent": per_agent,
         "conditions": conditions,
         "complete": true,
     });
@@ -391,6 +392,88 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     out
 }
 
+/// `summary.json`: `json` with `per_agent` (one object per follower, keys
+/// in the same sorted order as every other object of the file) serialised
+/// in place, streamed to the file.
+struct SummaryFile<'a> {
+    json: &'a Value,
+    per_agent: &'a [shoal_sim::ErrorStats],
+}
+
+impl serde::Serialize for SummaryFile<'_> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{Error, SerializeMap};
+        const KEY: &str = "per_agent";
+        let obj = self
+            .json
+            .as_object()
+            .ok_or_else(|| S::Error::custom("summary is not an object"))?;
+        let per_agent = PerAgent(self.per_agent);
+        let mut m = ser.serialize_map(Some(obj.len() + 1))?;
+        let mut placed = false;
+        for (k, v) in obj {
+            if !placed && k.as_str() > KEY {
+                m.serialize_entry(KEY, &per_agent)?;
+                placed = true;
+            }
+            m.serialize_entry(k, v)?;
+        }
+        if !placed {
+            m.serialize_entry(KEY, &per_agent)?;
+        }
+        m.end()
+    }
+}
+
+/// Every follower's metrics, each an object with sorted keys (as
+/// `serde_json::Value` writes every other object of the file); non-finite
+/// numbers as null, as `Value` does.
+struct PerAgent<'a>(&'a [shoal_sim::ErrorStats]);
+
+impl serde::Serialize for PerAgent<'_> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = ser.serialize_seq(Some(self.0.len()))?;
+        for (i, a) in self.0.iter().enumerate() {
+            seq.serialize_element(&AgentEntry(i + 1, a))?;
+        }
+        seq.end()
+    }
+}
+
+/// One follower (1-based) of [`PerAgent`].
+struct AgentEntry<'a>(usize, &'a shoal_sim::ErrorStats);
+
+impl serde::Serialize for AgentEntry<'_> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let a = self.1;
+        let num = |v: f64| v.is_finite().then_some(v);
+        let mut m = ser.serialize_map(Some(8))?;
+        m.serialize_entry("agent", &self.0)?;
+        m.serialize_entry("chattering", &num(a.chattering))?;
+        m.serialize_entry("effort", &num(a.effort))?;
+        m.serialize_entry("final_error", &num(a.final_error))?;
+        m.serialize_entry("max_error", &num(a.max_error))?;
+        m.serialize_entry("rms_error", &num(a.rms_error))?;
+        m.serialize_entry("saturation_time", &num(a.saturation_time))?;
+        m.serialize_entry("settling_time", &a.settling_time.and_then(num))?;
+        m.end()
+    }
+}
+
+fn write_summary(
+    path: &Path,
+    json: &Value,
+    per_agent: &[shoal_sim::ErrorStats],
+) -> anyhow::Result<()> {
+    let mut w = BufWriter::new(File::create(path)?);
+    serde_json::to_writer_pretty(&mut w, &SummaryFile { json, per_agent })?;
+    w.write_all(b"\n")?;
+    w.flush()?;
+    Ok(())
+}
+
 /// Runs a scenario and writes its outputs.
 pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     let started = Instant::now();
@@ -403,10 +486,12 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     }
     std::fs::create_dir_all(&staging).with_context(|| format!("creating {}", staging.display()))?;
     let csv_path = staging.join("timeseries.csv");
-    let mut w = csv::Writer::from_writer(BufWriter::new(
+    let mut w = BufWriter::new(
         File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?,
-    ));
-    w.write_record(header(sc.vehicle.p()))?;
+    );
+    {
+        writeln!(w, "{}", header(sc.vehicle.p()).join(",")).context("writing timeseries.csv")?;
+    }
     let frames = (sc.config.duration / sc.config.record_interval).ceil() as usize + 2;
     let mut rec = Recorder {
         csv: Some(w),
@@ -432,11 +517,8 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     // The whole command's time (analysis, simulation, recording, outputs,
     // plots; all but writing this file), beside the loop's `wall_time_s`.
     json["run_wall_time_s"] = json!(started.elapsed().as_secs_f64());
-    std::fs::write(
-        staging.join("summary.json"),
-        serde_json::to_string_pretty(&json)? + "\n",
-    )
-    .context("writing summary.json")?;
+    write_summary(&staging.join("summary.json"), &json, &summary.per_agent)
+        .context("writing summary.json")?;
     if opts.out.exists() {
         std::fs::remove_dir_all(&opts.out)
             .with_context(|| format!("replacing {}", opts.out.display()))?;
