@@ -51,8 +51,17 @@ pub struct SpectralData {
 }
 
 impl SpectralData {
-    /// Computes the spectrum (dense up to [`spectrum::DENSE_LIMIT`]).
+    /// What [`crate::cache`] files it under.
+    pub(crate) const CACHE_KIND: &'static str = "spectral data";
+
+    /// Computes the spectrum (dense up to [`spectrum::DENSE_LIMIT`]), once
+    /// per graph ([`crate::cache`]).
     pub fn of(g: &Graph) -> Result<Self, SpectrumError> {
+        let key = crate::cache::Fingerprint::of(g);
+        crate::cache::memo(&key, Self::CACHE_KIND, || Self::compute(g))
+    }
+
+    fn compute(g: &Graph) -> Result<Self, SpectrumError> {
         if g.n() <= spectrum::DENSE_LIMIT {
             let ev = spectrum::dense_eigenvalues(g)?;
             Ok(Self {
@@ -65,6 +74,25 @@ impl SpectralData {
                 eigenvalues: None,
             })
         }
+    }
+
+    /// The same spectrum with `λ_min` moved to `min_at` and `λ_max` to
+    /// `max_at` (ends of their intervals, as a check at the interval's ends
+    /// reads it: the extremes and, when every eigenvalue is known, the
+    /// first and last of them; the rest kept between them).
+    pub fn with_extremes_at(&self, min_at: f64, max_at: f64) -> Self {
+        let mut out = self.clone();
+        out.extremes.lambda_min = min_at;
+        out.extremes.lambda_max = max_at;
+        if let Some(ev) = out.eigenvalues.as_mut() {
+            let n = ev.len();
+            ev[0] = min_at;
+            ev[n - 1] = max_at;
+            for v in &mut ev[1..n.saturating_sub(1)] {
+                *v = v.clamp(min_at, max_at);
+            }
+        }
+        out
     }
 
     /// `(min, max)` of `f(λ)` over the spectrum (or over a grid on
@@ -204,8 +232,7 @@ pub fn max_stable_h_first_order(lambda_max: f64, alpha: f64) -> Option<f64> {
 /// `max_i (M⁻¹𝟙)_i`, the ∞-norm of `M⁻¹` (entry-wise non-negative). `None`
 /// when `M` is singular.
 pub fn m_inv_row_sum_max(g: &Graph) -> Option<f64> {
-    let x = spectrum::solve_m(g, &vec![1.0; g.n()])?;
-    Some(x.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+    spectrum::m_inv_ones_max(g)
 }
 
 /// `xᵀ M y` (one coordinate; sparse mat-vec, allocates one vector).

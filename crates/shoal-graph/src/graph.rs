@@ -216,6 +216,17 @@ impl Graph {
         g
     }
 
+    /// Every stored number of the graph as a 64-bit word, in a fixed
+    /// order (n, row pointers, neighbours, weights and leader links bit for
+    /// bit): what [`crate::cache::Fingerprint`] hashes.
+    pub(crate) fn for_each_word(&self, mut f: impl FnMut(u64)) {
+        f(self.n as u64);
+        self.row_ptr.iter().for_each(|&p| f(p as u64));
+        self.col.iter().for_each(|&c| f(u64::from(c)));
+        self.w.iter().for_each(|w| f(w.to_bits()));
+        self.leader.iter().for_each(|a| f(a.to_bits()));
+    }
+
     fn sort_rows(&mut self) {
         let mut scratch: Vec<(u32, f64)> = Vec::new();
         for i in 0..self.n {

@@ -8,7 +8,8 @@
 //! has a leader link), spectra ([`spectrum`]: dense or iterative), planar
 //! generators ([`generators`]), a spatial hash for radius neighbourhoods
 //! ([`spatial`]) and the spectral algebra the theorem checks are built from
-//! ([`algebra`]: P and Q per eigenvalue, the γ bound, ZOH radii, k₁ and k₂).
+//! ([`algebra`]: P and Q per eigenvalue, the γ bound, ZOH radii, k₁ and k₂),
+//! each analysis computed once per graph and process ([`cache`]).
 //!
 //! Invariant: this crate knows nothing about vehicles, control laws (their
 //! theorems live beside them, in shoal-consensus), simulation or files. Positions appear only as planar
@@ -38,6 +39,7 @@
 //! (see `scenarios/paper/`).
 
 pub mod algebra;
+pub mod cache;
 pub mod generators;
 mod graph;
 pub mod links;

@@ -151,13 +151,23 @@ pub fn extremes(g: &Graph) -> Result<Extremes, SpectrumError> {
     }
 }
 
-/// Relative width to which [`extremes_iterative`] brackets each extreme
-/// eigenvalue (before the rounding allowance).
-pub const BISECTION_REL_TOL: f64 = 1e-8;
+/// Relative width to which [`extremes_iterative`] brackets `λ_min` (before
+/// the rounding allowance): the shift-invert seed is accurate enough that
+/// one factorisation usually reaches it.
+pub const LAMBDA_MIN_REL_TOL: f64 = 1e-8;
+
+/// Relative width to which [`extremes_iterative`] brackets `λ_max`: it
+/// enters only the sampled-data bounds (`h_max = 2/(α λ_max)`) and
+/// `λ_max(P)`, where 1e-4 is far finer than any period is chosen; a
+/// condition whose threshold falls inside the interval is reported
+/// undecided. Plain Lanczos converges slowly on a clustered top of the
+/// spectrum, so a tighter target would cost a factorisation per halving.
+pub const LAMBDA_MAX_REL_TOL: f64 = 1e-4;
 
 /// `a·M + s·I` for varying `s`, with the symbolic Cholesky factorisation of
 /// its pattern computed once: each positive-definiteness test is one
 /// numeric factorisation.
+#[derive(Clone)]
 struct Shifted {
     mat: faer::sparse::SparseColMat<usize, f64>,
     orig: Vec<f64>,
@@ -251,12 +261,53 @@ fn tridiagonal_top(a: &[f64], b: &[f64]) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// An eigenvector of the symmetric tridiagonal matrix (diagonal `a`,
+/// off-diagonal `b`) for its eigenvalue `theta`, by two steps of inverse
+/// iteration (Thomas algorithm on `T − θI`, perturbed off singularity),
+/// normalised to unit length.
+fn tridiagonal_vector(a: &[f64], b: &[f64], theta: f64) -> Vec<f64> {
+    let k = a.len();
+    let scale = a
+        .iter()
+        .chain(b)
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-300);
+    let shift = theta + 1e-10 * scale;
+    let mut x = vec![1.0; k];
+    for _ in 0..2 {
+        // Forward elimination of (T − shift·I) y = x, then back-substitution.
+        let mut c = vec![0.0; k];
+        let mut d = vec![0.0; k];
+        for i in 0..k {
+            let sub = if i > 0 { b[i - 1] } else { 0.0 };
+            let mut piv = a[i] - shift - sub * if i > 0 { c[i - 1] } else { 0.0 };
+            if piv.abs() < f64::EPSILON * scale {
+                piv = f64::EPSILON * scale;
+            }
+            c[i] = if i + 1 < k { b[i] / piv } else { 0.0 };
+            d[i] = (x[i] - sub * if i > 0 { d[i - 1] } else { 0.0 }) / piv;
+        }
+        for i in (0..k).rev() {
+            x[i] = d[i] - if i + 1 < k { c[i] * x[i + 1] } else { 0.0 };
+        }
+        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return vec![f64::NAN; k];
+        }
+        x.iter_mut().for_each(|v| *v /= norm);
+    }
+    x
+}
+
 /// The top Ritz value of a symmetric positive semi-definite operator by
 /// plain Lanczos (three-term recurrence, O(n) memory, deterministic start
 /// vector), stopping when it moves by less than 1e-10 relative over ten
-/// steps or after `steps`: an estimate from below of the largest
-/// eigenvalue, used only to seed [`narrow`] (which moves the other end).
-fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> f64 {
+/// steps or after `steps`, with the norm of its Ritz vector's residual
+/// `‖A y − θ y‖ = β_k |s_k|` (some eigenvalue lies within it of `θ`). The
+/// value is an estimate from below of the largest eigenvalue, the residual
+/// a guess of its distance (exact bound when the nearest eigenvalue is the
+/// largest); both only seed [`narrow`], whose tests are what is rigorous.
+fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> (f64, f64) {
     let mut v: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract())
         .collect();
@@ -267,6 +318,8 @@ fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64]
     let (mut alphas, mut betas) = (Vec::new(), Vec::new());
     let mut beta_prev = 0.0;
     let mut last = f64::NEG_INFINITY;
+    // β of the step the recurrence stopped at (0 when invariant).
+    let mut beta_end = 0.0;
     for k in 0..steps.min(n).max(1) {
         apply(&v, &mut w);
         let alpha: f64 = w.iter().zip(&v).map(|(a, b)| a * b).sum();
@@ -275,7 +328,9 @@ fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64]
         }
         alphas.push(alpha);
         let beta = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+        beta_end = beta;
         if !(beta > f64::EPSILON * alpha.abs().max(1e-300)) {
+            beta_end = 0.0;
             break;
         }
         if (k + 1) % 10 == 0 {
@@ -293,7 +348,10 @@ fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64]
         beta_prev = beta;
     }
     betas.truncate(alphas.len().saturating_sub(1));
-    tridiagonal_top(&alphas, &betas)
+    let theta = tridiagonal_top(&alphas, &betas);
+    let s = tridiagonal_vector(&alphas, &betas, theta);
+    let residual = beta_end * s.last().map_or(f64::NAN, |v| v.abs());
+    (theta, residual)
 }
 
 /// Most Lanczos steps that seed each bracket: a mat-vec (λ_max) or a pair
@@ -303,33 +361,38 @@ const SEED_STEPS: usize = 300;
 
 /// Most shift-invert Lanczos steps seeding λ_min: each is a pair of
 /// triangular solves with the Cholesky factor, dearer than a mat-vec.
-const SHIFT_INVERT_SEED_STEPS: usize = 20;
+const SHIFT_INVERT_SEED_STEPS: usize = 10;
 
 /// Factorisations allowed per extreme eigenvalue: each costs about as much
 /// as hundreds of Lanczos steps on a 2-D neighbourhood graph.
-pub const TESTS_PER_EXTREME: usize = 6;
+pub const TESTS_PER_EXTREME: usize = 4;
 
 /// Narrows `[near, far]` (or `[far, near]`) around an eigenvalue known to
 /// lie between them: `near` is a bound from the Lanczos seed's side, `far`
 /// a rigorous bound on the other; `beyond(σ)` holds exactly when σ lies
 /// past the eigenvalue on `far`'s side. Steps out from `near` by relative
-/// distances 1e-8, 1e-6, … (one test each, stopping at the first σ
-/// beyond), then bisects (geometrically while the bracket spans more than
-/// a factor 4), within [`TESTS_PER_EXTREME`] tests and down to relative
-/// width `tol`. Returns the final `(near, far)`.
-fn narrow(mut beyond: impl FnMut(f64) -> bool, near: f64, far: f64, tol: f64) -> (f64, f64) {
+/// distances `first`, 100·`first`, … (one test each, stopping at the first
+/// σ beyond), then bisects the distance from `near` (geometrically while
+/// the bracket of distances spans more than a factor 4: the eigenvalue is
+/// usually much closer to the seed than the seed's error estimate), within
+/// [`TESTS_PER_EXTREME`] tests and down to relative width `tol`. Returns
+/// the final `(near, far)`.
+fn narrow(
+    mut beyond: impl FnMut(f64) -> bool,
+    near: f64,
+    far: f64,
+    first: f64,
+    tol: f64,
+) -> (f64, f64) {
     let (mut near, mut far) = (near, far);
     let up = far > near;
     let start = near;
+    let at = |d: f64| if up { start + d } else { start - d };
     let past = |s: f64, far: f64| if up { s >= far } else { s <= far };
     let mut tests = 0;
-    let mut rho = tol;
+    let mut rho = first.max(tol);
     while tests < TESTS_PER_EXTREME && start > 0.0 {
-        let s = if up {
-            start * (1.0 + rho)
-        } else {
-            start * (1.0 - rho)
-        };
+        let s = at(rho * start);
         if past(s, far) || !(s > 0.0) {
             break;
         }
@@ -342,12 +405,15 @@ fn narrow(mut beyond: impl FnMut(f64) -> bool, near: f64, far: f64, tol: f64) ->
         rho *= 100.0;
     }
     while tests < TESTS_PER_EXTREME && (far - near).abs() > tol * far.abs().max(near.abs()) {
-        let (a, b) = (near.min(far), near.max(far));
-        let mid = if a > 0.0 && b > 4.0 * a {
-            (a * b).sqrt()
+        let d_near = (near - start).abs();
+        let d_far = (far - start).abs();
+        let d = if d_near > 0.0 && d_far > 4.0 * d_near {
+            (d_near * d_far).sqrt()
         } else {
-            0.5 * (a + b)
+            0.5 * (d_near + d_far)
         };
+        let mid = at(d);
+        let (a, b) = (near.min(far), near.max(far));
         if mid <= a || mid >= b {
             break;
         }
@@ -372,7 +438,8 @@ fn narrow(mut beyond: impl FnMut(f64) -> bool, near: f64, far: f64, tol: f64) ->
 /// diagonal, `λ_min ≤ min M_ii ≤ max M_ii ≤ λ_max`) with at most
 /// [`TESTS_PER_EXTREME`] factorisations, each one numeric factorisation on
 /// a symbolic analysis done once (fill-reducing ordering; O(n) for rings
-/// and paths). The interval is as narrow as [`BISECTION_REL_TOL`] when the
+/// and paths). The intervals are as narrow as [`LAMBDA_MIN_REL_TOL`] and
+/// [`LAMBDA_MAX_REL_TOL`] when the
 /// seed is good and wider on a tightly clustered extreme (a 10⁵ ring:
 /// about 1e-6 relative); it is reported, never hidden. The value given is
 /// the seed's side of the interval.
@@ -383,9 +450,12 @@ fn narrow(mut beyond: impl FnMut(f64) -> bool, near: f64, far: f64, tol: f64) ->
 /// `‖M‖`). When some component cannot reach the leader, `M` is singular
 /// and `λ_min = 0` exactly.
 pub fn extremes_iterative(g: &Graph) -> Result<Extremes, SpectrumError> {
-    let mut b = Bracketing::new(g)?;
-    let (lambda_max, max_interval) = b.lambda_max(g);
-    let (lambda_min, min_interval) = b.lambda_min(g);
+    let mut hi = Bracketing::new(g)?;
+    let mut lo = hi.clone();
+    // Independent searches, each on its own copy of the shifted matrix
+    // (the symbolic analysis is shared): one per core.
+    let ((lambda_max, max_interval), (lambda_min, min_interval)) =
+        rayon::join(|| hi.lambda_max(g), || lo.lambda_min(g));
     Ok(Extremes {
         lambda_min,
         lambda_max,
@@ -396,8 +466,26 @@ pub fn extremes_iterative(g: &Graph) -> Result<Extremes, SpectrumError> {
 }
 
 /// `λ_min(M)` alone with its interval, by the one dense-vs-iterative policy
-/// of [`extremes`] (what a run's connectivity records need).
+/// of [`extremes`] (what a run's connectivity records need); from the
+/// analysis of the same graph when one was made in this process
+/// ([`crate::cache`]), else computed once per graph.
 pub fn lambda_min(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
+    let key = crate::cache::Fingerprint::of(g);
+    // The analysis computes λ_min the same way (bit for bit) except
+    // between the two dense limits, where it is dense and this iterative.
+    if g.n() <= DENSE_EXTREMES_LIMIT || g.n() > DENSE_LIMIT {
+        let analysed = crate::cache::peek::<Result<crate::algebra::SpectralData, SpectrumError>>(
+            &key,
+            crate::algebra::SpectralData::CACHE_KIND,
+        );
+        if let Some(Ok(s)) = analysed {
+            return Ok((s.extremes.lambda_min, s.extremes.min_interval));
+        }
+    }
+    crate::cache::memo(&key, "lambda_min", || lambda_min_uncached(g))
+}
+
+fn lambda_min_uncached(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
     if g.n() <= DENSE_EXTREMES_LIMIT {
         let e = extremes(g)?;
         return Ok((e.lambda_min, e.min_interval));
@@ -410,6 +498,7 @@ pub fn lambda_min(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
 
 /// The rigorous start bounds, the rounding allowance and the shifted
 /// matrix of one graph.
+#[derive(Clone)]
 struct Bracketing {
     sh: Shifted,
     gersh_lo: f64,
@@ -449,18 +538,26 @@ impl Bracketing {
     /// definite. Seeded by Lanczos on `M`.
     fn lambda_max(&mut self, g: &Graph) -> (f64, Interval) {
         // A Ritz value lies in the spectrum: a lower bound (to rounding).
-        let seed = lanczos_ritz(g.n(), SEED_STEPS, |x, y| g.m_mul(x, y));
+        let (seed, residual) = lanczos_ritz(g.n(), SEED_STEPS, |x, y| g.m_mul(x, y));
         let near = if seed.is_finite() {
             seed.clamp(self.diag_hi, self.gersh_hi)
         } else {
             self.diag_hi
         };
         let sh = &mut self.sh;
+        // First test one residual above the seed: usually already above
+        // λ_max, so the tests left bisect a bracket that starts narrow.
+        let first = if residual.is_finite() && near > 0.0 {
+            (residual / near).clamp(LAMBDA_MIN_REL_TOL, 1e-2)
+        } else {
+            LAMBDA_MIN_REL_TOL
+        };
         let (lo, hi) = narrow(
             |s| sh.positive_definite(-1.0, s),
             near,
             self.gersh_hi,
-            BISECTION_REL_TOL,
+            first,
+            LAMBDA_MAX_REL_TOL,
         );
         // The value is the interval's seed side: a Ritz value, far more
         // accurate than the interval's width on a clustered extreme.
@@ -486,8 +583,16 @@ impl Bracketing {
         // The factor of M itself, on the symbolic analysis already done.
         let seed = match self.sh.factor(1.0, 0.0) {
             Some(llt) => {
+                // The same factorisation [`solve_m`] would make: M⁻¹𝟙 comes
+                // with it (laws S and C need it next).
+                let mut ones = Mat::<f64>::from_fn(n, 1, |_, _| 1.0);
+                llt.solve_in_place(ones.as_mut());
+                let key = crate::cache::Fingerprint::of(g);
+                crate::cache::memo(&key, M_INV_ONES_MAX, || {
+                    Some(max_entry((0..n).map(|i| ones[(i, 0)])))
+                });
                 let mut col = Mat::<f64>::zeros(n, 1);
-                let top = lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, |x, y| {
+                let (top, _) = lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, |x, y| {
                     for i in 0..n {
                         col[(i, 0)] = x[i];
                     }
@@ -507,11 +612,14 @@ impl Bracketing {
             self.diag_lo
         };
         let sh = &mut self.sh;
+        // The shift-invert seed is accurate (λ_min is well separated in
+        // M⁻¹): the first test is one tolerance below it.
         let (hi, lo) = narrow(
             |s| sh.positive_definite(1.0, -s),
             near,
             self.gersh_lo.max(0.0),
-            BISECTION_REL_TOL,
+            LAMBDA_MIN_REL_TOL,
+            LAMBDA_MIN_REL_TOL,
         );
         (
             hi,
@@ -521,6 +629,23 @@ impl Bracketing {
             },
         )
     }
+}
+
+/// What [`crate::cache`] files [`m_inv_ones_max`] under.
+const M_INV_ONES_MAX: &str = "max_i (M^-1 1)_i";
+
+fn max_entry(x: impl Iterator<Item = f64>) -> f64 {
+    x.fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// `max_i (M⁻¹𝟙)_i`, once per graph ([`crate::cache`]; the iterative
+/// analysis leaves it behind from the factorisation of `M` it makes
+/// anyway). `None` when `M` is not positive definite.
+pub fn m_inv_ones_max(g: &Graph) -> Option<f64> {
+    let key = crate::cache::Fingerprint::of(g);
+    crate::cache::memo(&key, M_INV_ONES_MAX, || {
+        solve_m(g, &vec![1.0; g.n()]).map(|x| max_entry(x.into_iter()))
+    })
 }
 
 /// Solves `M x = b` (sparse Cholesky). `None` when `M` is not positive definite.
@@ -591,8 +716,8 @@ mod tests {
         let it = extremes_iterative(&g).unwrap();
         assert!(it.min_interval.contains(e.lambda_min), "{it:?} vs {e:?}");
         assert!(it.max_interval.contains(e.lambda_max), "{it:?} vs {e:?}");
-        assert!(close(it.lambda_min, e.lambda_min, 2e-9));
-        assert!(close(it.lambda_max, e.lambda_max, 2e-9));
+        assert!(close(it.lambda_min, e.lambda_min, LAMBDA_MIN_REL_TOL));
+        assert!(close(it.lambda_max, e.lambda_max, LAMBDA_MAX_REL_TOL));
     }
 
     #[test]
@@ -612,7 +737,10 @@ mod tests {
         assert!(e.min_interval.contains(want_min), "{e:?} vs {want_min}");
         assert!(e.max_interval.contains(want_max), "{e:?} vs {want_max}");
         assert!(e.min_interval.width() < 1e-2 * want_min, "{e:?}");
-        assert!(e.max_interval.width() < 1e-5 * want_max, "{e:?}");
+        assert!(
+            e.max_interval.width() <= 1.01 * LAMBDA_MAX_REL_TOL * want_max,
+            "{e:?}"
+        );
     }
 
     #[test]
@@ -630,9 +758,13 @@ mod tests {
             assert!(e.min_interval.contains(c), "{e:?}");
             assert!(e.max_interval.contains(c + top), "{e:?}");
             // The ring's extremes are clustered (gaps ~ (2π/n)²): within the
-            // factorisation budget the intervals stay below 1e-5 relative.
-            assert!(e.min_interval.width() < 1e-5 * c, "{e:?}");
-            assert!(e.max_interval.width() < 1e-5 * (c + top), "{e:?}");
+            // factorisation budget the intervals still meet the stated
+            // accuracies.
+            assert!(e.min_interval.width() < 1e-6 * c, "{e:?}");
+            assert!(
+                e.max_interval.width() <= 1.01 * LAMBDA_MAX_REL_TOL * (c + top),
+                "{e:?}"
+            );
         }
     }
 
@@ -643,6 +775,22 @@ mod tests {
         let g = generators::ring(6, 1.0, vec![0.0; 6]).unwrap();
         assert_eq!(extremes(&g).unwrap().lambda_min, 0.0);
         assert!(solve_m(&g, &[1.0; 6]).is_none());
+    }
+
+    #[test]
+    fn the_analysis_leaves_m_inverse_ones_bit_for_bit_as_solve_m_gives_it() {
+        // A graph no other test uses (the cache is per process).
+        let mut leader = vec![0.0; 3001];
+        leader[17] = 0.75;
+        leader[2500] = 1.25;
+        let g = generators::random_connected(3001, 4000, (0.5, 2.0), 99, leader).unwrap();
+        let direct = solve_m(&g, &vec![1.0; g.n()]).unwrap();
+        let want = direct.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        extremes_iterative(&g).unwrap();
+        let key = crate::cache::Fingerprint::of(&g);
+        let left = crate::cache::peek::<Option<f64>>(&key, M_INV_ONES_MAX);
+        assert_eq!(left, Some(Some(want)));
+        assert_eq!(m_inv_ones_max(&g).map(f64::to_bits), Some(want.to_bits()));
     }
 
     #[test]

@@ -122,7 +122,8 @@ proptest! {
         let it = spectrum::extremes_iterative(&g).unwrap();
         prop_assert!(it.min_interval.contains(ev[0]), "{:?} vs {}", it.min_interval, ev[0]);
         prop_assert!(it.max_interval.contains(ev[n - 1]), "{:?} vs {}", it.max_interval, ev[n - 1]);
+        // The stated accuracies (plus the rounding allowance, far smaller).
         prop_assert!(it.min_interval.width() <= 1e-6 * ev[0], "{:?}", it.min_interval);
-        prop_assert!(it.max_interval.width() <= 1e-6 * ev[n - 1], "{:?}", it.max_interval);
+        prop_assert!(it.max_interval.width() <= 1.01 * spectrum::LAMBDA_MAX_REL_TOL * ev[n - 1], "{:?}", it.max_interval);
     }
 }
