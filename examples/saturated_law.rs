@@ -122,7 +122,7 @@ pub fn run_on<L: Law<2> + Theorem>(
     law: L,
 ) -> Result<(Summary, f64, Report), Box<dyn std::error::Error>> {
     let sc = Scenario::load(&shoal::resolve(name), &[])?;
-    let report = law.analyse(&CheckInput {
+    let report = law.check(&CheckInput {
         graph: &sc.graph,
         phi_v: sc
             .leader
@@ -137,6 +137,7 @@ pub fn run_on<L: Law<2> + Theorem>(
         h: sc.config.h,
         initial: None,
         tolerance: sc.tolerance,
+        ends: None,
     })?;
     let engine = Engine::new(
         law,

@@ -46,12 +46,13 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
             vel: &vel,
         }),
         tolerance: sc.tolerance,
+        ends: None,
     };
     struct Analyse<'a>(CheckInput<'a>);
     impl UseLaw for Analyse<'_> {
         type Out = Result<Report, shoal_graph::spectrum::SpectrumError>;
         fn with<L: Law<2> + Law<3> + Theorem + Copy + Send>(self, law: L) -> Self::Out {
-            law.analyse(&self.0)
+            law.check(&self.0)
         }
     }
     let report = sc.law.with(Analyse(input))?;
@@ -69,7 +70,7 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
     let conditions: Vec<Value> = r
         .conditions
         .iter()
-        .map(|k| json!({"name": k.name, "holds": k.holds, "detail": k.detail}))
+        .map(|k| json!({"name": k.name, "holds": k.holds, "verdict": k.verdict(), "detail": k.detail}))
         .collect();
     let cwl: Vec<Vec<usize>> = r
         .components_without_leader
@@ -164,7 +165,11 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
         let _ = writeln!(
             s,
             "  [{:<4}] {:<34} {}",
-            if k.holds { "ok" } else { "FAIL" },
+            match k.verdict() {
+                "holds" => "ok",
+                "undecided" => "??",
+                _ => "FAIL",
+            },
             k.name,
             k.detail
         );

@@ -32,6 +32,8 @@ pub use formation::{planar_error, tracking_error, Formation, FormationAt, Offset
 pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox};
 pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawS, Neighbourhood, Order};
 pub use sign::{sgn, SignFn};
-pub use theorems::{num, CheckInput, Condition, InitialError, Report, Theorem, Zoh, ZohVerdict};
+pub use theorems::{
+    num, CheckInput, Condition, Ends, InitialError, Report, Theorem, Zoh, ZohVerdict,
+};
 pub use topology::{Link, MaintainedEdges, RadiusNeighbours, Reach, Topology, LEADER};
 pub use trajectory::{Bounds, LeaderState, Trajectory};

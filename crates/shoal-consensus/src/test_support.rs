@@ -18,5 +18,6 @@ pub(crate) fn check_input(g: &Graph, h: f64) -> CheckInput<'_> {
         h,
         initial: None,
         tolerance: 1.0,
+        ends: None,
     }
 }

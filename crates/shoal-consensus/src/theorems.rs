@@ -37,8 +37,75 @@ pub fn num(x: f64) -> String {
 
 /// A law's theorem, checked before running (the one required method).
 pub trait Theorem {
-    /// The law's conditions and derived figures for this input.
+    /// The law's conditions and derived figures for this input, at the
+    /// computed eigenvalues (or at the interval ends `input.ends` names).
     fn analyse(&self, input: &CheckInput<'_>) -> Result<Report, SpectrumError>;
+
+    /// [`Theorem::analyse`], honest about the eigenvalues' accuracy: the
+    /// analysis is repeated with `λ_min` and `λ_max` at each pair of ends
+    /// of their intervals, and a condition whose verdict is not the same
+    /// at every one is *undecided* (its threshold lies within the
+    /// interval), reported as not holding. What every caller uses.
+    fn check(&self, input: &CheckInput<'_>) -> Result<Report, SpectrumError> {
+        let mut r = self.analyse(input)?;
+        let mut undecided = Vec::new();
+        for ends in Ends::CORNERS {
+            let at = self.analyse(&CheckInput {
+                ends: Some(ends),
+                ..*input
+            })?;
+            for c in &mut r.conditions {
+                let differs = at.condition(&c.name).is_some_and(|o| o.holds != c.holds);
+                if differs && !c.undecided {
+                    c.undecided = true;
+                    undecided.push(c.name.clone());
+                }
+            }
+        }
+        for c in &mut r.conditions {
+            if c.undecided {
+                c.holds = false;
+            }
+        }
+        if !undecided.is_empty() {
+            r.notes.push(format!(
+                "undecided: {} (the threshold lies within the eigenvalue intervals; a dense or tighter spectrum decides it)",
+                undecided.join(", ")
+            ));
+        }
+        Ok(r)
+    }
+}
+
+/// Which end of each eigenvalue interval an analysis reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Ends {
+    /// `λ_min` at its interval's upper end (`true`) or lower end.
+    pub lambda_min_high: bool,
+    /// `λ_max` at its interval's upper end (`true`) or lower end.
+    pub lambda_max_high: bool,
+}
+
+impl Ends {
+    /// The four corners of the box of the two intervals.
+    pub const CORNERS: [Ends; 4] = [
+        Ends {
+            lambda_min_high: false,
+            lambda_max_high: false,
+        },
+        Ends {
+            lambda_min_high: false,
+            lambda_max_high: true,
+        },
+        Ends {
+            lambda_min_high: true,
+            lambda_max_high: false,
+        },
+        Ends {
+            lambda_min_high: true,
+            lambda_max_high: true,
+        },
+    ];
 }
 
 /// One named condition of a theorem, with the numbers behind the verdict.
@@ -46,8 +113,11 @@ pub trait Theorem {
 pub struct Condition {
     /// Short machine-friendly name, e.g. `beta > phi_a`.
     pub name: String,
-    /// Whether it holds.
+    /// Whether it holds (`false` when undecided).
     pub holds: bool,
+    /// Whether its verdict changes within the eigenvalue intervals
+    /// ([`Theorem::check`]).
+    pub undecided: bool,
     /// The numbers, e.g. `beta = 3, phi_a = 1.52`.
     pub detail: String,
 }
@@ -58,7 +128,19 @@ impl Condition {
         Self {
             name: name.to_string(),
             holds,
+            undecided: false,
             detail,
+        }
+    }
+
+    /// `"holds"`, `"fails"` or `"undecided"`.
+    pub fn verdict(&self) -> &'static str {
+        if self.undecided {
+            "undecided"
+        } else if self.holds {
+            "holds"
+        } else {
+            "fails"
         }
     }
 
@@ -221,7 +303,16 @@ impl Report {
         input: &CheckInput<'_>,
     ) -> Result<(Self, SpectralData), SpectrumError> {
         let g = input.graph;
-        let spec = SpectralData::of(g)?;
+        let mut spec = SpectralData::of(g)?;
+        if let Some(e) = input.ends {
+            let (a, b) = (spec.extremes.min_interval, spec.extremes.max_interval);
+            let pick =
+                |high: bool, i: shoal_graph::spectrum::Interval| if high { i.hi } else { i.lo };
+            spec = spec.with_extremes_at(
+                pick(e.lambda_min_high, a).max(0.0),
+                pick(e.lambda_max_high, b),
+            );
+        }
         let cwl = g.components_without_leader();
         let detail = if cwl.is_empty() {
             format!("lambda_min(M) = {}", num(spec.extremes.lambda_min))
@@ -321,6 +412,9 @@ pub struct CheckInput<'a> {
     pub initial: Option<InitialError<'a>>,
     /// Tolerance on `‖x‖` for the predicted convergence time (law B).
     pub tolerance: f64,
+    /// `None`: analyse at the computed eigenvalues; else at these ends of
+    /// their intervals ([`Theorem::check`] sets it).
+    pub ends: Option<Ends>,
 }
 
 #[cfg(test)]

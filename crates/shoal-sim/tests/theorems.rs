@@ -136,6 +136,7 @@ fn law_b_stays_under_the_theorem_bound_and_converges() {
                     vel: &vel,
                 }),
                 tolerance: 0.1,
+                ends: None,
             })
             .unwrap();
         assert!(rep.all_hold(), "seed {seed}: {:#?}", rep.conditions);
@@ -218,6 +219,7 @@ fn law_f_reaches_the_band_by_the_finite_time_bound() {
                 vel: &zeros,
             }),
             tolerance: 0.1,
+            ends: None,
         })
         .unwrap();
     assert!(rep.all_hold());

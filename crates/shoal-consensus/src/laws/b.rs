@@ -140,6 +140,33 @@ mod tests {
     }
 
     #[test]
+    fn a_threshold_inside_the_eigenvalue_intervals_is_undecided() {
+        // 2001 followers: iterative spectrum, intervals of finite width.
+        let n = 2001;
+        let g = shoal_graph::generators::ring(n, 1.0, vec![0.5; n]).unwrap();
+        let e = shoal_graph::algebra::SpectralData::of(&g).unwrap().extremes;
+        let (a, b) = (e.min_interval, e.max_interval);
+        assert!(a.width() > 0.0 && b.width() > 0.0, "{e:?}");
+        let alpha = 1.0;
+        // γ between γ_max at the two ends of λ_min's interval; h between
+        // the largest stable periods at the two ends of λ_max's.
+        let gamma = 0.5 * (gamma_max(alpha, a.lo) + gamma_max(alpha, a.hi));
+        let h = 2.0 / (alpha * 0.5 * (b.lo + b.hi));
+        let r = law(alpha, 2.0, gamma).check(&check_input(&g, h)).unwrap();
+        for name in ["0 < gamma < gamma_max", "ZOH stable at h"] {
+            let c = r.condition(name).unwrap();
+            assert!(c.undecided && !c.holds, "{c:?}");
+            assert_eq!(c.verdict(), "undecided");
+        }
+        assert!(!r.all_hold());
+        assert!(r.notes.iter().any(|n| n.starts_with("undecided: ")), "{:?}", r.notes);
+        // Away from the thresholds the same check decides.
+        let r = law(alpha, 2.0, 0.5 * gamma).check(&check_input(&g, 0.5 * h)).unwrap();
+        assert!(r.conditions.iter().all(|c| !c.undecided), "{:?}", r.conditions);
+        assert!(r.all_hold(), "{:?}", r.conditions);
+    }
+
+    #[test]
     fn paper_ring_worked_example() {
         let g = paper_ring();
         let r = law(1.0, 2.0, 1.0).analyse(&check_input(&g, 0.3)).unwrap();
