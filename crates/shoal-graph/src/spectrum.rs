@@ -302,12 +302,21 @@ fn tridiagonal_vector(a: &[f64], b: &[f64], theta: f64) -> Vec<f64> {
 /// The top Ritz value of a symmetric positive semi-definite operator by
 /// plain Lanczos (three-term recurrence, O(n) memory, deterministic start
 /// vector), stopping when it moves by less than 1e-10 relative over ten
-/// steps or after `steps`, with the norm of its Ritz vector's residual
+/// steps, when the residual below or the distance to `ceiling` (a known
+/// upper bound of the spectrum) falls to `residual_tol` relative (what the
+/// caller's tolerance needs: 0 never stops on it) or after `steps`,
+/// with the norm of its Ritz vector's residual
 /// `‖A y − θ y‖ = β_k |s_k|` (some eigenvalue lies within it of `θ`). The
 /// value is an estimate from below of the largest eigenvalue, the residual
 /// a guess of its distance (exact bound when the nearest eigenvalue is the
 /// largest); both only seed [`narrow`], whose tests are what is rigorous.
-fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64])) -> (f64, f64) {
+fn lanczos_ritz(
+    n: usize,
+    steps: usize,
+    residual_tol: f64,
+    ceiling: f64,
+    mut apply: impl FnMut(&[f64], &mut [f64]),
+) -> (f64, f64) {
     let mut v: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract())
         .collect();
@@ -337,6 +346,13 @@ fn lanczos_ritz(n: usize, steps: usize, mut apply: impl FnMut(&[f64], &mut [f64]
             let theta = tridiagonal_top(&alphas, &betas);
             if (theta - last).abs() <= 1e-10 * theta.abs() {
                 break;
+            }
+            if residual_tol > 0.0 {
+                let s = tridiagonal_vector(&alphas, &betas, theta);
+                let r = beta * s.last().map_or(f64::INFINITY, |v| v.abs());
+                if r.min(ceiling - theta) <= residual_tol * theta {
+                    break;
+                }
             }
             last = theta;
         }
@@ -538,7 +554,14 @@ impl Bracketing {
     /// definite. Seeded by Lanczos on `M`.
     fn lambda_max(&mut self, g: &Graph) -> (f64, Interval) {
         // A Ritz value lies in the spectrum: a lower bound (to rounding).
-        let (seed, residual) = lanczos_ritz(g.n(), SEED_STEPS, |x, y| g.m_mul(x, y));
+        // Stopped once one test at the residual would meet the tolerance.
+        let (seed, residual) = lanczos_ritz(
+            g.n(),
+            SEED_STEPS,
+            0.5 * LAMBDA_MAX_REL_TOL,
+            self.gersh_hi,
+            |x, y| g.m_mul(x, y),
+        );
         let near = if seed.is_finite() {
             seed.clamp(self.diag_hi, self.gersh_hi)
         } else {
@@ -592,7 +615,7 @@ impl Bracketing {
                     Some(max_entry((0..n).map(|i| ones[(i, 0)])))
                 });
                 let mut col = Mat::<f64>::zeros(n, 1);
-                let (top, _) = lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, |x, y| {
+                let (top, _) = lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, 0.0, f64::INFINITY, |x, y| {
                     for i in 0..n {
                         col[(i, 0)] = x[i];
                     }
