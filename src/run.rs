@@ -326,7 +326,7 @@ fn stats_json(s: &shoal_sim::ErrorStats) -> Value {
 }
 
 /// The `summary.json` object, all but `per_agent` (one entry per follower:
-/// [`SummaryFile`] writes them straight from the summary, which for a swarm
+/// `write_summary` streams them straight from the summary, which for a swarm
 /// is most of the file).
 pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     let mut metrics = stats_json(&s.overall);

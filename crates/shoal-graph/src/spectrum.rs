@@ -7,9 +7,14 @@
 //! * Iterative ([`extremes_iterative`]): `λ_min` and `λ_max` bracketed by
 //!   bisection on the inertia of `M − σI` (a Cholesky factorisation exists
 //!   exactly when every eigenvalue is above σ), the symbolic analysis done
-//!   once. It replaced shift-invert Lanczos, which ran to its 1000-step
-//!   budget on the clustered spectrum of a 10⁵ ring (12.7 s) and gave a Ritz
-//!   value with no bound on its error. No n×n storage anywhere. When some
+//!   once, the two extremes searched in parallel. It replaced shift-invert
+//!   Lanczos, which ran to its 1000-step budget on the clustered spectrum
+//!   of a 10⁵ ring (12.7 s) and gave a Ritz value with no bound on its
+//!   error. Stated accuracy: `λ_min` to [`LAMBDA_MIN_REL_TOL`], `λ_max` to
+//!   [`LAMBDA_MAX_REL_TOL`] relative where [`TESTS_PER_EXTREME`]
+//!   factorisations reach it (wider, and reported, where they do not; plus
+//!   the rounding allowance `n·ε·‖M‖∞`, which dominates a tiny `λ_min` at
+//!   10⁶ nodes). No n×n storage anywhere. When some
 //!   component cannot reach the leader, `M` is singular and `λ_min = 0`
 //!   exactly (the component's indicator vector is in the kernel), so no
 //!   iteration is needed.
@@ -19,8 +24,13 @@
 //! [`DENSE_LIMIT`] followers; when only the extremes are wanted
 //! ([`extremes`], e.g. `λ_min(M̂)` along a run), dense up to
 //! [`DENSE_EXTREMES_LIMIT`], where the O(n³) decomposition is still faster
-//! than the sparse iteration, iterative above. The two methods agree to
-//! better than 1e-8 relative on graphs of a few hundred nodes (tested).
+//! than the sparse iteration, iterative above. The two methods agree within
+//! the iterative intervals on random graphs of up to 2000 nodes (tested).
+//!
+//! Each analysis is computed once per graph and process ([`crate::cache`]).
+//! The conditions built on these values are evaluated at both ends of
+//! each interval (`shoal_consensus::Theorem::check`): one whose verdict
+//! changes inside is reported undecided.
 
 use crate::graph::Graph;
 use faer::{Mat, Side};
@@ -615,15 +625,16 @@ impl Bracketing {
                     Some(max_entry((0..n).map(|i| ones[(i, 0)])))
                 });
                 let mut col = Mat::<f64>::zeros(n, 1);
-                let (top, _) = lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, 0.0, f64::INFINITY, |x, y| {
-                    for i in 0..n {
-                        col[(i, 0)] = x[i];
-                    }
-                    llt.solve_in_place(col.as_mut());
-                    for i in 0..n {
-                        y[i] = col[(i, 0)];
-                    }
-                });
+                let (top, _) =
+                    lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, 0.0, f64::INFINITY, |x, y| {
+                        for i in 0..n {
+                            col[(i, 0)] = x[i];
+                        }
+                        llt.solve_in_place(col.as_mut());
+                        for i in 0..n {
+                            y[i] = col[(i, 0)];
+                        }
+                    });
                 1.0 / top
             }
             None => f64::NAN,

@@ -159,10 +159,20 @@ mod tests {
             assert_eq!(c.verdict(), "undecided");
         }
         assert!(!r.all_hold());
-        assert!(r.notes.iter().any(|n| n.starts_with("undecided: ")), "{:?}", r.notes);
+        assert!(
+            r.notes.iter().any(|n| n.starts_with("undecided: ")),
+            "{:?}",
+            r.notes
+        );
         // Away from the thresholds the same check decides.
-        let r = law(alpha, 2.0, 0.5 * gamma).check(&check_input(&g, 0.5 * h)).unwrap();
-        assert!(r.conditions.iter().all(|c| !c.undecided), "{:?}", r.conditions);
+        let r = law(alpha, 2.0, 0.5 * gamma)
+            .check(&check_input(&g, 0.5 * h))
+            .unwrap();
+        assert!(
+            r.conditions.iter().all(|c| !c.undecided),
+            "{:?}",
+            r.conditions
+        );
         assert!(r.all_hold(), "{:?}", r.conditions);
     }
 
