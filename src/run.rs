@@ -331,13 +331,22 @@ fn stats_json(s: &shoal_sim::ErrorStats) -> Value {
 pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     let mut metrics = stats_json(&s.overall);
     metrics["min_distance"] = json!(s.min_distance);
-    let (diverged, outcome) = match &s.outcome {
+    let (diverged, mut outcome) = match &s.outcome {
         Outcome::Completed => (false, json!({"status": "completed"})),
         Outcome::Diverged { t, agent, reason } => (
             true,
             json!({"status": "diverged", "t": t, "agent": agent + 1, "reason": reason}),
         ),
     };
+    let tr = s.tracking();
+    outcome["settled"] = json!(tr.settled);
+    outcome["followers_outside_band"] = json!(tr.outside_band);
+    outcome["leader_lost_t"] = json!(tr.leader_lost_at);
+    if let Some(r) = tr.leader_reachable_at_end {
+        outcome["leader_reachable_at_end"] = json!(r);
+    }
+    outcome["edge_breaks"] = json!(tr.edge_breaks);
+    outcome["problems"] = json!(tr.problems(sc.config.settle_band, sc.n()));
     let mut out = json!({
         "scenario": sc.name,
         "description": sc.description,
@@ -559,7 +568,19 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
     );
     match &s.outcome {
         Outcome::Completed => {
-            let _ = writeln!(t, "outcome    completed at t = {:.3} s", s.t_end);
+            let problems = s.tracking().problems(sc.config.settle_band, sc.n());
+            if problems.is_empty() {
+                let _ = writeln!(t, "outcome    completed at t = {:.3} s", s.t_end);
+            } else {
+                let _ = writeln!(
+                    t,
+                    "outcome    completed at t = {:.3} s, but NOT TRACKING:",
+                    s.t_end
+                );
+                for p in problems {
+                    let _ = writeln!(t, "           - {p}");
+                }
+            }
         }
         Outcome::Diverged {
             t: when,

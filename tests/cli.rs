@@ -810,3 +810,65 @@ fn a_run_whose_outputs_exceed_the_limit_is_refused_before_it_starts() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn a_completed_run_that_does_not_track_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Law S with a sensing radius too short to keep the column connected.
+    let (o, summary) = run_into(
+        "infante/switching-law-s",
+        tmp.path(),
+        &["--set", "law.radius=40", "--no-plots"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary.expect("summary.json written");
+    let out = &s["outcome"];
+    assert_eq!(out["status"], "completed");
+    assert_eq!(out["settled"], false);
+    let lost = out["leader_lost_t"].as_f64().expect("leader lost");
+    assert!(lost > 0.0 && lost < 1500.0, "{out}");
+    assert_eq!(out["leader_reachable_at_end"], false);
+    assert!(
+        out["followers_outside_band"].as_u64().unwrap() >= 1,
+        "{out}"
+    );
+    let problems = out["problems"].as_array().unwrap();
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.as_str().unwrap().starts_with("leader lost")),
+        "{out}"
+    );
+    assert!(s["metrics"]["settling_time"].is_null());
+    // The terminal says it too.
+    let o = shoal(&[
+        "run",
+        "infante/switching-law-s",
+        "--set",
+        "law.radius=40",
+        "--no-plots",
+        "--out",
+        tmp.path().join("again").to_str().unwrap(),
+    ]);
+    let text = stdout(&o);
+    assert!(text.contains("NOT TRACKING"), "{text}");
+    assert!(text.contains("leader lost"), "{text}");
+
+    // A run cut short before settling: completed, not settled.
+    let (o, summary) = run_into(
+        "paper/fig5",
+        tmp.path(),
+        &["--set", "time.duration=5", "--no-plots"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = &summary.unwrap()["outcome"];
+    assert_eq!(
+        (out["settled"].clone(), out["leader_lost_t"].clone()),
+        (Value::Bool(false), Value::Null)
+    );
+    // And a run that tracks reports no problem.
+    let (_, summary) = run_into("paper/fig5", tmp.path(), &["--no-plots"]);
+    let out = &summary.unwrap()["outcome"];
+    assert_eq!(out["settled"], true);
+    assert_eq!(out["problems"].as_array().unwrap().len(), 0);
+}

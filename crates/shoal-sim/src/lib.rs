@@ -30,7 +30,7 @@ pub use channel::{Channel, ChannelConfig, PacketStats};
 pub use engine::{
     AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
 };
-pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary};
+pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary, Tracking};
 pub use plant::{Actuation, Marine, Plant, PlantState, PointMass1, PointMass2, VesselState};
 
 /// Why a simulation cannot be set up.

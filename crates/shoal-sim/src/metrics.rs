@@ -114,6 +114,12 @@ pub struct Connectivity {
     pub min_lambda_min: Option<f64>,
     /// Law S: fraction of samples with `M̂(t) > 0`.
     pub fraction_positive_definite: Option<f64>,
+    /// Law S: first sample time (s) at which `M̂(t)` was not positive
+    /// definite (some follower could not reach the leader); `None` if never.
+    pub leader_lost_at: Option<f64>,
+    /// Law S: whether every follower could reach the leader at the last
+    /// sample.
+    pub leader_reachable_at_end: Option<bool>,
     /// Samples at which `λ_min(M̂)` was evaluated.
     pub lambda_samples: u64,
     /// Law C: smallest slack `R − d` over maintained edges and samples (m).
@@ -138,6 +144,62 @@ pub enum Outcome {
         /// Why.
         reason: String,
     },
+}
+
+/// What a run achieved besides ending: whether the formation settled, and
+/// whether a switching graph kept every follower in reach of the leader
+/// ([`Summary::tracking`]). A run can complete and still fail at both: the
+/// outcome says so instead of leaving it to the numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tracking {
+    /// Every follower ended within the settling band (and the run did not
+    /// diverge): `overall.settling_time` is `Some`.
+    pub settled: bool,
+    /// Followers that ended outside the band (or whose run diverged).
+    pub outside_band: usize,
+    /// The follower (0-based) with the largest final error, and that error (m).
+    pub worst: Option<(usize, f64)>,
+    /// Law S: first sample time (s) with some follower out of the leader's reach.
+    pub leader_lost_at: Option<f64>,
+    /// Law S: whether every follower could reach the leader at the end.
+    pub leader_reachable_at_end: Option<bool>,
+    /// Law C: maintained edges that broke.
+    pub edge_breaks: usize,
+}
+
+impl Tracking {
+    /// Nothing went wrong: settled, the leader never lost, no edge broken.
+    pub fn ok(&self) -> bool {
+        self.settled && self.leader_lost_at.is_none() && self.edge_breaks == 0
+    }
+
+    /// One sentence per problem, for terminals and reports (empty when
+    /// [`Tracking::ok`]); `band` is the settling band (m), `n` the fleet size.
+    pub fn problems(&self, band: f64, n: usize) -> Vec<String> {
+        let mut out = Vec::new();
+        if !self.settled {
+            let worst = self.worst.map_or(String::new(), |(i, e)| {
+                format!(" (worst: follower {}, {e:.3} m)", i + 1)
+            });
+            out.push(format!(
+                "not settled: {} of {n} followers end outside the {band} m band{worst}",
+                self.outside_band
+            ));
+        }
+        if let Some(t) = self.leader_lost_at {
+            let end = match self.leader_reachable_at_end {
+                Some(false) => "still out of reach at the end",
+                _ => "in reach again at the end",
+            };
+            out.push(format!(
+                "leader lost: some follower could not reach the leader from t = {t:.3} s ({end})"
+            ));
+        }
+        if self.edge_breaks > 0 {
+            out.push(format!("{} maintained edge(s) broke", self.edge_breaks));
+        }
+        out
+    }
 }
 
 /// Everything a run reports.
@@ -172,5 +234,31 @@ impl Summary {
     /// Whether the run diverged.
     pub fn diverged(&self) -> bool {
         matches!(self.outcome, Outcome::Diverged { .. })
+    }
+}
+
+impl Summary {
+    /// What the run achieved ([`Tracking`]), from its metrics.
+    pub fn tracking(&self) -> Tracking {
+        let outside_band = self
+            .per_agent
+            .iter()
+            .filter(|a| a.settling_time.is_none())
+            .count();
+        let worst = self
+            .per_agent
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.final_error.total_cmp(&b.1.final_error))
+            .map(|(i, a)| (i, a.final_error));
+        let c = self.connectivity.as_ref();
+        Tracking {
+            settled: self.overall.settling_time.is_some(),
+            outside_band,
+            worst,
+            leader_lost_at: c.and_then(|c| c.leader_lost_at),
+            leader_reachable_at_end: c.and_then(|c| c.leader_reachable_at_end),
+            edge_breaks: c.map_or(0, |c| c.breaks.len()),
+        }
     }
 }

@@ -38,6 +38,10 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 }
                 conn.fraction_positive_definite =
                     Some(links.pd_samples as f64 / (samples + 1) as f64);
+                if !pd && conn.leader_lost_at.is_none() {
+                    conn.leader_lost_at = Some(t);
+                }
+                conn.leader_reachable_at_end = Some(pd);
                 if samples % self.config.connectivity_every == 0 {
                     let started = Instant::now();
                     let lmin = if !pd {
