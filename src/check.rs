@@ -106,6 +106,13 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
             "max_stable_h": r.zoh.max_stable_h,
             "verdict": format!("{:?}", r.zoh.verdict).to_lowercase(),
         },
+        "zoh_layer": r.zoh_layer.as_ref().map(|z| json!({
+            "h": z.h,
+            "spectral_radius": z.spectral_radius,
+            "max_stable_h": z.max_stable_h,
+            "verdict": format!("{:?}", z.verdict).to_lowercase(),
+        })),
+        "sign_band_estimate": r.sign_band.map(|b| json!({"metres": b.metres, "weight": b.weight})),
         "notes": r.notes,
         "outputs": {
             "timeseries_rows": out.rows,
@@ -200,6 +207,26 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
             .map_or("none".to_string(), |h| format!("{h:.4} s")),
         r.zoh.verdict
     );
+    if let Some(z) = &r.zoh_layer {
+        let _ = writeln!(
+            s,
+            "ZOH layer inside the boundary layer: spectral radius {:.4} at h = {} s; largest stable h = {}; verdict: {:?}",
+            z.spectral_radius,
+            z.h,
+            z.max_stable_h
+                .map_or("none".to_string(), |h| format!("{h:.4} s")),
+            z.verdict
+        );
+    }
+    if let Some(b) = &r.sign_band {
+        let _ = writeln!(
+            s,
+            "estimate  sampled sign band {:.4} m: the error cannot settle below what one held sign command moves a follower at h = {} s (w = {})",
+            b.metres,
+            sc.config.h,
+            num(b.weight)
+        );
+    }
     for note in &r.notes {
         let _ = writeln!(s, "note      {note}");
     }

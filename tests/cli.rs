@@ -872,3 +872,46 @@ fn a_completed_run_that_does_not_track_says_so() {
     assert_eq!(out["settled"], true);
     assert_eq!(out["problems"].as_array().unwrap().len(), 0);
 }
+
+/// Largest planar tracking error over the last fifth of a run's time series.
+fn late_band(dir: &Path) -> f64 {
+    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let (t, agent, ex, ey) = (col("t"), col("agent"), col("ex"), col("ey"));
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let t_end: f64 = rows.last().unwrap()[t].parse().unwrap();
+    rows.iter()
+        .filter(|x| &x[agent] != "0" && x[t].parse::<f64>().unwrap() >= 0.8 * t_end)
+        .map(|x| x[ex].parse::<f64>().unwrap().hypot(x[ey].parse().unwrap()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_sampled_sign_band_estimate_is_within_a_factor_3_of_the_late_band() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Bundled scenarios with exact sgn that settle (laws B, C, S, A).
+    for sc in [
+        "paper/fig5",
+        "paper/fig6",
+        "paper/fig7",
+        "infante/survey-law-b",
+        "infante/straight-law-a",
+    ] {
+        let o = shoal(&["check", sc, "--json"]);
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let est = j["sign_band_estimate"]["metres"].as_f64().expect(sc);
+        let (_, _) = run_into(sc, tmp.path(), &["--no-plots"]);
+        let band = late_band(&tmp.path().join(sc.replace('/', "_")));
+        let ratio = band / est;
+        assert!(
+            (1.0 / 3.0..=3.0).contains(&ratio),
+            "{sc}: late band {band} m, estimate {est} m"
+        );
+    }
+    // A boundary layer has no such band: no estimate.
+    let o = shoal(&["check", "infante/mild-law-c", "--json"]);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(j["sign_band_estimate"].is_null());
+    assert_eq!(j["zoh_layer"]["verdict"], "stable");
+}

@@ -33,7 +33,7 @@ pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox};
 pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawS, Neighbourhood, Order};
 pub use sign::{sgn, SignFn};
 pub use theorems::{
-    num, CheckInput, Condition, Ends, InitialError, Report, Theorem, Zoh, ZohVerdict,
+    num, CheckInput, Condition, Ends, InitialError, Report, SignBand, Theorem, Zoh, ZohVerdict,
 };
 pub use topology::{Link, MaintainedEdges, RadiusNeighbours, Reach, Topology, LEADER};
 pub use trajectory::{Bounds, LeaderState, Trajectory};

@@ -17,8 +17,8 @@
 //! part* of the sampled loop only (docs/theory.md §6).
 
 use shoal_graph::algebra::{
-    max_stable_h_first_order, max_stable_h_second_order, zoh_radius_first_order,
-    zoh_radius_second_order, SpectralData,
+    max_stable_h_first_order, max_stable_h_gains, max_stable_h_second_order,
+    zoh_radius_first_order, zoh_radius_gains, zoh_radius_second_order, SpectralData,
 };
 use shoal_graph::spectrum::SpectrumError;
 use shoal_graph::{format_components, Graph};
@@ -228,8 +228,65 @@ impl Zoh {
         }
     }
 
+    /// Inside a boundary layer (SPEC §10), second-order: the linear law
+    /// `u = −k_p(λ)η − k_v(λ)v` per eigenvalue λ of `M` (or `M̂`), stable
+    /// iff `h` is below every mode's [`max_stable_h_gains`].
+    pub fn second_order_gains(
+        spec: &SpectralData,
+        h: f64,
+        kp: impl Fn(f64) -> f64,
+        kv: impl Fn(f64) -> f64,
+    ) -> Self {
+        // A zero mode (λ = 0: M singular, its own condition) limits nothing.
+        let (_, rho) = spec.range_of(|l| zoh_radius_gains(kp(l), kv(l), h));
+        let (max_h, _) = spec.range_of(|l| {
+            if l > 0.0 {
+                max_stable_h_gains(kp(l), kv(l)).unwrap_or(0.0)
+            } else {
+                f64::INFINITY
+            }
+        });
+        Self::with_limit(h, rho, max_h)
+    }
+
+    /// Inside a boundary layer, first-order: `u = −g(λ)η` per eigenvalue,
+    /// stable iff `h < 2/g(λ)` for every mode.
+    pub fn first_order_gain(spec: &SpectralData, h: f64, g: impl Fn(f64) -> f64) -> Self {
+        let (_, rho) = spec.range_of(|l| (1.0 - g(l) * h).abs());
+        let (max_h, _) = spec.range_of(|l| {
+            let gl = g(l);
+            if gl > 0.0 {
+                2.0 / gl
+            } else if l > 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        });
+        Self::with_limit(h, rho, max_h)
+    }
+
+    fn with_limit(h: f64, rho: f64, max_h: f64) -> Self {
+        let verdict = if h < max_h {
+            ZohVerdict::Stable
+        } else {
+            ZohVerdict::Unstable
+        };
+        Self {
+            h,
+            spectral_radius: rho,
+            max_stable_h: max_h.is_finite().then_some(max_h),
+            verdict,
+        }
+    }
+
     /// The `ZOH stable at h` condition (none when inconclusive).
     pub fn condition(&self) -> Option<Condition> {
+        self.condition_named("ZOH stable at h")
+    }
+
+    /// The same condition under another name.
+    fn condition_named(&self, name: &str) -> Option<Condition> {
         let detail = match self.max_stable_h {
             Some(hm) => format!(
                 "spectral radius {:.4} at h = {} s; largest stable h = {:.4} s",
@@ -242,11 +299,7 @@ impl Zoh {
         };
         match self.verdict {
             ZohVerdict::Inconclusive => None,
-            v => Some(Condition::new(
-                "ZOH stable at h",
-                v == ZohVerdict::Stable,
-                detail,
-            )),
+            v => Some(Condition::new(name, v == ZohVerdict::Stable, detail)),
         }
     }
 }
@@ -288,10 +341,48 @@ pub struct Report {
     pub q_min: Option<f64>,
     /// `max_i (M⁻¹𝟙)_i` (laws S and C).
     pub m_inv_row_sum_max: Option<f64>,
-    /// Sampled-data analysis.
+    /// Sampled-data analysis (outside any boundary layer: the gains of
+    /// the linear part alone).
     pub zoh: Zoh,
+    /// With a boundary layer `sat(x/ε)`: the sampled-data analysis inside
+    /// it, where the sign term is linear with gain `β/ε` (SPEC §10).
+    pub zoh_layer: Option<Zoh>,
+    /// Estimate (exact `sgn` only): the band the error cannot settle below
+    /// at period `h` (m), the distance one held sign command moves a
+    /// follower (SPEC §10; [`SignBand`]).
+    pub sign_band: Option<SignBand>,
     /// Remarks that are not verdicts.
     pub notes: Vec<String>,
+}
+
+/// The sampled sign band estimate (SPEC §10): with exact `sgn` held over a
+/// period `h`, a full flip of the sign term moves a follower by about
+/// `2hβw` (first-order laws) or `2h²βw` (second-order laws), `w = 1` where
+/// the sign enters the command directly (laws F, A, B) and the largest
+/// diagonal entry of `M̂` where the sign term is multiplied by `M̂` (S, C).
+/// An estimate, not a bound: tested against the late-time band of runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignBand {
+    /// The band (m).
+    pub metres: f64,
+    /// The weight `w` used.
+    pub weight: f64,
+}
+
+impl SignBand {
+    /// For a law of this order with sign gain `beta` and weight `w`.
+    pub fn new(order: crate::Order, h: f64, beta: f64, weight: f64) -> Self {
+        let metres = match order {
+            crate::Order::First => 2.0 * h * beta * weight,
+            crate::Order::Second => 2.0 * h * h * beta * weight,
+        };
+        Self { metres, weight }
+    }
+
+    /// `w` for laws whose sign term is multiplied by `M̂`: `max_i M̂_ii`.
+    pub fn weight_of(g: &Graph) -> f64 {
+        (0..g.n()).map(|i| g.m_diag(i)).fold(0.0, f64::max)
+    }
 }
 
 impl Report {
@@ -351,6 +442,8 @@ impl Report {
                 max_stable_h: None,
                 verdict: ZohVerdict::Inconclusive,
             },
+            zoh_layer: None,
+            sign_band: None,
             notes: Vec::new(),
         };
         Ok((report, spec))
@@ -360,6 +453,13 @@ impl Report {
     pub fn set_zoh(&mut self, zoh: Zoh) {
         self.conditions.extend(zoh.condition());
         self.zoh = zoh;
+    }
+
+    /// Records the analysis inside the boundary layer and its condition.
+    pub fn set_zoh_layer(&mut self, zoh: Zoh) {
+        self.conditions
+            .extend(zoh.condition_named("ZOH stable at h inside the layer"));
+        self.zoh_layer = Some(zoh);
     }
 
     /// `true` iff every condition holds.

@@ -213,6 +213,37 @@ pub fn zoh_radius_second_order(lambda: f64, alpha: f64, h: f64) -> f64 {
     }
 }
 
+/// Spectral radius of the ZOH-sampled mode `ẍ = −k_p x − k_v ẋ` at period
+/// `h` (docs/theory.md §6 with general gains, SPEC §10: a boundary layer
+/// `sat(x/ε)` makes a law linear inside the layer with larger gains):
+/// `Φ = [[1 − h²k_p/2, h − k_v h²/2], [−h k_p, 1 − k_v h]]`.
+pub fn zoh_radius_gains(kp: f64, kv: f64, h: f64) -> f64 {
+    let tr = 2.0 - kv * h - 0.5 * h * h * kp;
+    let det = 1.0 - kv * h + 0.5 * h * h * kp;
+    let disc = tr * tr - 4.0 * det;
+    if disc < 0.0 {
+        det.sqrt()
+    } else {
+        let s = disc.sqrt();
+        (0.5 * (tr + s)).abs().max((0.5 * (tr - s)).abs())
+    }
+}
+
+/// Largest stable period of [`zoh_radius_gains`]' map: the Jury test gives
+/// `h²k_p > 0`, `h < 2/k_v` and `det < 1 ⇔ h < 2k_v/k_p` (`det > −1` is
+/// implied: the smaller root of `k_p h²/2 − k_v h + 2` is at least `2/k_v`),
+/// so `min{2/k_v, 2k_v/k_p}`; `None` for `k_v ≤ 0` (never stable).
+pub fn max_stable_h_gains(kp: f64, kv: f64) -> Option<f64> {
+    (kv > 0.0).then(|| {
+        let by_det = if kp > 0.0 {
+            2.0 * kv / kp
+        } else {
+            f64::INFINITY
+        };
+        (2.0 / kv).min(by_det)
+    })
+}
+
 /// Spectral radius `|1 − αλh|` of the first-order ZOH map.
 pub fn zoh_radius_first_order(lambda: f64, alpha: f64, h: f64) -> f64 {
     (1.0 - alpha * lambda * h).abs()

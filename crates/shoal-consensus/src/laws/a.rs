@@ -12,7 +12,7 @@
 use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
-use crate::theorems::{num, CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
+use crate::theorems::{num, CheckInput, Condition, Report, SignBand, Theorem, Zoh, ZohVerdict};
 use shoal_graph::algebra::zoh_radius_second_order;
 use shoal_graph::spectrum::SpectrumError;
 
@@ -42,7 +42,8 @@ impl<const P: usize> Law<P> for LawA {
 
 impl Theorem for LawA {
     /// `M > 0`, `β > 0`, and a leader with zero acceleration (`φ_a = 0`).
-    /// The ZOH verdict is always inconclusive.
+    /// The ZOH verdict of the linear part alone is inconclusive; with a
+    /// boundary layer, the analysis inside it is not.
     fn analyse(&self, input: &CheckInput<'_>) -> Result<Report, SpectrumError> {
         let beta = self.beta;
         let (mut r, spec) = Report::start("A", input)?;
@@ -70,6 +71,18 @@ impl Theorem for LawA {
             "linear part not conclusive: practical stability with a limit cycle (undamped linear part, det Phi = 1 + h^2 lambda/2 > 1; spectral radius {rho:.4} at h = {} s); the run measures the residual band",
             input.h
         ));
+        if self.sign == SignFn::Exact {
+            r.sign_band = Some(SignBand::new(Order::Second, input.h, beta, 1.0));
+        }
+        // Inside sat(·/ε) the sign term damps: u = −Mη − (β/ε)Mv (SPEC §10).
+        if let SignFn::BoundaryLayer { eps } = self.sign {
+            r.set_zoh_layer(Zoh::second_order_gains(
+                &spec,
+                input.h,
+                |l| l,
+                |l| beta * l / eps,
+            ));
+        }
         Ok(r)
     }
 }

@@ -19,7 +19,9 @@
 use super::{diff, relative_sums, Law, Neighbourhood, Order};
 use crate::inbox::{rel, Inbox};
 use crate::sign::SignFn;
-use crate::theorems::{lyapunov_extremes, num, CheckInput, Condition, Report, Theorem, Zoh};
+use crate::theorems::{
+    lyapunov_extremes, num, CheckInput, Condition, Report, SignBand, Theorem, Zoh,
+};
 use shoal_graph::algebra::{gamma_max, m_inv_row_sum_max, p_hat_lambda, q_hat_lambda};
 use shoal_graph::spectrum::SpectrumError;
 
@@ -112,6 +114,19 @@ impl Theorem for LawS {
             format!("lambda_min(Q^) = {q_min:.6e}"),
         ));
         r.set_zoh(Zoh::second_order(&spec, alpha, input.h));
+        if self.sign == SignFn::Exact {
+            let w = SignBand::weight_of(input.graph);
+            r.sign_band = Some(SignBand::new(Order::Second, input.h, beta, w));
+        }
+        // Inside sat(·/ε) the sign term is (β/ε)M̂²(γη + v) (SPEC §10).
+        if let SignFn::BoundaryLayer { eps } = self.sign {
+            r.set_zoh_layer(Zoh::second_order_gains(
+                &spec,
+                input.h,
+                |l| l + beta * gamma * l * l / eps,
+                |l| alpha * l + beta * l * l / eps,
+            ));
+        }
         r.gamma_max = Some(gmax);
         r.p_min = Some(p_min);
         r.p_max = Some(p_max);
