@@ -2,8 +2,12 @@
 
 use crate::laws::UseLaw;
 use crate::scenario::Scenario;
+use crate::scenario::Vehicle;
 use serde_json::{json, Value};
-use shoal_consensus::{num, CheckInput, InitialError, Law, Neighbourhood, Report, Theorem};
+use shoal_consensus::{
+    num, CheckInput, Condition, InitialError, Law, Neighbourhood, Report, Theorem,
+};
+use shoal_sim::feasibility::{feedforward_peaks, Feasibility, AXES};
 
 /// The theorem report of a scenario, with the leader bounds used.
 #[derive(Debug, Clone)]
@@ -14,6 +18,9 @@ pub struct Check {
     pub phi_v: f64,
     /// `φ_a` over the run's horizon.
     pub phi_a: f64,
+    /// Vessels: the feed-forward forces of the formation against the
+    /// thrust limits (SPEC §10).
+    pub feasibility: Option<Feasibility>,
 }
 
 /// Runs the theorem check of the scenario's law.
@@ -55,12 +62,70 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
             law.check(&self.0)
         }
     }
-    let report = sc.law.with(Analyse(input))?;
+    let mut report = sc.law.with(Analyse(input))?;
+    let feasibility = feasibility(sc, traj.as_ref());
+    if let Some(f) = &feasibility {
+        report.conditions.push(feasibility_condition(f));
+    }
     Ok(Check {
         report,
         phi_v: b.phi_v,
         phi_a: b.phi_a,
+        feasibility,
     })
+}
+
+/// The vessel's own (plant) model flying the formation with no error.
+fn feasibility(sc: &Scenario, traj: &dyn shoal_consensus::Trajectory) -> Option<Feasibility> {
+    let (n, t, c) = (sc.n(), sc.config.duration, sc.config.current);
+    match &sc.vehicle {
+        Vehicle::Infante { params, limits, .. } => Some(feedforward_peaks(
+            params,
+            limits,
+            traj,
+            &sc.formation,
+            n,
+            t,
+            c,
+        )),
+        Vehicle::Fossen { params, limits, .. } => Some(feedforward_peaks(
+            params,
+            limits,
+            traj,
+            &sc.formation,
+            n,
+            t,
+            c,
+        )),
+        Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
+    }
+}
+
+fn feasibility_condition(f: &Feasibility) -> Condition {
+    let over = f.exceeded();
+    let detail = match over.first() {
+        Some(&k) => {
+            let p = f.peaks[k];
+            format!(
+                "{} needs {:.1} > limit {} at t = {:.1} s (follower {}): no feedback can track",
+                AXES[k],
+                p.tau,
+                f.limits[k],
+                p.t,
+                p.follower + 1
+            )
+        }
+        None => {
+            let m = f.margins();
+            format!(
+                "margin left for feedback: surge {:.0} %, sway {:.0} %, yaw {:.0} %",
+                100.0 * m[0],
+                100.0 * m[1],
+                100.0 * m[2]
+            )
+        }
+    };
+    Condition::new("feed-forward within thrust limits", over.is_empty(), detail)
 }
 
 /// The `--json` object (also embedded in `summary.json`).
@@ -113,6 +178,21 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
             "verdict": format!("{:?}", z.verdict).to_lowercase(),
         })),
         "sign_band_estimate": r.sign_band.map(|b| json!({"metres": b.metres, "weight": b.weight})),
+        "actuators": c.feasibility.as_ref().map(|f| {
+            let axes: Vec<Value> = (0..3)
+                .map(|k| {
+                    json!({
+                        "axis": AXES[k],
+                        "tau_ff_max": f.peaks[k].tau,
+                        "limit": f.limits[k],
+                        "margin": f.margins()[k],
+                        "follower": f.peaks[k].follower + 1,
+                        "t": f.peaks[k].t,
+                    })
+                })
+                .collect();
+            json!({"feedforward": axes, "sample_spacing_s": f.spacing})
+        }),
         "notes": r.notes,
         "outputs": {
             "timeseries_rows": out.rows,
@@ -217,6 +297,20 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
                 .map_or("none".to_string(), |h| format!("{h:.4} s")),
             z.verdict
         );
+    }
+    if let Some(f) = &c.feasibility {
+        for k in 0..3 {
+            let p = f.peaks[k];
+            let _ = writeln!(
+                s,
+                "thrust    {:<5} feed-forward max {:.1} of {} (follower {}, t = {:.1} s)",
+                AXES[k],
+                p.tau,
+                f.limits[k],
+                p.follower + 1,
+                p.t
+            );
+        }
     }
     if let Some(b) = &r.sign_band {
         let _ = writeln!(

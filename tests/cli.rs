@@ -915,3 +915,43 @@ fn the_sampled_sign_band_estimate_is_within_a_factor_3_of_the_late_band() {
     assert!(j["sign_band_estimate"].is_null());
     assert_eq!(j["zoh_layer"]["verdict"], "stable");
 }
+
+#[test]
+fn a_formation_beyond_the_thrust_limits_fails_check_and_does_not_track() {
+    let tmp = tempfile::tempdir().unwrap();
+    // INFANTE's top speed at 800 N of surge is about 4.8 m/s.
+    let fast = ["--set", "leader.velocity=[5.5, 0.0]"];
+    let mut args = vec!["check", "infante/straight-law-a", "--json"];
+    args.extend_from_slice(&fast);
+    let o = shoal(&args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cond = j["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "feed-forward within thrust limits")
+        .expect("the condition is reported")
+        .clone();
+    assert_eq!(cond["verdict"], "fails", "{cond}");
+    assert!(
+        cond["detail"].as_str().unwrap().starts_with("surge needs"),
+        "{cond}"
+    );
+    let surge = &j["actuators"]["feedforward"][0];
+    assert_eq!(surge["axis"], "surge");
+    assert!(
+        surge["tau_ff_max"].as_f64().unwrap() > 800.0 && surge["margin"].as_f64().unwrap() < 0.0
+    );
+    let mut extra = vec!["--no-plots"];
+    extra.extend_from_slice(&fast);
+    let (_, summary) = run_into("infante/straight-law-a", tmp.path(), &extra);
+    let s = summary.unwrap();
+    assert_eq!(s["outcome"]["settled"], false);
+    assert!(s["metrics"]["final_error"].as_f64().unwrap() > 100.0);
+    // At the scenario's own 1.8 m/s the same check passes with a margin.
+    let o = shoal(&["check", "infante/straight-law-a", "--json"]);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = j["actuators"]["feedforward"][0]["margin"].as_f64().unwrap();
+    assert!(m > 0.5 && m < 1.0, "{m}");
+}

@@ -22,6 +22,7 @@
 
 pub mod channel;
 pub mod engine;
+pub mod feasibility;
 pub mod metrics;
 mod parallel;
 pub mod plant;

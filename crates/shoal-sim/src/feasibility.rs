@@ -1,0 +1,177 @@
+//! Actuator feasibility of a formation for vessels (SPEC §10): the forces
+//! needed to fly it with no error at all.
+//!
+//! Each follower's reference is `η_d(t) = [η_0(t) + d_i(t); ψ_0(t)]` (the
+//! leader's path plus its offset, offsets rotating with the leader frame
+//! when the formation says so, the leader's heading `ψ_0 = atan2(ẏ₀, ẋ₀)`).
+//! Relative to the water (a constant current `v_c`, earth frame) its body
+//! velocity is `ν = [Rᵀ(ψ)(η̇_p − v_c); r₀]` and, differentiating,
+//! `ν̇ = [Rᵀ(ψ)η̈_p + r₀ (dRᵀ/dψ)(η̇_p − v_c); ṙ₀]`, all from the leader's
+//! analytic derivatives and the offsets' (no numerical differences). The
+//! feed-forward force is `τ_ff = M ν̇ − f(ν)` with `f(ν) = −C(ν)ν − D(ν)ν`
+//! of the vessel's own model (shoal-hydro).
+//!
+//! If `max_t |τ_ff|` exceeds a thrust limit on some axis, no feedback can
+//! make the follower track; below it, `1 − max|τ_ff|/τ_max` is the share
+//! of the limit left for feedback.
+//!
+//! Not guaranteed: the reference is sampled (every [`SAMPLE_DT`] s at most,
+//! and at most [`MAX_EVALUATIONS`] follower-samples in all, spread evenly
+//! over time), so a peak narrower than the spacing can be missed; the
+//! waypoint leader's corners are where peaks sit and the spacing is far
+//! below a turn's duration.
+
+use nalgebra::Vector3;
+use shoal_consensus::{Formation, Trajectory};
+use shoal_hydro::{ActuatorLimits, Hydrodynamics};
+
+/// Finest spacing of the reference samples (s).
+pub const SAMPLE_DT: f64 = 0.05;
+
+/// Most follower-samples evaluated (a swarm's reference is sampled more
+/// coarsely in time, never beyond this budget).
+pub const MAX_EVALUATIONS: usize = 4_000_000;
+
+/// The largest feed-forward force on one axis and where it occurs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisPeak {
+    /// `max_t |τ_ff|` on this axis (N or N·m).
+    pub tau: f64,
+    /// The follower (0-based).
+    pub follower: usize,
+    /// The time (s).
+    pub t: f64,
+}
+
+/// Feed-forward peaks per axis (surge, sway, yaw) against the limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Feasibility {
+    /// Per axis `[τ_u, τ_v, τ_r]`.
+    pub peaks: [AxisPeak; 3],
+    /// The limits `τ_max` per axis.
+    pub limits: [f64; 3],
+    /// Time spacing used (s).
+    pub spacing: f64,
+}
+
+/// Names of the axes, as reports print them.
+pub const AXES: [&str; 3] = ["surge", "sway", "yaw"];
+
+impl Feasibility {
+    /// The axes (indices) whose feed-forward exceeds the limit.
+    pub fn exceeded(&self) -> Vec<usize> {
+        (0..3)
+            .filter(|&k| !(self.peaks[k].tau <= self.limits[k]))
+            .collect()
+    }
+
+    /// `1 − max|τ_ff|/τ_max` per axis (negative when exceeded).
+    pub fn margins(&self) -> [f64; 3] {
+        std::array::from_fn(|k| 1.0 - self.peaks[k].tau / self.limits[k])
+    }
+}
+
+/// The feed-forward peaks of `n` followers flying `formation` behind
+/// `leader` over `[0, duration]` in a constant `current` (m/s, earth frame).
+pub fn feedforward_peaks<H: Hydrodynamics>(
+    model: &H,
+    limits: &ActuatorLimits,
+    leader: &dyn Trajectory,
+    formation: &Formation,
+    n: usize,
+    duration: f64,
+    current: [f64; 2],
+) -> Feasibility {
+    let mass = model.mass();
+    let budget_steps = (MAX_EVALUATIONS / n.max(1)).max(2);
+    let steps = ((duration / SAMPLE_DT).ceil() as usize).clamp(1, budget_steps);
+    let spacing = duration / steps as f64;
+    let mut peaks = [AxisPeak {
+        tau: 0.0,
+        follower: 0,
+        t: 0.0,
+    }; 3];
+    for k in 0..=steps {
+        let t = spacing * k as f64;
+        let l = leader.state(t);
+        let (psi, r, r_dot) = (l.heading(), l.yaw_rate(), l.yaw_accel());
+        let (s, c) = psi.sin_cos();
+        let at = formation.at(&l);
+        for i in 0..n {
+            let o = at.offset(i);
+            let w = [
+                l.vel[0] + o.d_dot[0] - current[0],
+                l.vel[1] + o.d_dot[1] - current[1],
+            ];
+            let a = [l.acc[0] + o.d_ddot[0], l.acc[1] + o.d_ddot[1]];
+            let nu = Vector3::new(c * w[0] + s * w[1], -s * w[0] + c * w[1], r);
+            let nu_dot = Vector3::new(
+                c * a[0] + s * a[1] + r * (-s * w[0] + c * w[1]),
+                -s * a[0] + c * a[1] + r * (-c * w[0] - s * w[1]),
+                r_dot,
+            );
+            let tau = mass * nu_dot - model.forces(&nu);
+            for (ax, peak) in peaks.iter_mut().enumerate() {
+                // A non-finite force counts as exceeding every limit.
+                let v = if tau[ax].is_finite() {
+                    tau[ax].abs()
+                } else {
+                    f64::INFINITY
+                };
+                if v > peak.tau {
+                    *peak = AxisPeak {
+                        tau: v,
+                        follower: i,
+                        t,
+                    };
+                }
+            }
+        }
+    }
+    Feasibility {
+        peaks,
+        limits: limits.tau_max(),
+        spacing,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shoal_consensus::trajectory::ConstantVelocity;
+
+    #[test]
+    fn a_straight_line_needs_the_drag_at_its_speed_in_surge_only() {
+        let model = shoal_hydro::InfanteParams::default();
+        let limits = shoal_hydro::InfanteParams::default_limits();
+        let leader = ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [1.5, 0.0],
+        };
+        let f = feedforward_peaks(
+            &model,
+            &limits,
+            &leader,
+            &Formation::new(shoal_consensus::OffsetFrame::Earth, vec![[0.0, 5.0]; 3]),
+            3,
+            10.0,
+            [0.0; 2],
+        );
+        let drag = -model.forces(&Vector3::new(1.5, 0.0, 0.0));
+        assert!((f.peaks[0].tau - drag[0].abs()).abs() < 1e-9, "{f:?}");
+        assert!(f.peaks[1].tau < 1e-9 && f.peaks[2].tau < 1e-9, "{f:?}");
+        // A head current of 0.5 m/s: the drag at 2 m/s through the water.
+        let f = feedforward_peaks(
+            &model,
+            &limits,
+            &leader,
+            &Formation::new(shoal_consensus::OffsetFrame::Earth, vec![[0.0, 5.0]; 3]),
+            3,
+            10.0,
+            [-0.5, 0.0],
+        );
+        let drag = -model.forces(&Vector3::new(2.0, 0.0, 0.0));
+        assert!((f.peaks[0].tau - drag[0].abs()).abs() < 1e-9, "{f:?}");
+        assert!(f.exceeded().is_empty() == (drag[0].abs() <= 800.0));
+    }
+}
