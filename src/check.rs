@@ -7,7 +7,7 @@ use serde_json::{json, Value};
 use shoal_consensus::{
     num, CheckInput, Condition, InitialError, Law, Neighbourhood, Report, Theorem,
 };
-use shoal_sim::feasibility::{feedforward_peaks, Feasibility, AXES};
+use shoal_sim::feasibility::{feedforward_peaks, Feasibility, Water, AXES};
 
 /// The theorem report of a scenario, with the leader bounds used.
 #[derive(Debug, Clone)]
@@ -66,6 +66,9 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
     let feasibility = feasibility(sc, traj.as_ref());
     if let Some(f) = &feasibility {
         report.conditions.push(feasibility_condition(f));
+        if let Some(c) = current_condition(sc, f) {
+            report.conditions.push(c);
+        }
     }
     Ok(Check {
         report,
@@ -78,27 +81,74 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
 /// The vessel's own (plant) model flying the formation with no error.
 fn feasibility(sc: &Scenario, traj: &dyn shoal_consensus::Trajectory) -> Option<Feasibility> {
     let (n, t, c) = (sc.n(), sc.config.duration, sc.config.current);
+    let water = |estimate: &[f64; 2]| Water {
+        current: c,
+        estimate: *estimate,
+    };
     match &sc.vehicle {
-        Vehicle::Infante { params, limits, .. } => Some(feedforward_peaks(
+        Vehicle::Infante {
+            params,
+            limits,
+            current_estimate,
+            ..
+        } => Some(feedforward_peaks(
             params,
             limits,
             traj,
             &sc.formation,
             n,
             t,
-            c,
+            water(current_estimate),
         )),
-        Vehicle::Fossen { params, limits, .. } => Some(feedforward_peaks(
+        Vehicle::Fossen {
+            params,
+            limits,
+            current_estimate,
+            ..
+        } => Some(feedforward_peaks(
             params,
             limits,
             traj,
             &sc.formation,
             n,
             t,
-            c,
+            water(current_estimate),
         )),
         Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
     }
+}
+
+/// An unknown current against the sign term's authority β (SPEC §10): for
+/// second-order laws the disturbance acceleration it causes along the
+/// references (an estimate), for first-order laws its speed (the command is
+/// a velocity). None when the controller knows the current.
+fn current_condition(sc: &Scenario, f: &Feasibility) -> Option<Condition> {
+    if f.unknown_current == 0.0 {
+        return None;
+    }
+    let beta = sc
+        .law
+        .gains()
+        .iter()
+        .find(|(name, _)| *name == "beta")
+        .map_or(0.0, |(_, v)| *v);
+    let (what, value, unit) = match sc.law.order() {
+        shoal_consensus::Order::Second => (
+            "disturbance acceleration (estimate)",
+            f.current_disturbance,
+            "m/s^2",
+        ),
+        shoal_consensus::Order::First => ("unknown current speed", f.unknown_current, "m/s"),
+    };
+    Some(Condition::new(
+        "beta > unknown current's disturbance",
+        beta > value,
+        format!(
+            "beta = {beta}, {what} = {} {unit} (unknown current {} m/s)",
+            num(value),
+            num(f.unknown_current)
+        ),
+    ))
 }
 
 fn feasibility_condition(f: &Feasibility) -> Condition {
@@ -191,7 +241,12 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
                     })
                 })
                 .collect();
-            json!({"feedforward": axes, "sample_spacing_s": f.spacing})
+            json!({
+                "feedforward": axes,
+                "sample_spacing_s": f.spacing,
+                "unknown_current": f.unknown_current,
+                "current_disturbance": f.current_disturbance,
+            })
         }),
         "notes": r.notes,
         "outputs": {

@@ -955,3 +955,40 @@ fn a_formation_beyond_the_thrust_limits_fails_check_and_does_not_track() {
     let m = j["actuators"]["feedforward"][0]["margin"].as_f64().unwrap();
     assert!(m > 0.5 && m < 1.0, "{m}");
 }
+
+#[test]
+fn an_unknown_current_is_weighed_against_beta() {
+    let tmp = tempfile::tempdir().unwrap();
+    let verdict = |current: &str| {
+        let set = format!("environment.current={current}");
+        let o = shoal(&["check", "infante/straight-law-a", "--json", "--set", &set]);
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let c = j["conditions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == "beta > unknown current's disturbance")
+            .map(|c| c["verdict"].as_str().unwrap().to_string());
+        (c, j["actuators"]["current_disturbance"].as_f64().unwrap())
+    };
+    // Known (none): no condition. Weak: holds, and the run settles.
+    assert_eq!(verdict("[0.0, 0.0]"), (None, 0.0));
+    let (weak, d_weak) = verdict("[0.3, 0.2]");
+    assert_eq!(weak.as_deref(), Some("holds"));
+    let (_, s) = run_into(
+        "infante/straight-law-a",
+        tmp.path(),
+        &["--no-plots", "--set", "environment.current=[0.3, 0.2]"],
+    );
+    assert_eq!(s.unwrap()["outcome"]["settled"], true);
+    // Twice as strong: beyond beta = 0.05 m/s^2, and the run does not settle.
+    let (strong, d_strong) = verdict("[0.6, 0.4]");
+    assert_eq!(strong.as_deref(), Some("fails"));
+    assert!(d_strong > 0.05 && d_strong > d_weak, "{d_weak} {d_strong}");
+    let (_, s) = run_into(
+        "infante/straight-law-a",
+        tmp.path(),
+        &["--no-plots", "--set", "environment.current=[0.6, 0.4]"],
+    );
+    assert_eq!(s.unwrap()["outcome"]["settled"], false);
+}

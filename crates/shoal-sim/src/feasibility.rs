@@ -48,6 +48,13 @@ pub struct AxisPeak {
 pub struct Feasibility {
     /// Per axis `[τ_u, τ_v, τ_r]`.
     pub peaks: [AxisPeak; 3],
+    /// The unknown part of the current, `‖v_c − v̂_c‖` (m/s).
+    pub unknown_current: f64,
+    /// The largest planar disturbance acceleration the unknown part causes
+    /// along the references (m/s², an estimate: `‖M⁻¹(f(ν) − f(ν̂))‖` with
+    /// `ν` relative to the water and `ν̂` relative to the controller's
+    /// estimate of it), 0 when the current is known.
+    pub current_disturbance: f64,
     /// The limits `τ_max` per axis.
     pub limits: [f64; 3],
     /// Time spacing used (s).
@@ -71,8 +78,18 @@ impl Feasibility {
     }
 }
 
+/// Where the vessels fly: a constant current and the controller's estimate
+/// of it (m/s, earth frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Water {
+    /// The current.
+    pub current: [f64; 2],
+    /// What the controller assumes.
+    pub estimate: [f64; 2],
+}
+
 /// The feed-forward peaks of `n` followers flying `formation` behind
-/// `leader` over `[0, duration]` in a constant `current` (m/s, earth frame).
+/// `leader` over `[0, duration]` in `water`.
 pub fn feedforward_peaks<H: Hydrodynamics>(
     model: &H,
     limits: &ActuatorLimits,
@@ -80,9 +97,17 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
     formation: &Formation,
     n: usize,
     duration: f64,
-    current: [f64; 2],
+    water: Water,
 ) -> Feasibility {
     let mass = model.mass();
+    let mass_inv = mass.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros);
+    let current = water.current;
+    let unknown = [
+        water.current[0] - water.estimate[0],
+        water.current[1] - water.estimate[1],
+    ];
+    let unknown_current = unknown[0].hypot(unknown[1]);
+    let mut current_disturbance: f64 = 0.0;
     let budget_steps = (MAX_EVALUATIONS / n.max(1)).max(2);
     let steps = ((duration / SAMPLE_DT).ceil() as usize).clamp(1, budget_steps);
     let spacing = duration / steps as f64;
@@ -110,7 +135,23 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
                 -s * a[0] + c * a[1] + r * (-c * w[0] - s * w[1]),
                 r_dot,
             );
-            let tau = mass * nu_dot - model.forces(&nu);
+            let f_true = model.forces(&nu);
+            let tau = mass * nu_dot - f_true;
+            if unknown_current > 0.0 {
+                // The controller's relative velocity: off by Rᵀ(v_c − v̂_c).
+                let nu_hat = Vector3::new(
+                    nu[0] + c * unknown[0] + s * unknown[1],
+                    nu[1] - s * unknown[0] + c * unknown[1],
+                    r,
+                );
+                let acc = mass_inv * (f_true - model.forces(&nu_hat));
+                let planar = acc[0].hypot(acc[1]);
+                current_disturbance = current_disturbance.max(if planar.is_finite() {
+                    planar
+                } else {
+                    f64::INFINITY
+                });
+            }
             for (ax, peak) in peaks.iter_mut().enumerate() {
                 // A non-finite force counts as exceeding every limit.
                 let v = if tau[ax].is_finite() {
@@ -130,6 +171,8 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
     }
     Feasibility {
         peaks,
+        unknown_current,
+        current_disturbance,
         limits: limits.tau_max(),
         spacing,
     }
@@ -148,30 +191,33 @@ mod tests {
             start: [0.0, 0.0],
             vel: [1.5, 0.0],
         };
-        let f = feedforward_peaks(
-            &model,
-            &limits,
-            &leader,
-            &Formation::new(shoal_consensus::OffsetFrame::Earth, vec![[0.0, 5.0]; 3]),
-            3,
-            10.0,
-            [0.0; 2],
-        );
+        let column = Formation::new(shoal_consensus::OffsetFrame::Earth, vec![[0.0, 5.0]; 3]);
+        let still = Water {
+            current: [0.0; 2],
+            estimate: [0.0; 2],
+        };
+        let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, still);
+        assert_eq!((f.unknown_current, f.current_disturbance), (0.0, 0.0));
         let drag = -model.forces(&Vector3::new(1.5, 0.0, 0.0));
         assert!((f.peaks[0].tau - drag[0].abs()).abs() < 1e-9, "{f:?}");
         assert!(f.peaks[1].tau < 1e-9 && f.peaks[2].tau < 1e-9, "{f:?}");
         // A head current of 0.5 m/s: the drag at 2 m/s through the water.
-        let f = feedforward_peaks(
-            &model,
-            &limits,
-            &leader,
-            &Formation::new(shoal_consensus::OffsetFrame::Earth, vec![[0.0, 5.0]; 3]),
-            3,
-            10.0,
-            [-0.5, 0.0],
-        );
+        let head = Water {
+            current: [-0.5, 0.0],
+            estimate: [0.0; 2],
+        };
+        let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, head);
         let drag = -model.forces(&Vector3::new(2.0, 0.0, 0.0));
         assert!((f.peaks[0].tau - drag[0].abs()).abs() < 1e-9, "{f:?}");
         assert!(f.exceeded().is_empty() == (drag[0].abs() <= 800.0));
+        // Unknown to the controller: the drag difference over the mass.
+        let d15 = model.forces(&Vector3::new(1.5, 0.0, 0.0));
+        let d20 = model.forces(&Vector3::new(2.0, 0.0, 0.0));
+        let want = ((d20[0] - d15[0]) / model.mass()[(0, 0)]).abs();
+        assert!(
+            (f.current_disturbance - want).abs() < 1e-9 * want,
+            "{f:?} vs {want}"
+        );
+        assert!((f.unknown_current - 0.5).abs() < 1e-15);
     }
 }
