@@ -21,6 +21,69 @@ pub struct Check {
     /// Vessels: the feed-forward forces of the formation against the
     /// thrust limits (SPEC §10).
     pub feasibility: Option<Feasibility>,
+    /// Estimates that the run will not settle within the band (one
+    /// sentence each; empty when none predicts it).
+    pub settle_warnings: Vec<String>,
+}
+
+/// Why the run is not expected to settle, from estimates: the sampled sign
+/// band or the boundary layer's residual above the settling band, or the
+/// linear part's slowest mode (at
+/// `λ_min`, without the sign term's help) still above the band at the end.
+fn settle_warnings(sc: &Scenario, r: &Report, eta: &[Vec<f64>], vel: &[Vec<f64>]) -> Vec<String> {
+    let band = sc.config.settle_band;
+    let second = sc.law.order() == shoal_consensus::Order::Second;
+    // The largest initial planar error; for second-order laws a velocity
+    // error adds the slow mode's swing `|ṽ|/√λ_min` (its frequency is
+    // about √λ_min when lightly damped).
+    let swing = if second && r.lambda_min > 0.0 {
+        1.0 / r.lambda_min.sqrt()
+    } else {
+        0.0
+    };
+    let e0 = (0..sc.n())
+        .map(|i| eta[0][i].hypot(eta[1][i]) + swing * vel[0][i].hypot(vel[1][i]))
+        .fold(0.0, f64::max);
+    let mut out = Vec::new();
+    if let Some(b) = &r.sign_band {
+        if b.metres > band {
+            out.push(format!(
+                "the sampled sign band ({:.3} m) is wider than the settling band ({band} m)",
+                b.metres
+            ));
+        }
+    }
+    if let Some(b) = r.layer_band {
+        if b > band {
+            out.push(format!(
+                "inside the boundary layer the linear law holds the leader's motion with a residual error of about {b:.3} m, wider than the settling band ({band} m)"
+            ));
+        }
+    }
+    let alpha = sc
+        .law
+        .gains()
+        .iter()
+        .find(|(name, _)| *name == "alpha")
+        .map(|(_, v)| *v);
+    let rate = match (alpha, sc.law.order()) {
+        (Some(a), shoal_consensus::Order::Second) if a > 0.0 => {
+            shoal_graph::algebra::slowest_rate_second_order(r.lambda_min, a)
+        }
+        (Some(a), shoal_consensus::Order::First) if a > 0.0 => a * r.lambda_min,
+        _ => 0.0,
+    };
+    if rate > 0.0 && e0 > band {
+        let t = (e0 / band).ln() / rate;
+        if t > sc.config.duration {
+            out.push(format!(
+                "the linear part's slowest mode (decay rate {} 1/s at lambda_min) takes about {t:.0} s to bring the initial error ({e0:.3} m, velocity errors counted as the swing they start) into the band, beyond the run's {} s; the sign term may help",
+                num(rate),
+                sc.config.duration
+            ));
+        }
+    }
+    out
 }
 
 /// Runs the theorem check of the scenario's law.
@@ -70,11 +133,13 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
             report.conditions.push(c);
         }
     }
+    let settle_warnings = settle_warnings(sc, &report, &eta, &vel);
     Ok(Check {
         report,
         phi_v: b.phi_v,
         phi_a: b.phi_a,
         feasibility,
+        settle_warnings,
     })
 }
 
@@ -248,6 +313,8 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
                 "current_disturbance": f.current_disturbance,
             })
         }),
+        "settle_warnings": c.settle_warnings,
+        "layer_band_estimate": r.layer_band,
         "notes": r.notes,
         "outputs": {
             "timeseries_rows": out.rows,
@@ -375,6 +442,9 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
             sc.config.h,
             num(b.weight)
         );
+    }
+    for w in &c.settle_warnings {
+        let _ = writeln!(s, "estimate  NOT EXPECTED TO SETTLE: {w}");
     }
     for note in &r.notes {
         let _ = writeln!(s, "note      {note}");

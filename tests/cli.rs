@@ -992,3 +992,43 @@ fn an_unknown_current_is_weighed_against_beta() {
     );
     assert_eq!(s.unwrap()["outcome"]["settled"], false);
 }
+
+#[test]
+fn every_bundled_scenario_that_does_not_settle_is_flagged_by_check() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut seen = 0;
+    for sc in bundled() {
+        // The bench files above 10^4 followers take seconds each: left to
+        // the digest check; the sweep files are not scenarios.
+        let large = sc.ends_with("-100000") || sc.ends_with("-1000000");
+        if sc.starts_with("sweeps/") || large {
+            continue;
+        }
+        let o = shoal(&["check", &sc, "--json"]);
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let flagged =
+            j["all_hold"] == false || !j["settle_warnings"].as_array().unwrap().is_empty();
+        let (_, summary) = run_into(&sc, tmp.path(), &["--no-plots"]);
+        let settled = summary.unwrap()["outcome"]["settled"] == true;
+        assert!(
+            settled || flagged,
+            "{sc} does not settle, and check flags nothing"
+        );
+        seen += 1;
+    }
+    assert!(seen >= 15, "{seen}");
+}
+
+#[test]
+fn the_boundary_layer_residual_estimate_is_within_a_factor_3_of_the_late_band() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = shoal(&["check", "infante/mild-law-c", "--json"]);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let est = j["layer_band_estimate"].as_f64().unwrap();
+    run_into("infante/mild-law-c", tmp.path(), &["--no-plots"]);
+    let band = late_band(&tmp.path().join("infante_mild-law-c"));
+    assert!(
+        (1.0 / 3.0..=3.0).contains(&(band / est)),
+        "late band {band} m, estimate {est} m"
+    );
+}

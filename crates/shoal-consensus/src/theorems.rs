@@ -351,6 +351,11 @@ pub struct Report {
     /// at period `h` (m), the distance one held sign command moves a
     /// follower (SPEC §10; [`SignBand`]).
     pub sign_band: Option<SignBand>,
+    /// Estimate (boundary layer only): the residual error of the linear
+    /// law inside the layer holding the leader's motion (m): `φ_v/g(λ_min)`
+    /// for first-order laws (the layer gain `g` of the ZOH test), `φ_a/k_p(λ_min)`
+    /// for second-order ones (0 for a leader without acceleration).
+    pub layer_band: Option<f64>,
     /// Remarks that are not verdicts.
     pub notes: Vec<String>,
 }
@@ -444,6 +449,7 @@ impl Report {
             },
             zoh_layer: None,
             sign_band: None,
+            layer_band: None,
             notes: Vec::new(),
         };
         Ok((report, spec))

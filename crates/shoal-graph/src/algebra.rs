@@ -244,6 +244,21 @@ pub fn max_stable_h_gains(kp: f64, kv: f64) -> Option<f64> {
     })
 }
 
+/// Decay rate (1/s) of the slowest continuous-time mode of the linear
+/// part `ẍ = −λx − αλẋ` at eigenvalue `λ`: the roots of `s² + αλs + λ`
+/// have real part `−αλ/2` while complex (`α²λ < 4`), else the slower real
+/// root `−(αλ − √(α²λ² − 4λ))/2`.
+pub fn slowest_rate_second_order(lambda: f64, alpha: f64) -> f64 {
+    let (b, c) = (alpha * lambda, lambda);
+    let disc = b * b - 4.0 * c;
+    if disc < 0.0 {
+        0.5 * b
+    } else {
+        // (b − √disc)/2 written without cancellation: 2c/(b + √disc).
+        2.0 * c / (b + disc.sqrt())
+    }
+}
+
 /// Spectral radius `|1 − αλh|` of the first-order ZOH map.
 pub fn zoh_radius_first_order(lambda: f64, alpha: f64, h: f64) -> f64 {
     (1.0 - alpha * lambda * h).abs()

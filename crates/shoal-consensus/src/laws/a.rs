@@ -82,6 +82,7 @@ impl Theorem for LawA {
                 |l| l,
                 |l| beta * l / eps,
             ));
+            r.layer_band = Some(input.phi_a / spec.extremes.lambda_min);
         }
         Ok(r)
     }

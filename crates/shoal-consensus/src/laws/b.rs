@@ -116,6 +116,8 @@ impl Theorem for LawB {
                 |l| l * (1.0 + beta * gamma / eps),
                 |l| l * (alpha + beta / eps),
             ));
+            let kp = spec.extremes.lambda_min * (1.0 + beta * gamma / eps);
+            r.layer_band = Some(input.phi_a / kp);
         }
         r.gamma_max = Some(gmax);
         r.p_min = Some(p_min);

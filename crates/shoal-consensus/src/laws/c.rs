@@ -120,6 +120,8 @@ impl Theorem for LawC {
             r.set_zoh_layer(Zoh::first_order_gain(&spec, input.h, |l| {
                 alpha * l + beta * l * l / eps
             }));
+            let l = spec.extremes.lambda_min;
+            r.layer_band = Some(input.phi_v / (alpha * l + beta * l * l / eps));
         }
         r.m_inv_row_sum_max = minv;
         r.notes.push("weights b_ij(d) grow without bound as an edge nears R, so lambda_max(M^) and the ZOH limit change along the run; the run tracks the minimum slack R - d".into());

@@ -64,6 +64,8 @@ impl Theorem for LawF {
             r.set_zoh_layer(Zoh::first_order_gain(&spec, input.h, |l| {
                 alpha * l + beta * l / eps
             }));
+            let l = spec.extremes.lambda_min;
+            r.layer_band = Some(input.phi_v / (alpha * l + beta * l / eps));
         }
         if r.zoh.verdict == ZohVerdict::Inconclusive {
             r.notes

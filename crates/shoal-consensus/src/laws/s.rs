@@ -126,6 +126,8 @@ impl Theorem for LawS {
                 |l| l + beta * gamma * l * l / eps,
                 |l| alpha * l + beta * l * l / eps,
             ));
+            let l = spec.extremes.lambda_min;
+            r.layer_band = Some(input.phi_a / (l + beta * gamma * l * l / eps));
         }
         r.gamma_max = Some(gmax);
         r.p_min = Some(p_min);
