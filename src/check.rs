@@ -145,42 +145,36 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
 
 /// The vessel's own (plant) model flying the formation with no error.
 fn feasibility(sc: &Scenario, traj: &dyn shoal_consensus::Trajectory) -> Option<Feasibility> {
-    let (n, t, c) = (sc.n(), sc.config.duration, sc.config.current);
-    let water = |estimate: &[f64; 2]| Water {
-        current: c,
-        estimate: *estimate,
-    };
     match &sc.vehicle {
         Vehicle::Infante {
             params,
             limits,
             current_estimate,
             ..
-        } => Some(feedforward_peaks(
-            params,
-            limits,
-            traj,
-            &sc.formation,
-            n,
-            t,
-            water(current_estimate),
-        )),
+        } => Some(fly(sc, traj, params, limits, *current_estimate)),
         Vehicle::Fossen {
             params,
             limits,
             current_estimate,
             ..
-        } => Some(feedforward_peaks(
-            params,
-            limits,
-            traj,
-            &sc.formation,
-            n,
-            t,
-            water(current_estimate),
-        )),
+        } => Some(fly(sc, traj, params, limits, *current_estimate)),
         Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
     }
+}
+
+fn fly<H: shoal_hydro::Hydrodynamics>(
+    sc: &Scenario,
+    traj: &dyn shoal_consensus::Trajectory,
+    model: &H,
+    limits: &shoal_hydro::ActuatorLimits,
+    estimate: [f64; 2],
+) -> Feasibility {
+    let water = Water {
+        current: sc.config.current,
+        estimate,
+    };
+    let (n, t) = (sc.n(), sc.config.duration);
+    feedforward_peaks(model, limits, traj, &sc.formation, n, t, water)
 }
 
 /// An unknown current against the sign term's authority β (SPEC §10): for

@@ -16,6 +16,7 @@
 //! unsaturated actuators and no current. The ZOH test covers the *linear
 //! part* of the sampled loop only (docs/theory.md §6).
 
+use crate::sign::SignFn;
 use shoal_graph::algebra::{
     max_stable_h_first_order, max_stable_h_gains, max_stable_h_second_order,
     zoh_radius_first_order, zoh_radius_gains, zoh_radius_second_order, SpectralData,
@@ -360,6 +361,24 @@ pub struct Report {
     pub notes: Vec<String>,
 }
 
+/// A law's linear gains inside a boundary layer `sat(·/ε)`, per eigenvalue
+/// `λ` of `M` (or `M̂`) and layer width `ε` (SPEC §10).
+#[derive(Clone, Copy)]
+pub enum LayerGains<'a> {
+    /// Second order: `u = −k_p(λ, ε)η − k_v(λ, ε)v`.
+    Second {
+        /// Position gain.
+        kp: &'a dyn Fn(f64, f64) -> f64,
+        /// Velocity gain.
+        kv: &'a dyn Fn(f64, f64) -> f64,
+    },
+    /// First order: `u = −g(λ, ε)η`.
+    First {
+        /// Gain.
+        g: &'a dyn Fn(f64, f64) -> f64,
+    },
+}
+
 /// The sampled sign band estimate (SPEC §10): with exact `sgn` held over a
 /// period `h`, a full flip of the sign term moves a follower by about
 /// `2hβw` (first-order laws) or `2h²βw` (second-order laws), `w = 1` where
@@ -461,11 +480,47 @@ impl Report {
         self.zoh = zoh;
     }
 
-    /// Records the analysis inside the boundary layer and its condition.
-    pub fn set_zoh_layer(&mut self, zoh: Zoh) {
+    /// The sign term's sampled-data figures (SPEC §10), the one rule for
+    /// every law: with exact `sgn` the sampled sign band ([`SignBand`],
+    /// weight `w`); with a boundary layer the ZOH test inside it (its
+    /// condition `ZOH stable at h inside the layer`) and the residual the
+    /// linear law leaves there holding the leader (`φ_a/k_p(λ_min)` for
+    /// second-order laws, `φ_v/g(λ_min)` for first-order ones).
+    pub fn set_sign_analysis(
+        &mut self,
+        sign: SignFn,
+        spec: &SpectralData,
+        input: &CheckInput<'_>,
+        beta: f64,
+        w: f64,
+        layer: LayerGains<'_>,
+    ) {
+        let order = match layer {
+            LayerGains::Second { .. } => crate::Order::Second,
+            LayerGains::First { .. } => crate::Order::First,
+        };
+        let eps = match sign {
+            SignFn::Exact => {
+                self.sign_band = Some(SignBand::new(order, input.h, beta, w));
+                return;
+            }
+            SignFn::BoundaryLayer { eps } => eps,
+        };
+        let l_min = spec.extremes.lambda_min;
+        let (zoh, residual) = match layer {
+            LayerGains::Second { kp, kv } => (
+                Zoh::second_order_gains(spec, input.h, |l| kp(l, eps), |l| kv(l, eps)),
+                input.phi_a / kp(l_min, eps),
+            ),
+            LayerGains::First { g } => (
+                Zoh::first_order_gain(spec, input.h, |l| g(l, eps)),
+                input.phi_v / g(l_min, eps),
+            ),
+        };
         self.conditions
             .extend(zoh.condition_named("ZOH stable at h inside the layer"));
         self.zoh_layer = Some(zoh);
+        self.layer_band = Some(residual);
     }
 
     /// `true` iff every condition holds.

@@ -202,15 +202,7 @@ pub fn dense_extremes(a: &Mat<f64>) -> Result<(f64, f64), SpectrumError> {
 
 /// Spectral radius of the second-order ZOH matrix `Φ_λ` (docs/theory.md §6).
 pub fn zoh_radius_second_order(lambda: f64, alpha: f64, h: f64) -> f64 {
-    let tr = 2.0 - alpha * lambda * h - 0.5 * h * h * lambda;
-    let det = 1.0 - alpha * lambda * h + 0.5 * h * h * lambda;
-    let disc = tr * tr - 4.0 * det;
-    if disc < 0.0 {
-        det.sqrt()
-    } else {
-        let s = disc.sqrt();
-        (0.5 * (tr + s)).abs().max((0.5 * (tr - s)).abs())
-    }
+    zoh_radius_gains(lambda, alpha * lambda, h)
 }
 
 /// Spectral radius of the ZOH-sampled mode `ẍ = −k_p x − k_v ẋ` at period

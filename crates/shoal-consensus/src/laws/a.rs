@@ -12,7 +12,8 @@
 use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
-use crate::theorems::{num, CheckInput, Condition, Report, SignBand, Theorem, Zoh, ZohVerdict};
+use crate::theorems::LayerGains;
+use crate::theorems::{num, CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
 use shoal_graph::algebra::zoh_radius_second_order;
 use shoal_graph::spectrum::SpectrumError;
 
@@ -71,19 +72,18 @@ impl Theorem for LawA {
             "linear part not conclusive: practical stability with a limit cycle (undamped linear part, det Phi = 1 + h^2 lambda/2 > 1; spectral radius {rho:.4} at h = {} s); the run measures the residual band",
             input.h
         ));
-        if self.sign == SignFn::Exact {
-            r.sign_band = Some(SignBand::new(Order::Second, input.h, beta, 1.0));
-        }
-        // Inside sat(·/ε) the sign term damps: u = −Mη − (β/ε)Mv (SPEC §10).
-        if let SignFn::BoundaryLayer { eps } = self.sign {
-            r.set_zoh_layer(Zoh::second_order_gains(
-                &spec,
-                input.h,
-                |l| l,
-                |l| beta * l / eps,
-            ));
-            r.layer_band = Some(input.phi_a / spec.extremes.lambda_min);
-        }
+        // Inside sat(·/ε) the sign term damps: u = −Mη − (β/ε)Mv.
+        r.set_sign_analysis(
+            self.sign,
+            &spec,
+            input,
+            beta,
+            1.0,
+            LayerGains::Second {
+                kp: &|l, _| l,
+                kv: &|l, eps| beta * l / eps,
+            },
+        );
         Ok(r)
     }
 }

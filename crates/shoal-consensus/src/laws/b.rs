@@ -22,7 +22,8 @@
 use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
-use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Report, SignBand, Theorem, Zoh};
+use crate::theorems::LayerGains;
+use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Report, Theorem, Zoh};
 use shoal_graph::algebra::{
     dense_extremes, exponential_bound, gamma_max, p_dense, p_form, p_lambda, q_dense, q_lambda,
 };
@@ -105,20 +106,18 @@ impl Theorem for LawB {
         r.conditions
             .push(Condition::new("Q positive definite", q_min > 0.0, q_detail));
         r.set_zoh(Zoh::second_order(&spec, alpha, input.h));
-        if self.sign == SignFn::Exact {
-            r.sign_band = Some(SignBand::new(Order::Second, input.h, beta, 1.0));
-        }
-        // Inside sat(·/ε): u = −Mη − αMv − (β/ε)M(γη + v) (SPEC §10).
-        if let SignFn::BoundaryLayer { eps } = self.sign {
-            r.set_zoh_layer(Zoh::second_order_gains(
-                &spec,
-                input.h,
-                |l| l * (1.0 + beta * gamma / eps),
-                |l| l * (alpha + beta / eps),
-            ));
-            let kp = spec.extremes.lambda_min * (1.0 + beta * gamma / eps);
-            r.layer_band = Some(input.phi_a / kp);
-        }
+        // Inside sat(·/ε): u = −Mη − αMv − (β/ε)M(γη + v).
+        r.set_sign_analysis(
+            self.sign,
+            &spec,
+            input,
+            beta,
+            1.0,
+            LayerGains::Second {
+                kp: &|l, eps| l * (1.0 + beta * gamma / eps),
+                kv: &|l, eps| l * (alpha + beta / eps),
+            },
+        );
         r.gamma_max = Some(gmax);
         r.p_min = Some(p_min);
         r.p_max = Some(p_max);

@@ -17,6 +17,7 @@
 use super::{relative_sums, Law, Neighbourhood, Order};
 use crate::inbox::{rel, Heard, Inbox};
 use crate::sign::SignFn;
+use crate::theorems::LayerGains;
 use crate::theorems::{num, CheckInput, Condition, Report, SignBand, Theorem, Zoh};
 use shoal_graph::algebra::m_inv_row_sum_max;
 use shoal_graph::spectrum::SpectrumError;
@@ -111,18 +112,17 @@ impl Theorem for LawC {
             &format!("phi_v * max_i (M^-1 1)_i (phi_v = {})", num(input.phi_v)),
         ));
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
-        if self.sign == SignFn::Exact {
-            let w = SignBand::weight_of(input.graph);
-            r.sign_band = Some(SignBand::new(Order::First, input.h, beta, w));
-        }
-        // Inside sat(·/ε) the sign term is (β/ε)M̂²η (SPEC §10).
-        if let SignFn::BoundaryLayer { eps } = self.sign {
-            r.set_zoh_layer(Zoh::first_order_gain(&spec, input.h, |l| {
-                alpha * l + beta * l * l / eps
-            }));
-            let l = spec.extremes.lambda_min;
-            r.layer_band = Some(input.phi_v / (alpha * l + beta * l * l / eps));
-        }
+        // Inside sat(·/ε) the sign term is (β/ε)M̂²η.
+        r.set_sign_analysis(
+            self.sign,
+            &spec,
+            input,
+            beta,
+            SignBand::weight_of(input.graph),
+            LayerGains::First {
+                g: &|l, eps| alpha * l + beta * l * l / eps,
+            },
+        );
         r.m_inv_row_sum_max = minv;
         r.notes.push("weights b_ij(d) grow without bound as an edge nears R, so lambda_max(M^) and the ZOH limit change along the run; the run tracks the minimum slack R - d".into());
         Ok(r)

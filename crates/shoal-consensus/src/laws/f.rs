@@ -11,7 +11,8 @@
 use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
-use crate::theorems::{CheckInput, Condition, Report, SignBand, Theorem, Zoh, ZohVerdict};
+use crate::theorems::LayerGains;
+use crate::theorems::{CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
 use shoal_graph::algebra::m_form;
 use shoal_graph::spectrum::SpectrumError;
 
@@ -56,17 +57,17 @@ impl Theorem for LawF {
             "phi_v",
         ));
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
-        if self.sign == SignFn::Exact {
-            r.sign_band = Some(SignBand::new(Order::First, input.h, beta, 1.0));
-        }
-        // Inside sat(·/ε): u = −(α + β/ε)Mη (SPEC §10).
-        if let SignFn::BoundaryLayer { eps } = self.sign {
-            r.set_zoh_layer(Zoh::first_order_gain(&spec, input.h, |l| {
-                alpha * l + beta * l / eps
-            }));
-            let l = spec.extremes.lambda_min;
-            r.layer_band = Some(input.phi_v / (alpha * l + beta * l / eps));
-        }
+        // Inside sat(·/ε): u = −(α + β/ε)Mη.
+        r.set_sign_analysis(
+            self.sign,
+            &spec,
+            input,
+            beta,
+            1.0,
+            LayerGains::First {
+                g: &|l, eps| alpha * l + beta * l / eps,
+            },
+        );
         if r.zoh.verdict == ZohVerdict::Inconclusive {
             r.notes
                 .push("alpha = 0: the linear part is marginal; only the sign term acts".into());

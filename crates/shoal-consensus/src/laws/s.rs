@@ -19,6 +19,7 @@
 use super::{diff, relative_sums, Law, Neighbourhood, Order};
 use crate::inbox::{rel, Inbox};
 use crate::sign::SignFn;
+use crate::theorems::LayerGains;
 use crate::theorems::{
     lyapunov_extremes, num, CheckInput, Condition, Report, SignBand, Theorem, Zoh,
 };
@@ -114,21 +115,18 @@ impl Theorem for LawS {
             format!("lambda_min(Q^) = {q_min:.6e}"),
         ));
         r.set_zoh(Zoh::second_order(&spec, alpha, input.h));
-        if self.sign == SignFn::Exact {
-            let w = SignBand::weight_of(input.graph);
-            r.sign_band = Some(SignBand::new(Order::Second, input.h, beta, w));
-        }
-        // Inside sat(·/ε) the sign term is (β/ε)M̂²(γη + v) (SPEC §10).
-        if let SignFn::BoundaryLayer { eps } = self.sign {
-            r.set_zoh_layer(Zoh::second_order_gains(
-                &spec,
-                input.h,
-                |l| l + beta * gamma * l * l / eps,
-                |l| alpha * l + beta * l * l / eps,
-            ));
-            let l = spec.extremes.lambda_min;
-            r.layer_band = Some(input.phi_a / (l + beta * gamma * l * l / eps));
-        }
+        // Inside sat(·/ε) the sign term is (β/ε)M̂²(γη + v).
+        r.set_sign_analysis(
+            self.sign,
+            &spec,
+            input,
+            beta,
+            SignBand::weight_of(input.graph),
+            LayerGains::Second {
+                kp: &|l, eps| l + beta * gamma * l * l / eps,
+                kv: &|l, eps| alpha * l + beta * l * l / eps,
+            },
+        );
         r.gamma_max = Some(gmax);
         r.p_min = Some(p_min);
         r.p_max = Some(p_max);
