@@ -399,8 +399,8 @@ pub const TESTS_PER_EXTREME: usize = 4;
 /// past the eigenvalue on `far`'s side. Steps out from `near` by relative
 /// distances `first`, 100·`first`, … (one test each, stopping at the first
 /// σ beyond), then bisects the distance from `near` (geometrically while
-/// the bracket of distances spans more than a factor 4: the eigenvalue is
-/// usually much closer to the seed than the seed's error estimate), within
+/// the step-out left its order of magnitude open, i.e. the bracket of
+/// distances excludes 0 and spans more than a factor 4), within
 /// [`TESTS_PER_EXTREME`] tests and down to relative width `tol`. Returns
 /// the final `(near, far)`.
 fn narrow(
@@ -465,10 +465,10 @@ fn narrow(
 /// [`TESTS_PER_EXTREME`] factorisations, each one numeric factorisation on
 /// a symbolic analysis done once (fill-reducing ordering; O(n) for rings
 /// and paths). The intervals are as narrow as [`LAMBDA_MIN_REL_TOL`] and
-/// [`LAMBDA_MAX_REL_TOL`] when the
-/// seed is good and wider on a tightly clustered extreme (a 10⁵ ring:
-/// about 1e-6 relative); it is reported, never hidden. The value given is
-/// the seed's side of the interval.
+/// [`LAMBDA_MAX_REL_TOL`] when the seeds are good and wider where the test
+/// budget runs out first; each is reported, never hidden (a 10⁵ ring:
+/// λ_min to 2e-8, λ_max to 5e-5 relative, Gershgorin's bound being exact
+/// there). The value given is the seed's side of the interval.
 ///
 /// Not guaranteed beyond rounding: a floating-point Cholesky of a matrix
 /// within about `n·ε·‖M‖` of singular may succeed or fail either way, so
@@ -581,9 +581,9 @@ impl Bracketing {
         // First test one residual above the seed: usually already above
         // λ_max, so the tests left bisect a bracket that starts narrow.
         let first = if residual.is_finite() && near > 0.0 {
-            (residual / near).clamp(LAMBDA_MIN_REL_TOL, 1e-2)
+            (residual / near).min(1e-2)
         } else {
-            LAMBDA_MIN_REL_TOL
+            LAMBDA_MAX_REL_TOL
         };
         let (lo, hi) = narrow(
             |s| sh.positive_definite(-1.0, s),

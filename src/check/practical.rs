@@ -1,0 +1,171 @@
+//! What decides success beyond the theorems (docs/theory.md §10), as far
+//! as the runner computes it: it needs the vessel models and the scenario,
+//! which no law sees. Actuator feasibility of the formation, an unknown
+//! current against β, and the estimates that say a run will not settle.
+//! The sign term's own sampled-data figures (sign band, ZOH inside the
+//! boundary layer) live beside each law, in shoal-consensus.
+
+use crate::scenario::{Scenario, Vehicle};
+use shoal_consensus::{num, Condition, Report};
+use shoal_sim::feasibility::{feedforward_peaks, Feasibility, Water, AXES};
+
+/// A gain of the scenario's law by name (`"alpha"`, `"beta"`).
+fn gain(sc: &Scenario, name: &str) -> Option<f64> {
+    sc.law
+        .gains()
+        .into_iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, v)| v)
+}
+
+/// Why the run is not expected to settle, from estimates: the sampled sign
+/// band or the boundary layer's residual above the settling band, or the
+/// linear part's slowest mode (at
+/// `λ_min`, without the sign term's help) still above the band at the end.
+pub(super) fn settle_warnings(
+    sc: &Scenario,
+    r: &Report,
+    eta: &[Vec<f64>],
+    vel: &[Vec<f64>],
+) -> Vec<String> {
+    let band = sc.config.settle_band;
+    let second = sc.law.order() == shoal_consensus::Order::Second;
+    // The largest initial planar error; for second-order laws a velocity
+    // error adds the slow mode's swing `|ṽ|/√λ_min` (its frequency is
+    // about √λ_min when lightly damped).
+    let swing = if second && r.lambda_min > 0.0 {
+        1.0 / r.lambda_min.sqrt()
+    } else {
+        0.0
+    };
+    let e0 = (0..sc.n())
+        .map(|i| eta[0][i].hypot(eta[1][i]) + swing * vel[0][i].hypot(vel[1][i]))
+        .fold(0.0, f64::max);
+    let mut out = Vec::new();
+    if let Some(b) = &r.sign_band {
+        if b.metres > band {
+            out.push(format!(
+                "the sampled sign band ({:.3} m) is wider than the settling band ({band} m)",
+                b.metres
+            ));
+        }
+    }
+    if let Some(b) = r.layer_band {
+        if b > band {
+            out.push(format!(
+                "inside the boundary layer the linear law holds the leader's motion with a residual error of about {b:.3} m, wider than the settling band ({band} m)"
+            ));
+        }
+    }
+    let alpha = gain(sc, "alpha");
+    let rate = match (alpha, sc.law.order()) {
+        (Some(a), shoal_consensus::Order::Second) if a > 0.0 => {
+            shoal_graph::algebra::slowest_rate_second_order(r.lambda_min, a)
+        }
+        (Some(a), shoal_consensus::Order::First) if a > 0.0 => a * r.lambda_min,
+        _ => 0.0,
+    };
+    if rate > 0.0 && e0 > band {
+        let t = (e0 / band).ln() / rate;
+        if t > sc.config.duration {
+            out.push(format!(
+                "the linear part's slowest mode (decay rate {} 1/s at lambda_min) takes about {t:.0} s to bring the initial error ({e0:.3} m, velocity errors counted as the swing they start) into the band, beyond the run's {} s; the sign term may help",
+                num(rate),
+                sc.config.duration
+            ));
+        }
+    }
+    out
+}
+
+/// The vessel's own (plant) model flying the formation with no error.
+pub(super) fn feasibility(
+    sc: &Scenario,
+    traj: &dyn shoal_consensus::Trajectory,
+) -> Option<Feasibility> {
+    match &sc.vehicle {
+        Vehicle::Infante {
+            params,
+            limits,
+            current_estimate,
+            ..
+        } => Some(fly(sc, traj, params, limits, *current_estimate)),
+        Vehicle::Fossen {
+            params,
+            limits,
+            current_estimate,
+            ..
+        } => Some(fly(sc, traj, params, limits, *current_estimate)),
+        Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
+    }
+}
+
+fn fly<H: shoal_hydro::Hydrodynamics>(
+    sc: &Scenario,
+    traj: &dyn shoal_consensus::Trajectory,
+    model: &H,
+    limits: &shoal_hydro::ActuatorLimits,
+    estimate: [f64; 2],
+) -> Feasibility {
+    let water = Water {
+        current: sc.config.current,
+        estimate,
+    };
+    let (n, t) = (sc.n(), sc.config.duration);
+    feedforward_peaks(model, limits, traj, &sc.formation, n, t, water)
+}
+
+/// An unknown current against the sign term's authority β (SPEC §10): for
+/// second-order laws the disturbance acceleration it causes along the
+/// references (an estimate), for first-order laws its speed (the command is
+/// a velocity). None when the controller knows the current.
+pub(super) fn current_condition(sc: &Scenario, f: &Feasibility) -> Option<Condition> {
+    if f.unknown_current == 0.0 {
+        return None;
+    }
+    let beta = gain(sc, "beta").unwrap_or(0.0);
+    let (what, value, unit) = match sc.law.order() {
+        shoal_consensus::Order::Second => (
+            "disturbance acceleration (estimate)",
+            f.current_disturbance,
+            "m/s^2",
+        ),
+        shoal_consensus::Order::First => ("unknown current speed", f.unknown_current, "m/s"),
+    };
+    Some(Condition::new(
+        "beta > unknown current's disturbance",
+        beta > value,
+        format!(
+            "beta = {beta}, {what} = {} {unit} (unknown current {} m/s)",
+            num(value),
+            num(f.unknown_current)
+        ),
+    ))
+}
+
+pub(super) fn feasibility_condition(f: &Feasibility) -> Condition {
+    let over = f.exceeded();
+    let detail = match over.first() {
+        Some(&k) => {
+            let p = f.peaks[k];
+            format!(
+                "{} needs {:.1} > limit {} at t = {:.1} s (follower {}): no feedback can track",
+                AXES[k],
+                p.tau,
+                f.limits[k],
+                p.t,
+                p.follower + 1
+            )
+        }
+        None => {
+            let m = f.margins();
+            format!(
+                "margin left for feedback: surge {:.0} %, sway {:.0} %, yaw {:.0} %",
+                100.0 * m[0],
+                100.0 * m[1],
+                100.0 * m[2]
+            )
+        }
+    };
+    Condition::new("feed-forward within thrust limits", over.is_empty(), detail)
+}
