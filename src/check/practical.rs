@@ -20,8 +20,8 @@ fn gain(sc: &Scenario, name: &str) -> Option<f64> {
 
 /// Why the run is not expected to settle, from estimates: the sampled sign
 /// band or the boundary layer's residual above the settling band, or the
-/// linear part's slowest mode (at
-/// `λ_min`, without the sign term's help) still above the band at the end.
+/// linear part's slowest mode (at `λ_min`, without the sign term's help)
+/// still above the band at the end.
 pub(super) fn settle_warnings(
     sc: &Scenario,
     r: &Report,
