@@ -25,12 +25,12 @@ use std::sync::{Arc, Mutex};
 /// between a handful of graphs at most.
 pub const CAPACITY: usize = 32;
 
-/// A graph's identity for the cache: size, number of stored neighbour
-/// entries and a 128-bit hash of the content.
+/// A graph's identity for the cache: size, number of words hashed and a
+/// 128-bit hash of the content.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Fingerprint {
     n: usize,
-    entries: usize,
+    words: usize,
     hash: [u64; 2],
 }
 
@@ -41,17 +41,17 @@ impl Fingerprint {
         // from the splitmix64 / wyhash families), finished by splitmix64.
         let mut a: u64 = 0x9e37_79b9_7f4a_7c15;
         let mut b: u64 = 0xc2b2_ae3d_27d4_eb4f;
-        let mut entries = 0usize;
+        let mut words = 0usize;
         g.for_each_word(|w| {
             a = (a ^ w).wrapping_mul(0xa076_1d64_78bd_642f).rotate_left(31);
             b = (b ^ w.rotate_left(17))
                 .wrapping_mul(0xe703_7ed1_a0b4_28db)
                 .rotate_left(29);
-            entries += 1;
+            words += 1;
         });
         Self {
             n: g.n(),
-            entries,
+            words,
             hash: [finish(a), finish(b)],
         }
     }

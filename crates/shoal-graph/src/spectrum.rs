@@ -750,8 +750,8 @@ mod tests {
         let it = extremes_iterative(&g).unwrap();
         assert!(it.min_interval.contains(e.lambda_min), "{it:?} vs {e:?}");
         assert!(it.max_interval.contains(e.lambda_max), "{it:?} vs {e:?}");
-        assert!(close(it.lambda_min, e.lambda_min, LAMBDA_MIN_REL_TOL));
-        assert!(close(it.lambda_max, e.lambda_max, LAMBDA_MAX_REL_TOL));
+        assert!(close(it.lambda_min, e.lambda_min, 2e-9));
+        assert!(close(it.lambda_max, e.lambda_max, 2e-9));
     }
 
     #[test]
