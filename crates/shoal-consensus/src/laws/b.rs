@@ -95,7 +95,9 @@ impl Theorem for LawB {
             lyapunov_extremes(&spec, |l| p_lambda(l, gamma), |l| q_lambda(l, alpha, gamma));
         let mut p_detail = format!("lambda_min(P) = {p_min:.6e} (per-eigenvalue 2x2 formula)");
         let mut q_detail = format!("lambda_min(Q) = {q_min:.6e} (per-eigenvalue 2x2 formula)");
-        if input.graph.n() <= DENSE_CROSS_CHECK {
+        // The dense cross-check only adds to the details, which the
+        // analyses at the interval ends (`input.ends`) do not report.
+        if input.graph.n() <= DENSE_CROSS_CHECK && input.ends.is_none() {
             let (pd, _) = dense_extremes(&p_dense(input.graph, gamma))?;
             let (qd, _) = dense_extremes(&q_dense(input.graph, alpha, gamma))?;
             p_detail.push_str(&format!(", {pd:.6e} (dense 2n x 2n)"));
