@@ -17,6 +17,7 @@ mod plots;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
+pub mod tune;
 
 use std::path::{Path, PathBuf};
 

@@ -94,6 +94,44 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Tune the law's gains by simulation, subject to every `check`
+    /// condition (docs/tuning.md): tuned.toml, history.csv, tune.json and a
+    /// convergence plot in DIR.
+    Tune {
+        /// Scenario file, or the name of a bundled one (e.g. paper/fig7).
+        scenario: String,
+        /// What to minimise: a metric (rms_error, final_error, max_error,
+        /// settling_time, effort, chattering, saturation_time) or a weighted
+        /// sum, e.g. "rms_error + 0.5*final_error".
+        #[arg(long, default_value = "rms_error")]
+        objective: String,
+        /// Most candidates to evaluate (whole CMA-ES generations).
+        #[arg(long, default_value_t = 300)]
+        budget: usize,
+        /// Seeds per candidate, averaged (the file's seed and the next
+        /// ones): for scenarios with a random channel or noise.
+        #[arg(long, default_value_t = 1)]
+        seeds: usize,
+        /// Candidates evaluated in parallel [default: as for sweeps].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output directory [default: runs/tune/<scenario-name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The optimiser's seed: the same seed gives the same answer.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Only these gains, comma-separated (e.g. alpha,beta,epsilon)
+        /// [default: all of the law's].
+        #[arg(long, value_delimiter = ',')]
+        gains: Option<Vec<String>>,
+        /// Do not draw the convergence plot.
+        #[arg(long)]
+        no_plots: bool,
+        /// No progress bar and no table.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Join the output directories of sweep shards.
     SweepMerge {
         /// Shard output directories, or directories holding them.
@@ -354,6 +392,63 @@ fn main() -> ExitCode {
                 Err(e) => {
                     eprintln!("error: {}: {e:#}", sw.path.display());
                     let bad_request = e.downcast_ref::<sweep::BadRequest>().is_some();
+                    ExitCode::from(if bad_request { 2 } else { 1 })
+                }
+            }
+        }
+        Command::Tune {
+            scenario,
+            objective,
+            budget,
+            seeds,
+            jobs,
+            out,
+            seed,
+            gains,
+            no_plots,
+            quiet,
+        } => {
+            let sc = match load(&scenario, &[], None) {
+                Ok(s) => s,
+                Err(e) => return bad_input(&e),
+            };
+            let objective = match shoal::tune::evaluate::Objective::parse(&objective) {
+                Ok(o) => o,
+                Err(m) => {
+                    eprintln!("error: --objective: {m}");
+                    return ExitCode::from(2);
+                }
+            };
+            let opts = shoal::tune::TuneOptions {
+                objective,
+                budget,
+                seeds,
+                jobs: jobs.unwrap_or_else(sweep::default_jobs),
+                out: out.unwrap_or_else(|| PathBuf::from("runs/tune").join(&sc.name)),
+                seed,
+                gains,
+                quiet,
+                plots: !no_plots,
+            };
+            let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let flag = interrupted.clone();
+            let _ =
+                ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+            match shoal::tune::tune(&sc.path, &opts, &interrupted) {
+                Ok(t) => {
+                    if !quiet {
+                        emit(&shoal::tune::output::text(&t, &opts, &sc.name));
+                    }
+                    if t.after.is_some() {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::from(1)
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: {}: {e:#}", sc.path.display());
+                    let bad_request = e.downcast_ref::<sweep::BadRequest>().is_some()
+                        || e.downcast_ref::<InputError>().is_some();
                     ExitCode::from(if bad_request { 2 } else { 1 })
                 }
             }

@@ -278,7 +278,9 @@ impl Sweep {
     }
 }
 
-fn metric(name: &str, s: &shoal_sim::Summary) -> Option<f64> {
+/// The value of sweep metric `name` for a run (`None` when it does not
+/// apply or is not finite); `shoal tune`'s objectives use it too.
+pub(crate) fn metric(name: &str, s: &shoal_sim::Summary) -> Option<f64> {
     let o = &s.overall;
     let c = s.connectivity.as_ref();
     match name {
@@ -650,7 +652,8 @@ pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow:
     Ok(())
 }
 
-fn csv_field(v: &str) -> String {
+/// A CSV field, quoted when it must be.
+pub(crate) fn csv_field(v: &str) -> String {
     if v.contains([',', '"', '\n']) {
         format!("\"{}\"", v.replace('"', "\"\""))
     } else {

@@ -204,9 +204,10 @@ fn paper_figures_reach_their_stated_accuracy() {
     );
     assert_eq!(s["connectivity"]["fraction_positive_definite"], 1.0);
     assert!(s["connectivity"]["min_lambda_min"].as_f64().unwrap() > 0.5);
-    // Fig. 7 (law C): no maintained edge breaks; tracking is coarse at
-    // h = 0.3 s (measured rms 45 m, see the scenario file).
-    let (o, s) = run_into("paper/fig7", tmp.path(), &[]);
+    // Fig. 7 (law C) with the paper's gains: no maintained edge breaks;
+    // tracking is coarse at h = 0.3 s (measured rms 45 m, see the file;
+    // tests/tune.rs covers the tuned paper/fig7).
+    let (o, s) = run_into("paper/fig7-paper-gains", tmp.path(), &[]);
     assert!(o.status.success());
     let s = s.unwrap();
     assert_eq!(s["connectivity"]["breaks"].as_array().unwrap().len(), 0);
@@ -218,7 +219,7 @@ fn paper_figures_reach_their_stated_accuracy() {
     );
     // ... and tracks in the continuous-time limit.
     let (o, s) = run_into(
-        "paper/fig7",
+        "paper/fig7-paper-gains",
         tmp.path(),
         &["--set", "time.h=0.01", "--no-plots"],
     );
@@ -638,7 +639,7 @@ fn an_unknown_scenario_name_lists_the_bundled_ones_nearby() {
 
 #[test]
 fn check_reports_only_the_gains_a_law_has_in_aligned_rows() {
-    let o = shoal(&["check", "paper/fig7"]);
+    let o = shoal(&["check", "paper/fig7-paper-gains"]);
     let text = stdout(&o);
     let law = text.lines().find(|l| l.starts_with("law ")).unwrap();
     assert!(
@@ -894,7 +895,7 @@ fn the_sampled_sign_band_estimate_is_within_a_factor_3_of_the_late_band() {
     for sc in [
         "paper/fig5",
         "paper/fig6",
-        "paper/fig7",
+        "paper/fig7-paper-gains",
         "infante/survey-law-b",
         "infante/straight-law-a",
     ] {

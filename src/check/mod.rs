@@ -106,6 +106,7 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
         "lambda_min_interval": [r.lambda_min_interval.lo, r.lambda_min_interval.hi],
         "lambda_max_interval": [r.lambda_max_interval.lo, r.lambda_max_interval.hi],
         "gamma_max": r.gamma_max,
+        "beta_min": r.beta_min,
         "components_without_leader": cwl,
         "conditions": conditions,
         "all_hold": r.all_hold(),

@@ -6,12 +6,13 @@
 //!   samples, so no extreme is hidden.
 //! * [`style`]: shared layout — equal-aspect plan views, readable ticks,
 //!   legends and colour bars beside the data.
-//! * [`run_panels`], [`sweep_panels`]: the figures.
+//! * [`run_panels`], [`sweep_panels`], [`tune_panel`]: the figures.
 
 pub mod data;
 mod run_panels;
 pub mod style;
 mod sweep_panels;
+mod tune_panel;
 
 pub use data::PlotData;
 
@@ -90,6 +91,8 @@ figure!(Single { e: &'a data::Envelope, title: &'a str, ylabel: &'a str }
 figure!(Forces { d: &'a PlotData } => |root, f| run_panels::forces(root, f.d));
 figure!(SweepLine { l: sweep_panels::Line<'a> } => |root, f| sweep_panels::line(root, &f.l));
 figure!(SweepHeat { h: sweep_panels::Heat<'a> } => |root, f| sweep_panels::heat(root, &f.h));
+figure!(Convergence { t: &'a crate::tune::Tuned, objective: &'a str }
+    => |root, f| tune_panel::convergence(root, f.t, f.objective));
 
 const NO: std::marker::PhantomData<&()> = std::marker::PhantomData;
 
@@ -332,4 +335,19 @@ pub fn sweep_plots(
         )?;
     }
     Ok(())
+}
+
+/// `shoal tune`'s convergence plot (`convergence.png` and `.svg`).
+pub fn tune_plot(dir: &Path, t: &crate::tune::Tuned, objective: &str) -> DrawResult<()> {
+    register_font();
+    save(
+        dir,
+        "convergence",
+        (1100, 700),
+        &Convergence {
+            t,
+            objective,
+            _life: NO,
+        },
+    )
 }

@@ -146,10 +146,12 @@ where
     Ok(())
 }
 
-/// Where the steady state starts: after the last time any series is above
-/// three times its final level (the largest |value| over the last fifth
-/// of the run); `None` when that is in the first 2 % of the run (no
-/// transient to zoom past). At most at 80 % of the run.
+/// Where the steady state starts: the first sample after the last time any
+/// series is above three times its final level (the largest |value| over
+/// the last fifth of the run), however early that is (a 300 m start that
+/// decays in 2 s of a 300 s run still hides a ±5 m steady state); `None`
+/// when nothing is that far above the final level (no transient to zoom
+/// past). At most at 80 % of the run.
 pub fn steady_start(series: &[Vec<(f64, f64)>], (t0, t1): (f64, f64)) -> Option<f64> {
     if t1 <= t0 {
         return None;
@@ -166,9 +168,14 @@ pub fn steady_start(series: &[Vec<(f64, f64)>], (t0, t1): (f64, f64)) -> Option<
         .flatten()
         .filter(|p| p.1.abs() > 3.0 * level)
         .map(|p| p.0)
-        .fold(t0, f64::max);
-    let ts = last_big.min(tail);
-    (ts > t0 + 0.02 * (t1 - t0)).then_some(ts)
+        .reduce(f64::max)?;
+    let after = series
+        .iter()
+        .flatten()
+        .map(|p| p.0)
+        .filter(|&t| t > last_big)
+        .reduce(f64::min)?;
+    Some(after.min(tail))
 }
 
 /// A time series panel: the whole run on top (the zoomed window shaded),
@@ -506,6 +513,20 @@ mod tests {
         // The zoomed panel's range is the steady state's, not the transient's.
         let y = range(s.iter().filter(|p| p.0 >= ts).map(|p| p.1));
         assert!(y.1 - y.0 < 3.5, "{y:?}");
+        // A transient over in the first 1 % of the run is zoomed past too.
+        let quick: Vec<(f64, f64)> = (0..1000)
+            .map(|k| {
+                (
+                    k as f64 * 0.3,
+                    if k < 5 {
+                        300.0
+                    } else {
+                        5.0 * (k as f64 * 0.1).sin()
+                    },
+                )
+            })
+            .collect();
+        assert_eq!(steady_start(&[quick], (0.0, 299.7)), Some(1.5));
         // No transient: no zoom.
         let flat: Vec<(f64, f64)> = (0..100).map(|k| (k as f64, (k % 2) as f64)).collect();
         assert_eq!(steady_start(&[flat], (0.0, 99.0)), None);

@@ -322,6 +322,9 @@ pub struct Report {
     pub lambda_max_interval: shoal_graph::spectrum::Interval,
     /// γ_max(α, λ_min) for laws B and S.
     pub gamma_max: Option<f64>,
+    /// The theorem's lower bound on β (laws F, B, S, C: β must exceed it),
+    /// when finite.
+    pub beta_min: Option<f64>,
     /// Components (0-based follower indices) that cannot reach the leader.
     pub components_without_leader: Vec<Vec<usize>>,
     /// The theorem's conditions.
@@ -450,6 +453,7 @@ impl Report {
             lambda_min_interval: spec.extremes.min_interval,
             lambda_max_interval: spec.extremes.max_interval,
             gamma_max: None,
+            beta_min: None,
             components_without_leader: cwl,
             conditions,
             k1: None,

@@ -80,6 +80,7 @@ impl Theorem for LawB {
             input.phi_a,
             "phi_a",
         ));
+        r.beta_min = Some(input.phi_a);
         r.conditions
             .push(Condition::gain_sign("alpha", alpha, true));
         r.conditions.push(Condition::new(

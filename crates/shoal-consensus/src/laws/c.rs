@@ -111,6 +111,7 @@ impl Theorem for LawC {
             bound,
             &format!("phi_v * max_i (M^-1 1)_i (phi_v = {})", num(input.phi_v)),
         ));
+        r.beta_min = Some(bound).filter(|b| b.is_finite());
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
         // Inside sat(·/ε) the sign term is (β/ε)M̂²η.
         r.set_sign_analysis(

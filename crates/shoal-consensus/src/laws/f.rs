@@ -56,6 +56,7 @@ impl Theorem for LawF {
             input.phi_v,
             "phi_v",
         ));
+        r.beta_min = Some(input.phi_v);
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
         // Inside sat(·/ε): u = −(α + β/ε)Mη.
         r.set_sign_analysis(

@@ -99,6 +99,7 @@ impl Theorem for LawS {
             bound,
             &format!("phi_a * max_i (M^-1 1)_i (phi_a = {})", num(input.phi_a)),
         ));
+        r.beta_min = Some(bound).filter(|b| b.is_finite());
         let (p_min, p_max, q_min) = lyapunov_extremes(
             &spec,
             |l| p_hat_lambda(l, gamma),

@@ -1,0 +1,334 @@
+//! The search space of `shoal tune` (SPEC §11): which gains a scenario's law
+//! has, their bounds, and the map between gains and the optimiser's unit box.
+//!
+//! Every gain is searched on `[lo, hi]`, on a log scale (all of them span
+//! decades); the optimiser sees `u ∈ [0, 1]` per gain with
+//! `gain = lo (hi/lo)^u`. Bounds are wide on purpose (two decades either
+//! side of the file's value): the theorems' own bounds (β above its bound,
+//! γ below γ_max(α), the ZOH limits on h) are enforced by `check` on every
+//! candidate, not by the box, because they move with the other gains.
+//! γ and β are searched relative to their theorem bounds, which move with
+//! the other gains (γ_max with α; β's bound with the weights b, b⁰ of laws
+//! S and C): γ as the fraction `γ/γ_max(α, λ_min)` in
+//! `[GAMMA_FRACTION_LO, GAMMA_FRACTION_HI]`, β as the multiple `β/β_min`
+//! in `[BETA_FACTOR_LO, BETA_FACTOR_HI]` (laws F, B, S, C; law A's β only
+//! needs to be positive and is searched around the file's value). The
+//! candidate's own bounds come from `check` of the candidate
+//! (`Report::gamma_max`, `Report::beta_min`).
+//!
+//! Candidates are rounded to [`SIGNIFICANT`] significant digits before
+//! they are evaluated, so the `tuned.toml` written from the best one
+//! reproduces its evaluation exactly.
+
+use crate::laws::LawKind;
+use crate::scenario::{Scenario, Vehicle};
+use shoal_consensus::{Report, SignFn};
+use shoal_sim::TopologySpec;
+
+/// Significant digits of a tuned gain (what `tuned.toml` holds).
+pub const SIGNIFICANT: usize = 3;
+
+/// How far the box reaches either side of the file's value (a factor).
+const SPAN: f64 = 100.0;
+
+/// How far below the file's value the follower weight `b` is searched.
+const WEIGHT_SPAN_BELOW: f64 = 1e4;
+
+/// γ's range as a fraction of γ_max(α): the theorem needs `0 < γ < γ_max`;
+/// the ends keep a margin from both.
+pub const GAMMA_FRACTION_LO: f64 = 0.02;
+/// See [`GAMMA_FRACTION_LO`].
+pub const GAMMA_FRACTION_HI: f64 = 0.98;
+
+/// β's range as a multiple of its theorem bound β_min: just above it (the
+/// theorem needs `β > β_min`) to two decades above.
+pub const BETA_FACTOR_LO: f64 = 1.02;
+/// See [`BETA_FACTOR_LO`].
+pub const BETA_FACTOR_HI: f64 = 100.0;
+
+/// A gain searched relative to a bound `check` reports for the candidate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Relative {
+    /// `γ = f · γ_max(α, λ_min)`.
+    GammaMax,
+    /// `β = m · β_min`.
+    BetaMin,
+}
+
+/// One searched gain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gain {
+    /// The name used on the command line, in tables and in `history.csv`.
+    pub name: &'static str,
+    /// Its dotted key in the scenario file.
+    pub key: &'static str,
+    /// The starting value (the file's, or [`Space::new`]'s choice when the
+    /// file has none, e.g. ε for an exact sign).
+    pub start: f64,
+    /// The value in the file (`None` for ε when the file's sign is exact);
+    /// γ itself, not its fraction.
+    pub file: Option<f64>,
+    /// Searched relative to a bound: `start`, `lo`, `hi` are then the
+    /// fraction or multiple, `file` the gain itself.
+    pub relative: Option<Relative>,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+}
+
+impl Gain {
+    fn around(name: &'static str, key: &'static str, start: f64) -> Self {
+        Self {
+            name,
+            key,
+            start,
+            file: Some(start),
+            relative: None,
+            lo: start / SPAN,
+            hi: start * SPAN,
+        }
+    }
+
+    /// The value at `u ∈ [0, 1]` (log scale between the bounds), rounded.
+    pub fn at(&self, u: f64) -> f64 {
+        round_sig(self.lo * (self.hi / self.lo).powf(u.clamp(0.0, 1.0)))
+    }
+
+    /// The box coordinate of `v` (clamped to the box).
+    pub fn unit(&self, v: f64) -> f64 {
+        ((v / self.lo).ln() / (self.hi / self.lo).ln()).clamp(0.0, 1.0)
+    }
+}
+
+/// The gains of one scenario's law, in a fixed order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Space {
+    /// The searched gains.
+    pub gains: Vec<Gain>,
+    /// Whether the file's sign is exact and ε is searched: candidates then
+    /// use `sign = "boundary_layer"`.
+    pub adds_layer: bool,
+}
+
+/// The gain names a law can search, for `--gains` and error messages.
+pub fn names(sc: &Scenario) -> Vec<&'static str> {
+    let mut v: Vec<&'static str> = sc.law.gains().iter().map(|g| g.0).collect();
+    v.retain(|n| *n != "radius");
+    v.push("epsilon");
+    match sc.law.kind {
+        LawKind::S => v.extend(["b", "b0"]),
+        // Law C is invariant under (α, β, ε, b, b⁰) → (α/k, β/k, kε, kb,
+        // kb⁰): its command is α M̂ η + β M̂ sat(M̂ η/ε) with M̂ linear in the
+        // weights. Searching both weights would search that line for
+        // nothing; b⁰ stays as the file has it and sets the scale.
+        LawKind::C => v.push("b"),
+        _ => {}
+    }
+    if k_v(&sc.vehicle).is_some() && first_order(sc) {
+        v.push("k_v");
+    }
+    v
+}
+
+/// The velocity loop `k_v` only turns a first-order law's command into the
+/// vehicle's input; second-order laws command the acceleration or force.
+fn first_order(sc: &Scenario) -> bool {
+    sc.law.order() == shoal_consensus::Order::First
+}
+
+fn k_v(v: &Vehicle) -> Option<f64> {
+    match v {
+        Vehicle::SingleIntegrator => None,
+        Vehicle::DoubleIntegrator { k_v }
+        | Vehicle::Infante { k_v, .. }
+        | Vehicle::Fossen { k_v, .. } => Some(*k_v),
+    }
+}
+
+impl Space {
+    /// The space of `sc`'s law, restricted to `only` when given (names from
+    /// [`names`]; an unknown name is an error naming the known ones).
+    /// `report` is `check`'s report of the file as it is: its sampled sign
+    /// band sets ε's range.
+    pub fn new(sc: &Scenario, report: &Report, only: Option<&[String]>) -> Result<Self, String> {
+        let known = names(sc);
+        if let Some(only) = only {
+            for n in only {
+                if !known.contains(&n.as_str()) {
+                    return Err(format!(
+                        "`{n}` is not a gain of law {} here; it has: {}",
+                        sc.law.name(),
+                        known.join(", ")
+                    ));
+                }
+            }
+            if only.is_empty() {
+                return Err("no gain to search".into());
+            }
+        }
+        let wanted = |n: &str| only.is_none_or(|o| o.iter().any(|x| x == n));
+        let mut gains = Vec::new();
+        let mut adds_layer = false;
+        for (name, value) in sc.law.gains() {
+            if !wanted(name) {
+                continue;
+            }
+            match name {
+                "alpha" => gains.push(Gain::around(
+                    "alpha",
+                    "law.alpha",
+                    // α = 0 is allowed by the laws; the search starts at a
+                    // modest value then.
+                    if value > 0.0 { value } else { 0.1 },
+                )),
+                "beta" => gains.push(match report.beta_min.filter(|b| *b > 0.0) {
+                    Some(bmin) => Gain {
+                        name: "beta",
+                        key: "law.beta",
+                        start: (value / bmin).clamp(BETA_FACTOR_LO, BETA_FACTOR_HI),
+                        file: Some(value),
+                        relative: Some(Relative::BetaMin),
+                        lo: BETA_FACTOR_LO,
+                        hi: BETA_FACTOR_HI,
+                    },
+                    None => Gain::around("beta", "law.beta", value),
+                }),
+                "gamma" => {
+                    let f = report
+                        .gamma_max
+                        .map_or(0.5, |g| value / g)
+                        .clamp(GAMMA_FRACTION_LO, GAMMA_FRACTION_HI);
+                    gains.push(Gain {
+                        name: "gamma",
+                        key: "law.gamma",
+                        start: f,
+                        file: Some(value),
+                        relative: Some(Relative::GammaMax),
+                        lo: GAMMA_FRACTION_LO,
+                        hi: GAMMA_FRACTION_HI,
+                    });
+                }
+                _ => {}
+            }
+        }
+        if wanted("epsilon") {
+            let band = sc.config.settle_band;
+            // The band the sampled exact sign term chatters in (SPEC §10).
+            let chatter = report.sign_band.as_ref().map_or(0.0, |s| s.metres);
+            let (start, file) = match sc.law.sign {
+                SignFn::BoundaryLayer { eps } => (eps, Some(eps)),
+                SignFn::Exact => {
+                    adds_layer = true;
+                    // A layer as wide as the chatter band takes the chatter
+                    // out; never thinner than the settling band.
+                    (chatter.max(band), None)
+                }
+            };
+            // Up to ten times the chatter band: beyond it the layer holds
+            // the whole run and the law is linear.
+            gains.push(Gain {
+                name: "epsilon",
+                key: "law.epsilon",
+                start,
+                file,
+                relative: None,
+                lo: start.min(band) / SPAN,
+                hi: 10.0 * start.max(band).max(chatter),
+            });
+        }
+        let topology = match sc.topology {
+            TopologySpec::Radius { b, b0, .. } => Some((b, b0)),
+            TopologySpec::Maintained {
+                b0, b0_leader: bl, ..
+            } => Some((b0, bl)),
+            TopologySpec::Fixed(_) => None,
+        };
+        if let Some((b, b0)) = topology {
+            if wanted("b") {
+                // The follower weight may matter far less than the
+                // leader's (on fig7 the best b is ~10⁻⁴ of the file's).
+                let mut g = Gain::around("b", "law.b", b);
+                g.lo = b / WEIGHT_SPAN_BELOW;
+                gains.push(g);
+            }
+            if wanted("b0") && sc.law.kind == LawKind::S {
+                gains.push(Gain::around("b0", "law.b0", b0));
+            }
+        }
+        if let Some(k) = k_v(&sc.vehicle).filter(|_| wanted("k_v") && first_order(sc)) {
+            gains.push(Gain::around("k_v", "vehicle.k_v", k));
+        }
+        Ok(Self { gains, adds_layer })
+    }
+
+    /// The box point of the starting gains.
+    pub fn start(&self) -> Vec<f64> {
+        self.gains.iter().map(|g| g.unit(g.start)).collect()
+    }
+
+    /// The searched values at box point `u` (rounded; relative gains as
+    /// their fraction or multiple, [`Gain::relative`]).
+    pub fn values(&self, u: &[f64]) -> Vec<f64> {
+        self.gains.iter().zip(u).map(|(g, &u)| g.at(u)).collect()
+    }
+
+    /// The gains as the file has them (γ itself; NaN for an ε the file
+    /// does not have).
+    pub fn file_values(&self) -> Vec<f64> {
+        self.gains
+            .iter()
+            .map(|g| g.file.unwrap_or(f64::NAN))
+            .collect()
+    }
+
+    /// Whether some gain is searched relative to a bound.
+    pub fn has_relative(&self) -> bool {
+        self.gains.iter().any(|g| g.relative.is_some())
+    }
+}
+
+/// `v` rounded to [`SIGNIFICANT`] significant digits (the shortest decimal
+/// that reads back to the same `f64`).
+pub fn round_sig(v: f64) -> f64 {
+    if !v.is_finite() || v == 0.0 {
+        return v;
+    }
+    format!("{v:.*e}", SIGNIFICANT - 1).parse().unwrap_or(v)
+}
+
+/// The distance of `u` outside the unit box (0 inside): the optimiser's
+/// penalty for leaving the box, so that it does not drift along a bound.
+pub fn outside(u: &[f64]) -> f64 {
+    u.iter()
+        .map(|&x| (x - x.clamp(0.0, 1.0)).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_keeps_three_significant_digits() {
+        assert_eq!(round_sig(0.123456), 0.123);
+        assert_eq!(round_sig(123456.0), 123000.0);
+        assert_eq!(round_sig(2.0), 2.0);
+        assert_eq!(round_sig(0.0299999), 0.03);
+    }
+
+    #[test]
+    fn the_box_maps_on_a_log_scale_and_back() {
+        let g = Gain::around("beta", "law.beta", 20.0);
+        assert_eq!((g.lo, g.hi), (0.2, 2000.0));
+        assert_eq!(g.at(0.5), 20.0);
+        assert_eq!(g.at(0.0), 0.2);
+        assert_eq!(g.at(1.0), 2000.0);
+        assert_eq!(g.at(-3.0), 0.2, "outside the box: clamped");
+        assert!((g.unit(20.0) - 0.5).abs() < 1e-12);
+        assert_eq!(g.at(0.75), 200.0);
+        assert!((outside(&[0.5, -0.3, 1.4]) - 0.5).abs() < 1e-12);
+        assert_eq!(outside(&[0.0, 1.0]), 0.0);
+    }
+}

@@ -1,0 +1,323 @@
+//! End-to-end tests of `shoal tune` (SPEC §11, docs/tuning.md): the fig7
+//! retune, determinism over seeds and threads, the outputs, Ctrl-C, and
+//! bad requests.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn shoal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the shoal binary runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The largest follower error (m) at or after `from` (s) in a run's
+/// `timeseries.csv`.
+fn max_error_after(dir: &Path, from: f64) -> f64 {
+    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (t, agent, ex, ey) = (col("t"), col("agent"), col("ex"), col("ey"));
+    r.records()
+        .map(|x| x.unwrap())
+        .filter(|x| &x[agent] != "0" && x[t].parse::<f64>().unwrap() >= from)
+        .map(|x| x[ex].parse::<f64>().unwrap().hypot(x[ey].parse().unwrap()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn tune_finds_fig7_gains_that_track_and_pass_every_condition() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("tune");
+    let o = shoal(&[
+        "tune",
+        "paper/fig7-paper-gains",
+        "--budget",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let table = text(&o);
+    assert!(
+        table.contains("before") && table.contains("after"),
+        "{table}"
+    );
+    // The history: the file, then 296 candidates (37 generations of 8).
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert_eq!(hist.lines().count(), 1 + 1 + 296, "{hist}");
+    assert!(hist.starts_with("evaluation,generation,alpha,beta,epsilon,b,status,"));
+    assert!(out.join("convergence.png").exists() && out.join("convergence.svg").exists());
+    let j = json(&out.join("tune.json"));
+    assert_eq!(j["evaluations"], 296);
+    assert_eq!(j["before"]["check_holds"], true);
+    assert!(j["rejected_by_check"].as_u64().unwrap() > 0);
+    let before = j["before"]["metrics"]["rms_error"].as_f64().unwrap();
+    let after = j["after"]["metrics"]["rms_error"].as_f64().unwrap();
+    assert!(before > 40.0 && after < 8.0, "{before} -> {after}");
+    // tuned.toml keeps the original's comments and layout, says where its
+    // gains came from, and holds a boundary layer.
+    let tuned = std::fs::read_to_string(out.join("tuned.toml")).unwrap();
+    let original = std::fs::read_to_string("scenarios/paper/fig7-paper-gains.toml").unwrap();
+    for line in original.lines().filter(|l| l.starts_with('#')) {
+        assert!(tuned.contains(line), "comment lost: {line}");
+    }
+    assert!(tuned.contains("# Gains from `shoal tune`"), "{tuned}");
+    assert!(tuned.contains("sign = \"boundary_layer\""), "{tuned}");
+    // The written file: every check condition holds, and its run tracks as
+    // the issue asks (final <= 5 m, <= 8 m over the last 72 s, no break).
+    let tuned_path = out.join("tuned.toml");
+    let c = shoal(&["check", tuned_path.to_str().unwrap(), "--json"]);
+    assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+    let run = tmp.path().join("run");
+    let r = shoal(&[
+        "run",
+        tuned_path.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ]);
+    assert!(r.status.success(), "{}", text(&r));
+    let s = json(&run.join("summary.json"));
+    let final_error = s["metrics"]["final_error"].as_f64().unwrap();
+    assert!(final_error <= 5.0, "final {final_error}");
+    assert_eq!(s["connectivity"]["breaks"].as_array().unwrap().len(), 0);
+    let late = max_error_after(&run, 300.0 - 72.0);
+    assert!(late <= 8.0, "last 72 s: {late}");
+    // tune.json's "after" is that file's run.
+    assert_eq!(
+        j["after"]["metrics"]["final_error"].as_f64(),
+        Some(final_error)
+    );
+}
+
+#[test]
+fn the_bundled_fig7_holds_the_tuned_gains() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("fig7");
+    let c = shoal(&["check", "paper/fig7"]);
+    assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+    let r = shoal(&[
+        "run",
+        "paper/fig7",
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ]);
+    assert!(r.status.success());
+    let s = json(&run.join("summary.json"));
+    assert!(s["metrics"]["final_error"].as_f64().unwrap() <= 5.0);
+    assert!(max_error_after(&run, 228.0) <= 8.0);
+    assert_eq!(s["connectivity"]["breaks"].as_array().unwrap().len(), 0);
+}
+
+/// fig5 with a lossy, noisy channel: every candidate's runs are random.
+const RANDOM_CHANNEL: &str = r#"
+# A lossy, noisy variant of fig5 for the determinism test.
+description = "fig5 under loss and noise"
+seed = 7
+
+[time]
+duration = 60.0
+dt = 0.01
+h = 0.3
+
+
+[followers]
+positions = [[-70.0, -200.0], [-25.0, -250.0], [-20.0, 270.0], [-50.0, 124.0], [-100.0, 300.0]]
+
+[graph]
+kind = "ring"
+leader = [4.0, 6.0, 8.0, 10.0, 12.0]
+weight = 1.0
+
+[law]
+kind = "B"   # law B
+alpha = 0.3
+beta = 2.0
+gamma = 0.7
+
+[leader]
+kind = "paper_45_46"
+
+[channel]
+loss = 0.2
+noise_pos = 0.5
+"#;
+
+#[test]
+fn tune_with_seeds_is_bit_identical_on_a_rerun_and_any_thread_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = tmp.path().join("lossy.toml");
+    std::fs::write(&sc, RANDOM_CHANNEL).unwrap();
+    // The file must be valid and random (its runs differ by seed).
+    let c = shoal(&["check", sc.to_str().unwrap()]);
+    assert!(c.status.code().is_some_and(|x| x <= 1), "{}", text(&c));
+    let outs: Vec<_> = ["1", "2", "2"]
+        .iter()
+        .enumerate()
+        .map(|(k, jobs)| {
+            let out = tmp.path().join(format!("t{k}"));
+            let o = shoal(&[
+                "tune",
+                sc.to_str().unwrap(),
+                "--budget",
+                "24",
+                "--seeds",
+                "4",
+                "--jobs",
+                jobs,
+                "--seed",
+                "3",
+                "--quiet",
+                "--no-plots",
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", text(&o));
+            out
+        })
+        .collect();
+    for f in ["tuned.toml", "history.csv", "tune.json"] {
+        let first = std::fs::read(outs[0].join(f)).unwrap();
+        for o in &outs[1..] {
+            assert!(first == std::fs::read(o.join(f)).unwrap(), "{f} differs");
+        }
+    }
+    let j = json(&outs[0].join("tune.json"));
+    assert_eq!(j["seeds"].as_array().unwrap().len(), 4);
+    // The seeds matter: the same candidate scores differently with one.
+    let one = tmp.path().join("one");
+    let o = shoal(&[
+        "tune",
+        sc.to_str().unwrap(),
+        "--budget",
+        "24",
+        "--seed",
+        "3",
+        "--quiet",
+        "--no-plots",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let (a, b) = (
+        json(&one.join("tune.json"))["before"]["objective"].as_f64(),
+        j["before"]["objective"].as_f64(),
+    );
+    assert!(a.is_some() && b.is_some() && a != b, "{a:?} vs {b:?}");
+    // The comment in the law table survived.
+    let tuned = std::fs::read_to_string(outs[0].join("tuned.toml")).unwrap();
+    assert!(tuned.contains("kind = \"B\"   # law B"), "{tuned}");
+}
+
+#[test]
+fn bad_tune_requests_exit_2_naming_the_option() {
+    for (args, needle) in [
+        (vec!["--budget", "3"], "less than one CMA-ES generation"),
+        (
+            vec!["--gains", "alpha,zeta"],
+            "`zeta` is not a gain of law C",
+        ),
+        (
+            vec!["--objective", "rms"],
+            "--objective: `rms` is not one of",
+        ),
+        (vec!["--objective", "0*rms_error"], "must be finite and > 0"),
+        (vec!["--seeds", "0"], "--seeds must be at least 1"),
+    ] {
+        let mut a = vec!["tune", "paper/fig7", "--quiet"];
+        a.extend(args);
+        let o = shoal(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {}", text(&o));
+        assert!(text(&o).contains(needle), "{a:?}: {}", text(&o));
+    }
+    let o = shoal(&["tune", "paper/nope"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("not a bundled scenario"));
+}
+
+#[test]
+fn a_scenario_no_gain_can_fix_says_which_condition_every_candidate_failed() {
+    // Fig. 4: law A's theorem needs a leader without acceleration.
+    let tmp = tempfile::tempdir().unwrap();
+    let o = shoal(&[
+        "tune",
+        "paper/fig4",
+        "--budget",
+        "12",
+        "--no-plots",
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("every candidate failed: leader acceleration zero"),
+        "{}",
+        text(&o)
+    );
+    assert!(!tmp.path().join("tuned.toml").exists());
+    assert!(tmp.path().join("history.csv").exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_keeps_the_best_so_far() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("t");
+    // A budget far beyond what runs before the interrupt.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args([
+            "tune",
+            "paper/fig7-paper-gains",
+            "--budget",
+            "2000000",
+            "--quiet",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .spawn()
+        .unwrap();
+    // The output directory exists once the handler is installed and the
+    // file's own gains are being evaluated; give the search a moment.
+    let start = std::time::Instant::now();
+    while !out.exists() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    let j = json(&out.join("tune.json"));
+    assert!(
+        j["stopped"].as_str().unwrap().starts_with("interrupted"),
+        "{}",
+        j["stopped"]
+    );
+    let n = j["evaluations"].as_u64().unwrap();
+    assert!(n > 0 && n < 2_000_000, "{n}");
+    assert!(out.join("tuned.toml").exists());
+}
