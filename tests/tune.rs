@@ -275,6 +275,25 @@ fn a_scenario_no_gain_can_fix_says_which_condition_every_candidate_failed() {
     );
     assert!(!tmp.path().join("tuned.toml").exists());
     assert!(tmp.path().join("history.csv").exists());
+    // A directory that held a tuning's tuned.toml does not keep it.
+    let out = tmp.path().join("reused");
+    let dir = out.to_str().unwrap();
+    let args = |sc: &'static str| {
+        [
+            "tune",
+            sc,
+            "--budget",
+            "12",
+            "--no-plots",
+            "--quiet",
+            "--out",
+            dir,
+        ]
+    };
+    assert!(shoal(&args("paper/fig7")).status.success());
+    assert!(out.join("tuned.toml").exists());
+    assert_eq!(shoal(&args("paper/fig4")).status.code(), Some(1));
+    assert!(!out.join("tuned.toml").exists());
 }
 
 #[cfg(unix)]
@@ -297,10 +316,11 @@ fn ctrl_c_keeps_the_best_so_far() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .spawn()
         .unwrap();
-    // The output directory exists once the handler is installed and the
+    // The staging directory exists once the handler is installed and the
     // file's own gains are being evaluated; give the search a moment.
+    let staging = tmp.path().join("t.incomplete");
     let start = std::time::Instant::now();
-    while !out.exists() && start.elapsed().as_secs() < 60 {
+    while !staging.exists() && start.elapsed().as_secs() < 60 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     std::thread::sleep(std::time::Duration::from_millis(1500));
@@ -320,4 +340,5 @@ fn ctrl_c_keeps_the_best_so_far() {
     let n = j["evaluations"].as_u64().unwrap();
     assert!(n > 0 && n < 2_000_000, "{n}");
     assert!(out.join("tuned.toml").exists());
+    assert!(!staging.exists());
 }

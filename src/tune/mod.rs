@@ -148,7 +148,9 @@ pub fn population(dim: usize) -> usize {
     4 + (3.0 * (dim as f64).ln()).floor() as usize
 }
 
-/// Tunes the scenario at `path`; writes every output into `opts.out`.
+/// Tunes the scenario at `path`; writes every output into `opts.out`
+/// (through `DIR.incomplete/`, renamed when complete, as `run` does: a
+/// directory never mixes two tunings' files).
 pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow::Result<Tuned> {
     let sc = crate::scenario::Scenario::load(path, &[])?;
     let report = crate::check::check(&sc)?.report;
@@ -178,7 +180,11 @@ pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow
         objective: &opts.objective,
         seeds: &seeds,
     };
-    std::fs::create_dir_all(&opts.out)?;
+    let staging = crate::run::staging_dir(&opts.out);
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging)?;
+    }
+    std::fs::create_dir_all(&staging)?;
     let before = problem.evaluate(None, true)?;
     let mut history = vec![Record {
         evaluation: 0,
@@ -289,7 +295,7 @@ pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow
         seeds: seeds.clone(),
     };
     if let Some(best) = tuned.best().cloned() {
-        let tuned_path = opts.out.join("tuned.toml");
+        let tuned_path = staging.join("tuned.toml");
         let src = std::fs::read_to_string(path)?;
         let text = output::tuned_toml(&src, &tuned, &best, opts)?;
         crate::sweep::write_atomic(&tuned_path, &text)?;
@@ -302,7 +308,11 @@ pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow
         after.gains = best.eval.gains.clone();
         tuned.after = Some(after);
     }
-    output::write(&tuned, opts)?;
+    output::write(&tuned, opts, &staging)?;
+    if opts.out.exists() {
+        std::fs::remove_dir_all(&opts.out)?;
+    }
+    std::fs::rename(&staging, &opts.out)?;
     Ok(tuned)
 }
 

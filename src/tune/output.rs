@@ -197,15 +197,16 @@ pub fn history_csv(t: &Tuned) -> String {
     out
 }
 
-/// Writes `history.csv`, `tune.json` and (with plots) the convergence plot.
-pub fn write(t: &Tuned, opts: &TuneOptions) -> anyhow::Result<()> {
-    write_atomic(&opts.out.join("history.csv"), &history_csv(t))?;
+/// Writes `history.csv`, `tune.json` and (with plots) the convergence plot
+/// into `dir`.
+pub fn write(t: &Tuned, opts: &TuneOptions, dir: &std::path::Path) -> anyhow::Result<()> {
+    write_atomic(&dir.join("history.csv"), &history_csv(t))?;
     write_atomic(
-        &opts.out.join("tune.json"),
+        &dir.join("tune.json"),
         &(serde_json::to_string_pretty(&to_json(t, opts))? + "\n"),
     )?;
     if opts.plots {
-        crate::plots::tune_plot(&opts.out, t, &opts.objective.text())
+        crate::plots::tune_plot(dir, t, &opts.objective.text())
             .map_err(|e| anyhow::anyhow!("drawing the convergence plot: {e}"))?;
     }
     Ok(())
