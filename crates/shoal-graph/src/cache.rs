@@ -35,8 +35,13 @@ pub struct Fingerprint {
 }
 
 impl Fingerprint {
-    /// The fingerprint of `g` (one pass over its CSR arrays).
+    /// The fingerprint of `g` (one pass over its CSR arrays, on the first
+    /// request for this graph value; kept in the graph after that).
     pub fn of(g: &Graph) -> Self {
+        *g.fingerprint_cell().0.get_or_init(|| Self::hash(g))
+    }
+
+    fn hash(g: &Graph) -> Self {
         // Two independent multiply–rotate lanes (seeds and multipliers
         // from the splitmix64 / wyhash families), finished by splitmix64.
         let mut a: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -54,6 +59,24 @@ impl Fingerprint {
             words,
             hash: [finish(a), finish(b)],
         }
+    }
+}
+
+/// A graph's fingerprint once computed: a field of [`Graph`] that never
+/// takes part in comparing graphs (two equal graphs are equal whether or
+/// not either has been hashed yet).
+#[derive(Clone, Default)]
+pub(crate) struct Once(pub(crate) std::sync::OnceLock<Fingerprint>);
+
+impl PartialEq for Once {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Once {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("..")
     }
 }
 
@@ -127,6 +150,18 @@ mod tests {
         for g in &others {
             assert_ne!(Fingerprint::of(&base), Fingerprint::of(g), "{g:?}");
         }
+    }
+
+    #[test]
+    fn the_kept_fingerprint_is_the_hash_and_does_not_affect_equality() {
+        let hashed = generators::ring(8, 1.0, vec![0.5; 8]).unwrap();
+        let fresh = generators::ring(8, 1.0, vec![0.5; 8]).unwrap();
+        let first = Fingerprint::of(&hashed);
+        assert_eq!(first, Fingerprint::hash(&hashed));
+        assert_eq!(Fingerprint::of(&hashed), first, "asked again");
+        assert_eq!(hashed, fresh, "hashed or not, equal graphs are equal");
+        assert_eq!(Fingerprint::of(&hashed.clone()), first);
+        assert_eq!(Fingerprint::of(&fresh), first);
     }
 
     #[test]

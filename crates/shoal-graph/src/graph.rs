@@ -114,6 +114,9 @@ pub struct Graph {
     w: Vec<f64>,
     leader: Vec<f64>,
     degree: Vec<f64>,
+    /// The cache key, hashed once on first use (the graph never changes
+    /// after construction).
+    fingerprint: crate::cache::Once,
 }
 
 impl Graph {
@@ -210,10 +213,16 @@ impl Graph {
             w,
             leader,
             degree: Vec::new(),
+            fingerprint: crate::cache::Once::default(),
         };
         g.sort_rows();
         g.degree = (0..n).map(|i| g.row_weights(i).iter().sum()).collect();
         g
+    }
+
+    /// The graph's cache key, once hashed ([`crate::cache::Fingerprint::of`]).
+    pub(crate) fn fingerprint_cell(&self) -> &crate::cache::Once {
+        &self.fingerprint
     }
 
     /// Every stored number of the graph as a 64-bit word, in a fixed

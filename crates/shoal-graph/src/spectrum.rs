@@ -311,8 +311,9 @@ fn tridiagonal_vector(a: &[f64], b: &[f64], theta: f64) -> Vec<f64> {
 
 /// The top Ritz value of a symmetric positive semi-definite operator by
 /// plain Lanczos (three-term recurrence, O(n) memory, deterministic start
-/// vector), stopping when it moves by less than 1e-10 relative over ten
-/// steps, when the residual below or the distance to `ceiling` (a known
+/// vector), stopping when it moves by less than 1e-10 relative over
+/// `check_every` steps (1 where a step is dear: a shift-invert step is a
+/// pair of triangular solves), when the residual below or the distance to `ceiling` (a known
 /// upper bound of the spectrum) falls to `residual_tol` relative (what the
 /// caller's tolerance needs: 0 never stops on it) or after `steps`,
 /// with the norm of its Ritz vector's residual
@@ -323,13 +324,23 @@ fn tridiagonal_vector(a: &[f64], b: &[f64], theta: f64) -> Vec<f64> {
 fn lanczos_ritz(
     n: usize,
     steps: usize,
+    check_every: usize,
     residual_tol: f64,
     ceiling: f64,
+    start: Option<(Vec<f64>, Vec<f64>)>,
     mut apply: impl FnMut(&[f64], &mut [f64]),
 ) -> (f64, f64) {
-    let mut v: Vec<f64> = (0..n)
-        .map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract())
-        .collect();
+    let check_every = check_every.max(1);
+    // The start vector, and its product when the caller has it already.
+    let (mut v, mut first) = match start {
+        Some((s, product)) => (s, Some(product)),
+        None => (
+            (0..n)
+                .map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract())
+                .collect(),
+            None,
+        ),
+    };
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
     v.iter_mut().for_each(|x| *x /= norm);
     let mut v_prev = vec![0.0; n];
@@ -340,7 +351,10 @@ fn lanczos_ritz(
     // β of the step the recurrence stopped at (0 when invariant).
     let mut beta_end = 0.0;
     for k in 0..steps.min(n).max(1) {
-        apply(&v, &mut w);
+        match first.take() {
+            Some(p) => w.iter_mut().zip(p).for_each(|(w, p)| *w = p / norm),
+            None => apply(&v, &mut w),
+        }
         let alpha: f64 = w.iter().zip(&v).map(|(a, b)| a * b).sum();
         for i in 0..n {
             w[i] -= alpha * v[i] + beta_prev * v_prev[i];
@@ -352,7 +366,7 @@ fn lanczos_ritz(
             beta_end = 0.0;
             break;
         }
-        if (k + 1) % 10 == 0 {
+        if (k + 1) % check_every == 0 {
             let theta = tridiagonal_top(&alphas, &betas);
             if (theta - last).abs() <= 1e-10 * theta.abs() {
                 break;
@@ -476,12 +490,25 @@ fn narrow(
 /// `‖M‖`). When some component cannot reach the leader, `M` is singular
 /// and `λ_min = 0` exactly.
 pub fn extremes_iterative(g: &Graph) -> Result<Extremes, SpectrumError> {
-    let mut hi = Bracketing::new(g)?;
-    let mut lo = hi.clone();
-    // Independent searches, each on its own copy of the shifted matrix
-    // (the symbolic analysis is shared): one per core.
-    let ((lambda_max, max_interval), (lambda_min, min_interval)) =
-        rayon::join(|| hi.lambda_max(g), || lo.lambda_min(g));
+    // Two phases of two independent halves, one per core, so that neither
+    // core waits: first λ_max's Lanczos seed (mat-vecs only) beside the
+    // symbolic analysis and λ_min's shift-invert seed (which need the
+    // factor of M); then each extreme's bracketing tests, on its own copy
+    // of the shifted matrix (the symbolic analysis is shared).
+    let (max_seed, bracketing) = rayon::join(
+        || lambda_max_seed(g),
+        || -> Result<_, SpectrumError> {
+            let mut b = Bracketing::new(g)?;
+            let seed = b.lambda_min_seed(g);
+            Ok((b, seed))
+        },
+    );
+    let (mut lo, min_seed) = bracketing?;
+    let mut hi = lo.clone();
+    let ((lambda_max, max_interval), (lambda_min, min_interval)) = rayon::join(
+        || hi.lambda_max_from(max_seed),
+        || lo.lambda_min_from(g, min_seed),
+    );
     Ok(Extremes {
         lambda_min,
         lambda_max,
@@ -519,7 +546,41 @@ fn lambda_min_uncached(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
     if !g.leader_reaches_all() {
         return Ok((0.0, Interval { lo: 0.0, hi: 0.0 }));
     }
-    Ok(Bracketing::new(g)?.lambda_min(g))
+    let mut b = Bracketing::new(g)?;
+    let seed = b.lambda_min_seed(g);
+    Ok(b.lambda_min_from(g, seed))
+}
+
+/// Gershgorin's bounds and the diagonal's range of `M`:
+/// `(gersh_lo, gersh_hi, diag_lo, diag_hi)`.
+fn bounds(g: &Graph) -> (f64, f64, f64, f64) {
+    let (mut glo, mut ghi, mut dlo, mut dhi) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
+    for i in 0..g.n() {
+        let d = g.m_diag(i);
+        let r: f64 = g.row_weights(i).iter().map(|w| w.abs()).sum();
+        glo = glo.min(d - r);
+        ghi = ghi.max(d + r);
+        dlo = dlo.min(d);
+        dhi = dhi.max(d);
+    }
+    (glo, ghi, dlo, dhi)
+}
+
+/// λ_max's Lanczos seed on `M`: a Ritz value (a lower bound, to rounding)
+/// and its residual, stopped once one test at the residual would meet the
+/// tolerance. Needs no factorisation, so it runs beside the symbolic
+/// analysis.
+fn lambda_max_seed(g: &Graph) -> (f64, f64) {
+    let (_, gersh_hi, _, _) = bounds(g);
+    lanczos_ritz(
+        g.n(),
+        SEED_STEPS,
+        10,
+        0.5 * LAMBDA_MAX_REL_TOL,
+        gersh_hi,
+        None,
+        |x, y| g.m_mul(x, y),
+    )
 }
 
 /// The rigorous start bounds, the rounding allowance and the shifted
@@ -548,30 +609,15 @@ impl Bracketing {
             diag_hi: 0.0,
             delta: 0.0,
         };
-        for i in 0..n {
-            let d = g.m_diag(i);
-            let r: f64 = g.row_weights(i).iter().map(|w| w.abs()).sum();
-            b.gersh_lo = b.gersh_lo.min(d - r);
-            b.gersh_hi = b.gersh_hi.max(d + r);
-            b.diag_lo = b.diag_lo.min(d);
-            b.diag_hi = b.diag_hi.max(d);
-        }
+        (b.gersh_lo, b.gersh_hi, b.diag_lo, b.diag_hi) = bounds(g);
         b.delta = n as f64 * f64::EPSILON * b.gersh_hi;
         Ok(b)
     }
 
     /// λ_max ∈ [max M_ii, Gershgorin]; σ > λ_max ⇔ σI − M is positive
-    /// definite. Seeded by Lanczos on `M`.
-    fn lambda_max(&mut self, g: &Graph) -> (f64, Interval) {
-        // A Ritz value lies in the spectrum: a lower bound (to rounding).
-        // Stopped once one test at the residual would meet the tolerance.
-        let (seed, residual) = lanczos_ritz(
-            g.n(),
-            SEED_STEPS,
-            0.5 * LAMBDA_MAX_REL_TOL,
-            self.gersh_hi,
-            |x, y| g.m_mul(x, y),
-        );
+    /// definite. Seeded by Lanczos on `M` ([`lambda_max_seed`]: the Ritz
+    /// value and its residual).
+    fn lambda_max_from(&mut self, (seed, residual): (f64, f64)) -> (f64, Interval) {
         let near = if seed.is_finite() {
             seed.clamp(self.diag_hi, self.gersh_hi)
         } else {
@@ -603,14 +649,14 @@ impl Bracketing {
         )
     }
 
-    /// λ_min ∈ [max(0, Gershgorin), min M_ii]; σ > λ_min ⇔ M − σI is not
-    /// positive definite. Seeded by shift-invert Lanczos (the top Ritz
-    /// value of M⁻¹ through one sparse Cholesky factor). 0 exactly when
-    /// some component cannot reach the leader.
-    fn lambda_min(&mut self, g: &Graph) -> (f64, Interval) {
+    /// λ_min's seed: 1/(top Ritz value of M⁻¹) by shift-invert Lanczos
+    /// through one sparse Cholesky factor of `M` (an upper bound of λ_min;
+    /// NaN when `M` is not positive definite or some component cannot reach
+    /// the leader). Files `max_i (M⁻¹𝟙)_i` from the same factor.
+    fn lambda_min_seed(&mut self, g: &Graph) -> f64 {
         use faer::linalg::solvers::Solve;
         if !g.leader_reaches_all() {
-            return (0.0, Interval { lo: 0.0, hi: 0.0 });
+            return f64::NAN;
         }
         let n = g.n();
         // The factor of M itself, on the symbolic analysis already done.
@@ -624,9 +670,21 @@ impl Bracketing {
                 crate::cache::memo(&key, M_INV_ONES_MAX, || {
                     Some(max_entry((0..n).map(|i| ones[(i, 0)])))
                 });
+                // Started from 𝟙, whose product M⁻¹𝟙 is in hand: M⁻¹ is
+                // entrywise positive (M is a nonsingular M-matrix on a
+                // leader-connected graph), so by Perron–Frobenius 𝟙 is never
+                // orthogonal to λ_min's eigenvector — and is it, when every
+                // follower has the same leader link and degree.
+                let product = (0..n).map(|i| ones[(i, 0)]).collect();
                 let mut col = Mat::<f64>::zeros(n, 1);
-                let (top, _) =
-                    lanczos_ritz(n, SHIFT_INVERT_SEED_STEPS, 0.0, f64::INFINITY, |x, y| {
+                let (top, _) = lanczos_ritz(
+                    n,
+                    SHIFT_INVERT_SEED_STEPS,
+                    1,
+                    0.0,
+                    f64::INFINITY,
+                    Some((vec![1.0; n], product)),
+                    |x, y| {
                         for i in 0..n {
                             col[(i, 0)] = x[i];
                         }
@@ -634,11 +692,22 @@ impl Bracketing {
                         for i in 0..n {
                             y[i] = col[(i, 0)];
                         }
-                    });
+                    },
+                );
                 1.0 / top
             }
             None => f64::NAN,
         };
+        seed
+    }
+
+    /// λ_min ∈ [max(0, Gershgorin), min M_ii]; σ > λ_min ⇔ M − σI is not
+    /// positive definite, from [`Bracketing::lambda_min_seed`]'s `seed`. 0
+    /// exactly when some component cannot reach the leader.
+    fn lambda_min_from(&mut self, g: &Graph, seed: f64) -> (f64, Interval) {
+        if !g.leader_reaches_all() {
+            return (0.0, Interval { lo: 0.0, hi: 0.0 });
+        }
         // 1/(top Ritz value of M⁻¹) is an upper bound of λ_min.
         let near = if seed.is_finite() && seed > 0.0 {
             seed.clamp(self.gersh_lo.max(0.0), self.diag_lo)
