@@ -216,6 +216,23 @@ fn scenarios_in(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// A flag Ctrl-C sets: sweeps and tunings stop at the next run or
+/// candidate and keep what they have.
+fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = interrupted.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    interrupted
+}
+
+/// The exit code of a sweep or tuning that failed: 2 when the request or
+/// an input was wrong, 1 when running failed.
+fn failure_code(e: &anyhow::Error) -> ExitCode {
+    let bad =
+        e.downcast_ref::<sweep::BadRequest>().is_some() || e.downcast_ref::<InputError>().is_some();
+    ExitCode::from(if bad { 2 } else { 1 })
+}
+
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     let (i, n) = s.split_once('/').ok_or("expected I/N, e.g. 0/4")?;
     let i: usize = i
@@ -366,10 +383,7 @@ fn main() -> ExitCode {
                 quiet,
                 plots: !no_plots,
             };
-            let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-            let flag = interrupted.clone();
-            let _ =
-                ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+            let interrupted = interrupt_flag();
             match sweep::run(&sw, &opts, &interrupted) {
                 Ok(diverged) => {
                     if !quiet {
@@ -391,8 +405,7 @@ fn main() -> ExitCode {
                 }
                 Err(e) => {
                     eprintln!("error: {}: {e:#}", sw.path.display());
-                    let bad_request = e.downcast_ref::<sweep::BadRequest>().is_some();
-                    ExitCode::from(if bad_request { 2 } else { 1 })
+                    failure_code(&e)
                 }
             }
         }
@@ -430,10 +443,7 @@ fn main() -> ExitCode {
                 quiet,
                 plots: !no_plots,
             };
-            let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-            let flag = interrupted.clone();
-            let _ =
-                ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+            let interrupted = interrupt_flag();
             match shoal::tune::tune(&sc.path, &opts, &interrupted) {
                 Ok(t) => {
                     if !quiet {
@@ -447,9 +457,7 @@ fn main() -> ExitCode {
                 }
                 Err(e) => {
                     eprintln!("error: {}: {e:#}", sc.path.display());
-                    let bad_request = e.downcast_ref::<sweep::BadRequest>().is_some()
-                        || e.downcast_ref::<InputError>().is_some();
-                    ExitCode::from(if bad_request { 2 } else { 1 })
+                    failure_code(&e)
                 }
             }
         }

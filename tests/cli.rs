@@ -1,25 +1,12 @@
 //! End-to-end tests of the `shoal` binary on the bundled scenarios and on a
 //! table of malformed ones.
 
+mod common;
+
+use common::{late_band, shoal, stderr, stdout};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn shoal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the shoal binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 fn run_into(scenario: &str, dir: &Path, extra: &[&str]) -> (Output, Option<Value>) {
     let out = dir.join(scenario.replace('/', "_"));
@@ -872,20 +859,6 @@ fn a_completed_run_that_does_not_track_says_so() {
     let out = &summary.unwrap()["outcome"];
     assert_eq!(out["settled"], true);
     assert_eq!(out["problems"].as_array().unwrap().len(), 0);
-}
-
-/// Largest planar tracking error over the last fifth of a run's time series.
-fn late_band(dir: &Path) -> f64 {
-    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
-    let h = r.headers().unwrap().clone();
-    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
-    let (t, agent, ex, ey) = (col("t"), col("agent"), col("ex"), col("ey"));
-    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
-    let t_end: f64 = rows.last().unwrap()[t].parse().unwrap();
-    rows.iter()
-        .filter(|x| &x[agent] != "0" && x[t].parse::<f64>().unwrap() >= 0.8 * t_end)
-        .map(|x| x[ex].parse::<f64>().unwrap().hypot(x[ey].parse().unwrap()))
-        .fold(0.0, f64::max)
 }
 
 #[test]

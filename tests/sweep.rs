@@ -1,15 +1,10 @@
 //! End-to-end tests of `shoal sweep` and `shoal sweep-merge`.
 
+mod common;
+
+use common::shoal;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn shoal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the shoal binary runs")
-}
 
 fn base() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))

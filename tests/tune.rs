@@ -2,43 +2,10 @@
 //! retune, determinism over seeds and threads, the outputs, Ctrl-C, and
 //! bad requests.
 
-use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn shoal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the shoal binary runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-/// The largest follower error (m) at or after `from` (s) in a run's
-/// `timeseries.csv`.
-fn max_error_after(dir: &Path, from: f64) -> f64 {
-    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
-    let h = r.headers().unwrap().clone();
-    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
-    let (t, agent, ex, ey) = (col("t"), col("agent"), col("ex"), col("ey"));
-    r.records()
-        .map(|x| x.unwrap())
-        .filter(|x| &x[agent] != "0" && x[t].parse::<f64>().unwrap() >= from)
-        .map(|x| x[ex].parse::<f64>().unwrap().hypot(x[ey].parse().unwrap()))
-        .fold(0.0, f64::max)
-}
+use common::{json, max_error_after, shoal, text};
+use std::process::Command;
 
 #[test]
 fn tune_finds_fig7_gains_that_track_and_pass_every_condition() {

@@ -23,7 +23,7 @@ use cmaes::{CMAESOptions, DVector, TerminationReason};
 use evaluate::{Evaluation, Objective, Problem, Status};
 use space::Space;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 /// CMA-ES's initial step size on the unit box: a fifth of every range
@@ -105,9 +105,7 @@ impl Tuned {
                 o(a).total_cmp(&o(b)).then(a.evaluation.cmp(&b.evaluation))
             })
     }
-}
 
-impl Tuned {
     /// The best candidate's gains that lie on an end of their range, as
     /// `(name, "lower" | "upper")`: the optimum may lie beyond.
     pub fn at_bounds(&self) -> Vec<(&'static str, &'static str)> {
@@ -207,7 +205,6 @@ pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow
     });
     let generation: Mutex<Vec<(Vec<f64>, Evaluation, f64)>> = Mutex::new(Vec::new());
     let failure: Mutex<Option<String>> = Mutex::new(None);
-    let done = AtomicUsize::new(0);
     let objective = |u: &DVector<f64>| -> f64 {
         if interrupted.load(Ordering::Relaxed) {
             return f64::NAN;
@@ -217,7 +214,6 @@ pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow
             Ok(e) => {
                 let score = e.score() * (1.0 + space::outside(&u));
                 generation.lock().expect("no panic").push((u, e, score));
-                done.fetch_add(1, Ordering::Relaxed);
                 if let Some(b) = &bar {
                     b.inc(1);
                 }

@@ -1,0 +1,62 @@
+//! Helpers the end-to-end tests share: the binary, its output, and the
+//! tracking errors of a run's time series.
+
+#![allow(dead_code)] // each test crate uses its own subset
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Runs the `shoal` binary in the workspace root.
+pub fn shoal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the shoal binary runs")
+}
+
+/// Standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Both, for assertion messages.
+pub fn text(o: &Output) -> String {
+    format!("{}{}", stdout(o), stderr(o))
+}
+
+/// A JSON file.
+pub fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The largest planar follower error (m) at or after `from` (s) in a run's
+/// `timeseries.csv`; `from` as a fraction of the run's end with
+/// [`late_band`].
+pub fn max_error_after(dir: &Path, from: f64) -> f64 {
+    errors(dir, |_| from)
+}
+
+/// Largest planar tracking error over the last fifth of a run.
+pub fn late_band(dir: &Path) -> f64 {
+    errors(dir, |t_end| 0.8 * t_end)
+}
+
+fn errors(dir: &Path, from: impl Fn(f64) -> f64) -> f64 {
+    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let (t, agent, ex, ey) = (col("t"), col("agent"), col("ex"), col("ey"));
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let t_end: f64 = rows.last().unwrap()[t].parse().unwrap();
+    let from = from(t_end);
+    rows.iter()
+        .filter(|x| &x[agent] != "0" && x[t].parse::<f64>().unwrap() >= from)
+        .map(|x| x[ex].parse::<f64>().unwrap().hypot(x[ey].parse().unwrap()))
+        .fold(0.0, f64::max)
+}
