@@ -401,56 +401,8 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     out
 }
 
-/// `summary.json`: `json` with `per_agent` (one object per follower, keys
-/// in the same sorted order as every other object of the file) serialised
-/// in place, streamed to the file.
-struct SummaryFile<'a> {
-    json: &'a Value,
-    per_agent: &'a [shoal_sim::ErrorStats],
-}
-
-impl serde::Serialize for SummaryFile<'_> {
-    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::{Error, SerializeMap};
-        const KEY: &str = "per_agent";
-        let obj = self
-            .json
-            .as_object()
-            .ok_or_else(|| S::Error::custom("summary is not an object"))?;
-        let per_agent = PerAgent(self.per_agent);
-        let mut m = ser.serialize_map(Some(obj.len() + 1))?;
-        let mut placed = false;
-        for (k, v) in obj {
-            if !placed && k.as_str() > KEY {
-                m.serialize_entry(KEY, &per_agent)?;
-                placed = true;
-            }
-            m.serialize_entry(k, v)?;
-        }
-        if !placed {
-            m.serialize_entry(KEY, &per_agent)?;
-        }
-        m.end()
-    }
-}
-
-/// Every follower's metrics, each an object with sorted keys (as
-/// `serde_json::Value` writes every other object of the file); non-finite
-/// numbers as null, as `Value` does.
-struct PerAgent<'a>(&'a [shoal_sim::ErrorStats]);
-
-impl serde::Serialize for PerAgent<'_> {
-    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeSeq;
-        let mut seq = ser.serialize_seq(Some(self.0.len()))?;
-        for (i, a) in self.0.iter().enumerate() {
-            seq.serialize_element(&AgentEntry(i + 1, a))?;
-        }
-        seq.end()
-    }
-}
-
-/// One follower (1-based) of [`PerAgent`].
+/// One follower (1-based) of `summary.json`'s `per_agent`, keys sorted as
+/// in every other object of the file.
 struct AgentEntry<'a>(usize, &'a shoal_sim::ErrorStats);
 
 impl serde::Serialize for AgentEntry<'_> {
@@ -471,14 +423,67 @@ impl serde::Serialize for AgentEntry<'_> {
     }
 }
 
+/// Writes `summary.json`: `json` pretty-printed with `per_agent` (one
+/// object per follower) in its sorted place. The followers' entries, most
+/// of the file for a swarm, are formatted in parallel chunks and written in
+/// order: the bytes are those `serde_json::to_writer_pretty` gives for the
+/// whole object (tested), whatever the thread count.
 fn write_summary(
     path: &Path,
     json: &Value,
     per_agent: &[shoal_sim::ErrorStats],
 ) -> anyhow::Result<()> {
+    use rayon::prelude::*;
+    const KEY: &str = "per_agent";
+    let obj = json
+        .as_object()
+        .ok_or_else(|| anyhow::anyhow!("summary is not an object"))?;
+    // A top-level entry: its value printed at depth 0, then indented once.
+    let entry = |k: &str, v: &Value| -> anyhow::Result<String> {
+        let text = serde_json::to_string_pretty(v)?.replace('\n', "\n  ");
+        Ok(format!("  {}: {text}", serde_json::to_string(k)?))
+    };
+    let chunks: Vec<Vec<u8>> = per_agent
+        .par_chunks(ROWS_PER_TASK)
+        .enumerate()
+        .map(|(c, agents)| -> serde_json::Result<Vec<u8>> {
+            let mut out = Vec::with_capacity(agents.len() * 260);
+            for (k, a) in agents.iter().enumerate() {
+                let i = c * ROWS_PER_TASK + k;
+                out.extend_from_slice(if i == 0 { b"\n    " } else { b",\n    " });
+                let text = serde_json::to_string_pretty(&AgentEntry(i + 1, a))?;
+                out.extend_from_slice(text.replace('\n', "\n    ").as_bytes());
+            }
+            Ok(out)
+        })
+        .collect::<Result<_, _>>()?;
     let mut w = BufWriter::new(File::create(path)?);
-    serde_json::to_writer_pretty(&mut w, &SummaryFile { json, per_agent })?;
-    w.write_all(b"\n")?;
+    let mut entries = obj.iter().peekable();
+    let mut first = true;
+    let mut sep = |w: &mut BufWriter<File>| -> std::io::Result<()> {
+        let s: &[u8] = if first { b"{\n" } else { b",\n" };
+        first = false;
+        w.write_all(s)
+    };
+    while let Some((k, v)) = entries.next_if(|(k, _)| k.as_str() < KEY) {
+        sep(&mut w)?;
+        w.write_all(entry(k, v)?.as_bytes())?;
+    }
+    sep(&mut w)?;
+    w.write_all(b"  \"per_agent\": [")?;
+    if per_agent.is_empty() {
+        w.write_all(b"]")?;
+    } else {
+        for c in &chunks {
+            w.write_all(c)?;
+        }
+        w.write_all(b"\n  ]")?;
+    }
+    for (k, v) in entries {
+        sep(&mut w)?;
+        w.write_all(entry(k, v)?.as_bytes())?;
+    }
+    w.write_all(b"\n}\n")?;
     w.flush()?;
     Ok(())
 }
@@ -667,4 +672,44 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
         r.out.display()
     );
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_json_is_what_serde_json_pretty_prints_for_the_whole_object() {
+        // Enough followers for several parallel chunks; values with
+        // fractions, NaN (null) and a missing settling time.
+        let per_agent: Vec<shoal_sim::ErrorStats> = (0..2 * ROWS_PER_TASK + 17)
+            .map(|i| shoal_sim::ErrorStats {
+                rms_error: i as f64 / 7.0,
+                max_error: 1e-9 * i as f64,
+                final_error: if i % 5 == 0 { f64::NAN } else { 0.25 },
+                settling_time: (i % 3 != 0).then_some(12.5),
+                effort: 1e6 + i as f64,
+                chattering: 0.0,
+                saturation_time: -0.0,
+            })
+            .collect();
+        let json = json!({
+            "agent_steps_per_s": 1.5e8,
+            "conditions": {"nested": [1, 2, {"deep": "a\nb"}], "empty": [], "obj": {}},
+            "metrics": {"rms_error": 0.1},
+            "zeta": null,
+        });
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("summary.json");
+        write_summary(&path, &json, &per_agent).unwrap();
+        let mut whole = json.as_object().unwrap().clone();
+        let entries: Vec<Value> = per_agent
+            .iter()
+            .enumerate()
+            .map(|(i, a)| serde_json::to_value(AgentEntry(i + 1, a)).unwrap())
+            .collect();
+        whole.insert("per_agent".into(), Value::Array(entries));
+        let want = serde_json::to_string_pretty(&Value::Object(whole)).unwrap() + "\n";
+        assert!(std::fs::read_to_string(&path).unwrap() == want);
+    }
 }
