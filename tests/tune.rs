@@ -75,6 +75,20 @@ fn tune_finds_fig7_gains_that_track_and_pass_every_condition() {
 }
 
 #[test]
+fn check_points_at_tune_when_a_run_is_not_expected_to_settle() {
+    let o = shoal(&["check", "paper/fig7-paper-gains"]);
+    assert!(
+        text(&o).contains("hint      `shoal tune scenarios/paper/fig7-paper-gains.toml`"),
+        "{}",
+        text(&o)
+    );
+    // fig5 passes and settles: no hint.
+    let o = shoal(&["check", "paper/fig5"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!text(&o).contains("shoal tune"), "{}", text(&o));
+}
+
+#[test]
 fn the_bundled_fig7_holds_the_tuned_gains() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("fig7");

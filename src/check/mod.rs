@@ -287,6 +287,13 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     for w in &c.settle_warnings {
         let _ = writeln!(s, "estimate  NOT EXPECTED TO SETTLE: {w}");
     }
+    if !c.settle_warnings.is_empty() || !r.all_hold() {
+        let _ = writeln!(
+            s,
+            "hint      `shoal tune {}` searches gains that pass every gain-dependent condition and track better in simulation (docs/tuning.md)",
+            sc.path.display()
+        );
+    }
     for note in &r.notes {
         let _ = writeln!(s, "note      {note}");
     }
