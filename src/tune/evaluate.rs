@@ -192,7 +192,8 @@ pub struct Problem<'a> {
 }
 
 impl Problem<'_> {
-    /// The `--set` overrides that give the scenario of `gains` (γ itself).
+    /// The `--set` overrides that give the scenario of `gains` (β and γ
+    /// themselves, not relative).
     pub fn overrides(&self, gains: &[f64]) -> Vec<String> {
         let mut set: Vec<String> = self
             .space
@@ -218,8 +219,8 @@ impl Problem<'_> {
 
     /// Evaluates the candidate whose searched values are `values`
     /// (relative gains as their fractions or multiples, [`Space::values`]),
-    /// or with `None` the file as it is. With `always_simulate` a rejected candidate is simulated
-    /// anyway (for the "before" column).
+    /// or with `None` the file as it is. With `always_simulate` a rejected
+    /// candidate is simulated anyway (for the "before" column).
     pub fn evaluate(
         &self,
         values: Option<&[f64]>,

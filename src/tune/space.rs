@@ -175,13 +175,14 @@ impl Space {
                 continue;
             }
             match name {
-                "alpha" => gains.push(Gain::around(
-                    "alpha",
-                    "law.alpha",
-                    // α = 0 is allowed by the laws; the search starts at a
-                    // modest value then.
-                    if value > 0.0 { value } else { 0.1 },
-                )),
+                "alpha" => {
+                    // α = 0 is allowed by the laws; the search is centred on
+                    // a modest value then.
+                    let mut g =
+                        Gain::around("alpha", "law.alpha", if value > 0.0 { value } else { 0.1 });
+                    g.file = Some(value);
+                    gains.push(g);
+                }
                 "beta" => gains.push(match report.beta_min.filter(|b| *b > 0.0) {
                     Some(bmin) => Gain {
                         name: "beta",
@@ -273,8 +274,8 @@ impl Space {
         self.gains.iter().zip(u).map(|(g, &u)| g.at(u)).collect()
     }
 
-    /// The gains as the file has them (γ itself; NaN for an ε the file
-    /// does not have).
+    /// The gains as the file has them (β and γ themselves, not relative;
+    /// NaN for an ε the file does not have).
     pub fn file_values(&self) -> Vec<f64> {
         self.gains
             .iter()
