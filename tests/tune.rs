@@ -275,6 +275,34 @@ fn a_scenario_no_gain_can_fix_says_which_condition_every_candidate_failed() {
     assert!(out.join("tuned.toml").exists());
     assert_eq!(shoal(&args("paper/fig4")).status.code(), Some(1));
     assert!(!out.join("tuned.toml").exists());
+    // A search that finds nothing better says so and keeps the file's gains
+    // (with --seed 0, none of law-s-1000's first generation beats it).
+    let o = shoal(&[
+        "tune",
+        "swarm/law-s-1000",
+        "--budget",
+        "9",
+        "--no-plots",
+        "--out",
+        dir,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("no candidate beat the file's own gains"),
+        "{}",
+        text(&o)
+    );
+    let tuned = std::fs::read_to_string(out.join("tuned.toml")).unwrap();
+    let original = std::fs::read_to_string("scenarios/swarm/law-s-1000.toml").unwrap();
+    let law = |t: &str| {
+        t[t.find("[law]").unwrap()..]
+            .lines()
+            .take(6)
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(law(&tuned), law(&original));
+    assert!(tuned.contains("no candidate beat the file's own gains; they are kept"));
 }
 
 #[cfg(unix)]

@@ -269,6 +269,9 @@ pub fn text(t: &Tuned, opts: &TuneOptions, name: &str) -> String {
         opt(t.before.objective),
         opt(after.objective),
     ));
+    if t.best().is_some_and(|b| b.evaluation == 0) {
+        s.push_str("  no candidate beat the file's own gains: tuned.toml keeps them (try a larger --budget or another --seed)\n");
+    }
     for (g, end) in t.at_bounds() {
         s.push_str(&format!(
             "  note: {g} ended on the {end} end of its search range; the optimum may lie beyond it{}\n",
