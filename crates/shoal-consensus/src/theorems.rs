@@ -159,15 +159,6 @@ impl Condition {
             format!("{gain} = {value}"),
         )
     }
-
-    /// `β > bound`, with `what` naming the bound in the detail.
-    pub fn beta_above(name: &str, beta: f64, bound: f64, what: &str) -> Self {
-        Self::new(
-            name,
-            beta > bound,
-            format!("beta = {beta}, {what} = {}", num(bound)),
-        )
-    }
 }
 
 /// What the ZOH analysis of the linear part concludes.
@@ -530,6 +521,18 @@ impl Report {
     /// `true` iff every condition holds.
     pub fn all_hold(&self) -> bool {
         self.conditions.iter().all(|c| c.holds)
+    }
+
+    /// The theorem's condition `β > bound` (`what` names the bound in the
+    /// detail), and the bound itself as [`Report::beta_min`] when finite:
+    /// one place, so the two cannot disagree.
+    pub fn require_beta_above(&mut self, name: &str, beta: f64, bound: f64, what: &str) {
+        self.conditions.push(Condition::new(
+            name,
+            beta > bound,
+            format!("beta = {beta}, {what} = {}", num(bound)),
+        ));
+        self.beta_min = Some(bound).filter(|b| b.is_finite());
     }
 
     /// The condition of that name, if reported.

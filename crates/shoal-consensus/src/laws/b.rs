@@ -74,13 +74,7 @@ impl Theorem for LawB {
         let (mut r, spec) = Report::start("B", input)?;
         let lmin = spec.extremes.lambda_min;
         let gmax = gamma_max(alpha, lmin);
-        r.conditions.push(Condition::beta_above(
-            "beta > phi_a",
-            beta,
-            input.phi_a,
-            "phi_a",
-        ));
-        r.beta_min = Some(input.phi_a);
+        r.require_beta_above("beta > phi_a", beta, input.phi_a, "phi_a");
         r.conditions
             .push(Condition::gain_sign("alpha", alpha, true));
         r.conditions.push(Condition::new(

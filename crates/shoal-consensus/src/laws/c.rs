@@ -105,13 +105,12 @@ impl Theorem for LawC {
             .push(Condition::gain_sign("alpha", alpha, false));
         let minv = m_inv_row_sum_max(input.graph);
         let bound = minv.map(|m| input.phi_v * m).unwrap_or(f64::INFINITY);
-        r.conditions.push(Condition::beta_above(
+        r.require_beta_above(
             "beta > phi_v * max_i (M^-1 1)_i",
             beta,
             bound,
             &format!("phi_v * max_i (M^-1 1)_i (phi_v = {})", num(input.phi_v)),
-        ));
-        r.beta_min = Some(bound).filter(|b| b.is_finite());
+        );
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
         // Inside sat(·/ε) the sign term is (β/ε)M̂²η.
         r.set_sign_analysis(

@@ -50,13 +50,7 @@ impl Theorem for LawF {
         let (mut r, spec) = Report::start("F", input)?;
         r.conditions
             .push(Condition::gain_sign("alpha", alpha, false));
-        r.conditions.push(Condition::beta_above(
-            "beta > phi_v",
-            beta,
-            input.phi_v,
-            "phi_v",
-        ));
-        r.beta_min = Some(input.phi_v);
+        r.require_beta_above("beta > phi_v", beta, input.phi_v, "phi_v");
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
         // Inside sat(·/ε): u = −(α + β/ε)Mη.
         r.set_sign_analysis(

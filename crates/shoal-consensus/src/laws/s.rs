@@ -93,13 +93,12 @@ impl Theorem for LawS {
         ));
         let minv = m_inv_row_sum_max(input.graph);
         let bound = minv.map(|m| input.phi_a * m).unwrap_or(f64::INFINITY);
-        r.conditions.push(Condition::beta_above(
+        r.require_beta_above(
             "beta > phi_a * max_i (M^-1 1)_i",
             beta,
             bound,
             &format!("phi_a * max_i (M^-1 1)_i (phi_a = {})", num(input.phi_a)),
-        ));
-        r.beta_min = Some(bound).filter(|b| b.is_finite());
+        );
         let (p_min, p_max, q_min) = lyapunov_extremes(
             &spec,
             |l| p_hat_lambda(l, gamma),
