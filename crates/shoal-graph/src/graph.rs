@@ -114,6 +114,9 @@ pub struct Graph {
     w: Vec<f64>,
     leader: Vec<f64>,
     degree: Vec<f64>,
+    /// The one edge weight when every edge has it (bit for bit): lets
+    /// [`Graph::m_mul`] skip the weight array, half the bytes it streams.
+    uniform: Option<f64>,
     /// The cache key, hashed once on first use (the graph never changes
     /// after construction).
     fingerprint: crate::cache::Once,
@@ -213,10 +216,15 @@ impl Graph {
             w,
             leader,
             degree: Vec::new(),
+            uniform: None,
             fingerprint: crate::cache::Once::default(),
         };
         g.sort_rows();
         g.degree = (0..n).map(|i| g.row_weights(i).iter().sum()).collect();
+        g.uniform =
+            g.w.first()
+                .copied()
+                .filter(|&w0| g.w.iter().all(|w| w.to_bits() == w0.to_bits()));
         g
     }
 
@@ -323,10 +331,21 @@ impl Graph {
         out
     }
 
-    /// `out = M x` for a scalar field `x` (length n).
+    /// `out = M x` for a scalar field `x` (length n). Analysis only (the
+    /// spectrum's Lanczos and Collatz–Wielandt steps): when every edge has
+    /// one weight `w` it forms `M_ii x_i − w Σ_j x_j`, which rounds
+    /// differently from the general `M_ii x_i − Σ_j w x_j` but within the
+    /// same `γ_{k+2}` bound.
     pub fn m_mul(&self, x: &[f64], out: &mut [f64]) {
         assert_eq!(x.len(), self.n);
         assert_eq!(out.len(), self.n);
+        if let Some(w) = self.uniform {
+            for (i, o) in out.iter_mut().enumerate() {
+                let sum: f64 = self.row_neighbours(i).iter().map(|&j| x[j as usize]).sum();
+                *o = self.m_diag(i) * x[i] - w * sum;
+            }
+            return;
+        }
         for i in 0..self.n {
             let mut acc = self.m_diag(i) * x[i];
             for (&j, &w) in self.row_neighbours(i).iter().zip(self.row_weights(i)) {

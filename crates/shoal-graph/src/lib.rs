@@ -40,6 +40,7 @@
 
 pub mod algebra;
 pub mod cache;
+mod collatz;
 pub mod generators;
 mod graph;
 pub mod links;

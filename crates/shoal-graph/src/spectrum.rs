@@ -4,17 +4,22 @@
 //!
 //! * Dense: `M` is assembled (O(n²) memory) and all eigenvalues come from
 //!   faer's self-adjoint eigensolver (interval: its backward error bound).
-//! * Iterative ([`extremes_iterative`]): `λ_min` and `λ_max` bracketed by
-//!   bisection on the inertia of `M − σI` (a Cholesky factorisation exists
-//!   exactly when every eigenvalue is above σ), the symbolic analysis done
-//!   once, the two extremes searched in parallel. It replaced shift-invert
-//!   Lanczos, which ran to its 1000-step budget on the clustered spectrum
-//!   of a 10⁵ ring (12.7 s) and gave a Ritz value with no bound on its
-//!   error. Stated accuracy: `λ_min` to [`LAMBDA_MIN_REL_TOL`], `λ_max` to
+//! * Iterative ([`extremes_iterative`]): `λ_max` bracketed by tests on the
+//!   inertia of `σI − M` (a Cholesky factorisation exists exactly when every
+//!   eigenvalue is below σ) around a Lanczos seed; `λ_min` by the
+//!   Collatz–Wielandt interval of inverse iterates through one sparse
+//!   Cholesky factor of `M` ([`crate::collatz`]: rigorous for any positive
+//!   vector, since `M` is an M-matrix), with the same inertia tests on
+//!   `M − σI` as fallback where that interval stays wide. The symbolic
+//!   analysis is done once and the two extremes are searched in parallel.
+//!   It replaced shift-invert Lanczos, which ran to its 1000-step budget on
+//!   the clustered spectrum of a 10⁵ ring (12.7 s) and gave a Ritz value
+//!   with no bound on its error. Stated accuracy: `λ_min` to
+//!   [`LAMBDA_MIN_REL_TOL`] or the tests' rounding allowance `2n·ε·‖M‖∞`,
+//!   whichever is wider (a 10⁵ radius graph: 3e-6 relative), `λ_max` to
 //!   [`LAMBDA_MAX_REL_TOL`] relative where [`TESTS_PER_EXTREME`]
 //!   factorisations reach it (wider, and reported, where they do not; plus
-//!   the rounding allowance `n·ε·‖M‖∞`, which dominates a tiny `λ_min` at
-//!   10⁶ nodes). No n×n storage anywhere. When some
+//!   the rounding allowance `n·ε·‖M‖∞`). No n×n storage anywhere. When some
 //!   component cannot reach the leader, `M` is singular and `λ_min = 0`
 //!   exactly (the component's indicator vector is in the kernel), so no
 //!   iteration is needed.
@@ -33,6 +38,7 @@
 //! changes inside is reported undecided.
 
 use crate::graph::Graph;
+use faer::sparse::linalg::solvers::Llt;
 use faer::{Mat, Side};
 
 /// Largest graph whose full spectrum is computed densely (analysis).
@@ -161,18 +167,20 @@ pub fn extremes(g: &Graph) -> Result<Extremes, SpectrumError> {
     }
 }
 
-/// Relative width to which [`extremes_iterative`] brackets `λ_min` (before
-/// the rounding allowance): the shift-invert seed is accurate enough that
-/// one factorisation usually reaches it.
+/// Relative width to which [`extremes_iterative`] brackets `λ_min` at best:
+/// inverse iteration stops once its Collatz–Wielandt interval is this
+/// narrow or as narrow as the `2n·ε·‖M‖∞` a Cholesky test must allow,
+/// whichever is wider; only where it stalls above both do tests narrow it.
 pub const LAMBDA_MIN_REL_TOL: f64 = 1e-8;
 
 /// Relative width to which [`extremes_iterative`] brackets `λ_max`: it
 /// enters only the sampled-data bounds (`h_max = 2/(α λ_max)`) and
-/// `λ_max(P)`, where 1e-4 is far finer than any period is chosen; a
-/// condition whose threshold falls inside the interval is reported
-/// undecided. Plain Lanczos converges slowly on a clustered top of the
-/// spectrum, so a tighter target would cost a factorisation per halving.
-pub const LAMBDA_MAX_REL_TOL: f64 = 1e-4;
+/// `λ_max(P)`, where 0.1 % of a period is far finer than any period is
+/// chosen; a condition whose threshold falls inside the interval is
+/// reported undecided. Plain Lanczos converges slowly on a clustered top
+/// of the spectrum (a 10⁵ radius graph: 300 steps for 1e-4, 140 for 1e-3),
+/// and λ_max's seed is the analysis's longest single task.
+pub const LAMBDA_MAX_REL_TOL: f64 = 1e-3;
 
 /// `a·M + s·I` for varying `s`, with the symbolic Cholesky factorisation of
 /// its pattern computed once: each positive-definiteness test is one
@@ -213,7 +221,7 @@ impl Shifted {
     }
 
     /// The Cholesky factor of `a·M + s·I`, if it is positive definite.
-    fn factor(&mut self, a: f64, s: f64) -> Option<faer::sparse::linalg::solvers::Llt<usize, f64>> {
+    fn factor(&mut self, a: f64, s: f64) -> Option<Llt<usize, f64>> {
         let val = self.mat.val_mut();
         for (v, o) in val.iter_mut().zip(&self.orig) {
             *v = a * o;
@@ -403,6 +411,13 @@ const SEED_STEPS: usize = 300;
 /// triangular solves with the Cholesky factor, dearer than a mat-vec.
 const SHIFT_INVERT_SEED_STEPS: usize = 10;
 
+/// Most inverse-iteration steps (each a pair of triangular solves and one
+/// mat-vec) for λ_min's Collatz–Wielandt interval: where λ_min is well
+/// separated each step narrows it by the ratio λ_min/λ_2 (a 10⁵ radius
+/// graph reaches 1e-8 in five), and it stops as soon as one no longer
+/// halves it.
+const INVERSE_ITERATION_STEPS: usize = 12;
+
 /// Factorisations allowed per extreme eigenvalue: each costs about as much
 /// as hundreds of Lanczos steps on a 2-D neighbourhood graph.
 pub const TESTS_PER_EXTREME: usize = 4;
@@ -468,46 +483,57 @@ fn narrow(
 }
 
 /// Extreme eigenvalues of a large sparse `M` without any n×n storage, each
-/// in an interval from tests of positive definiteness around a Lanczos
-/// seed: `λ_min(M) > σ` exactly when `M − σI` has a Cholesky factorisation,
-/// `λ_max(M) < σ` exactly when `σI − M` has one (Sylvester's law of
-/// inertia). Ritz values lie in the spectrum, so the Lanczos seed on `M`
-/// bounds λ_max from below and the shift-invert seed (through one sparse
-/// Cholesky factor of `M`) bounds λ_min from above; a short search moves the
-/// other end from the rigorous start bounds (Gershgorin's discs and the
-/// diagonal, `λ_min ≤ min M_ii ≤ max M_ii ≤ λ_max`) with at most
-/// [`TESTS_PER_EXTREME`] factorisations, each one numeric factorisation on
-/// a symbolic analysis done once (fill-reducing ordering; O(n) for rings
-/// and paths). The intervals are as narrow as [`LAMBDA_MIN_REL_TOL`] and
-/// [`LAMBDA_MAX_REL_TOL`] when the seeds are good and wider where the test
-/// budget runs out first; each is reported, never hidden (a 10⁵ ring:
-/// λ_min to 2e-8, λ_max to 5e-5 relative, Gershgorin's bound being exact
-/// there). The value given is the seed's side of the interval.
+/// in an interval that holds it.
+///
+/// * λ_max: tests of positive definiteness around a Lanczos seed —
+///   `λ_max(M) < σ` exactly when `σI − M` has a Cholesky factorisation
+///   (Sylvester's law of inertia). Ritz values lie in the spectrum, so the
+///   seed bounds λ_max from below; a short search moves the upper end down
+///   from Gershgorin's bound with at most [`TESTS_PER_EXTREME`]
+///   factorisations.
+/// * λ_min: inverse iteration from `M⁻¹𝟙` through one sparse Cholesky
+///   factor of `M`, every iterate giving a rigorous Collatz–Wielandt
+///   interval ([`crate::collatz`]; no test factorisation). Where it stalls
+///   wide (λ_min nearly degenerate) the old way takes over inside that
+///   interval: a shift-invert Lanczos seed (an upper bound) and tests
+///   `λ_min(M) > σ` ⇔ `M − σI` has a Cholesky factorisation.
+///
+/// Every factorisation is numeric only, on a symbolic analysis done once
+/// (fill-reducing ordering; O(n) for rings and paths). The intervals are as
+/// narrow as the stated accuracies when the seeds are good and wider where
+/// the budget runs out first; each is reported, never hidden (a 10⁵ radius
+/// graph: λ_min to 3e-6, λ_max to 1e-3 relative). The value given for
+/// λ_max is the seed's side of the interval, for λ_min the Rayleigh
+/// quotient of the last iterate (inside its interval).
 ///
 /// Not guaranteed beyond rounding: a floating-point Cholesky of a matrix
 /// within about `n·ε·‖M‖` of singular may succeed or fail either way, so
-/// every interval is widened by `δ = n·ε·‖M‖∞` (Gershgorin's bound on
-/// `‖M‖`). When some component cannot reach the leader, `M` is singular
+/// every interval from tests is widened by `δ = n·ε·‖M‖∞` (Gershgorin's
+/// bound on `‖M‖`); the Collatz–Wielandt interval carries its own, smaller
+/// allowance. When some component cannot reach the leader, `M` is singular
 /// and `λ_min = 0` exactly.
 pub fn extremes_iterative(g: &Graph) -> Result<Extremes, SpectrumError> {
     // Two phases of two independent halves, one per core, so that neither
-    // core waits: first λ_max's Lanczos seed (mat-vecs only) beside the
-    // symbolic analysis and λ_min's shift-invert seed (which need the
-    // factor of M); then each extreme's bracketing tests, on its own copy
-    // of the shifted matrix (the symbolic analysis is shared).
+    // core waits long: first λ_max's Lanczos seed (mat-vecs only) beside
+    // the symbolic analysis and the factor of M; then λ_max's tests (on
+    // its own copy of the shifted matrix; the symbolic analysis is shared)
+    // beside λ_min's inverse iteration through that factor.
     let (max_seed, bracketing) = rayon::join(
         || lambda_max_seed(g),
         || -> Result<_, SpectrumError> {
             let mut b = Bracketing::new(g)?;
-            let seed = b.lambda_min_seed(g);
-            Ok((b, seed))
+            let factor = b.factor_m(g);
+            Ok((b, factor))
         },
     );
-    let (mut lo, min_seed) = bracketing?;
+    let (mut lo, factor) = bracketing?;
     let mut hi = lo.clone();
     let ((lambda_max, max_interval), (lambda_min, min_interval)) = rayon::join(
         || hi.lambda_max_from(max_seed),
-        || lo.lambda_min_from(g, min_seed),
+        || {
+            let seed = lo.lambda_min_seed(g, factor);
+            lo.lambda_min_from(g, seed)
+        },
     );
     Ok(Extremes {
         lambda_min,
@@ -547,7 +573,8 @@ fn lambda_min_uncached(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
         return Ok((0.0, Interval { lo: 0.0, hi: 0.0 }));
     }
     let mut b = Bracketing::new(g)?;
-    let seed = b.lambda_min_seed(g);
+    let factor = b.factor_m(g);
+    let seed = b.lambda_min_seed(g, factor);
     Ok(b.lambda_min_from(g, seed))
 }
 
@@ -649,70 +676,143 @@ impl Bracketing {
         )
     }
 
-    /// λ_min's seed: 1/(top Ritz value of M⁻¹) by shift-invert Lanczos
-    /// through one sparse Cholesky factor of `M` (an upper bound of λ_min;
-    /// NaN when `M` is not positive definite or some component cannot reach
-    /// the leader). Files `max_i (M⁻¹𝟙)_i` from the same factor.
-    fn lambda_min_seed(&mut self, g: &Graph) -> f64 {
-        use faer::linalg::solvers::Solve;
+    /// The Cholesky factor of `M` itself, on the symbolic analysis already
+    /// done (`None` when some component cannot reach the leader, or `M` is
+    /// not positive definite).
+    fn factor_m(&mut self, g: &Graph) -> Option<Llt<usize, f64>> {
         if !g.leader_reaches_all() {
-            return f64::NAN;
+            return None;
         }
-        let n = g.n();
-        // The factor of M itself, on the symbolic analysis already done.
-        let seed = match self.sh.factor(1.0, 0.0) {
-            Some(llt) => {
-                // The same factorisation [`solve_m`] would make: M⁻¹𝟙 comes
-                // with it (laws S and C need it next).
-                let mut ones = Mat::<f64>::from_fn(n, 1, |_, _| 1.0);
-                llt.solve_in_place(ones.as_mut());
-                let key = crate::cache::Fingerprint::of(g);
-                crate::cache::memo(&key, M_INV_ONES_MAX, || {
-                    Some(max_entry((0..n).map(|i| ones[(i, 0)])))
-                });
-                // Started from 𝟙, whose product M⁻¹𝟙 is in hand: M⁻¹ is
-                // entrywise positive (M is a nonsingular M-matrix on a
-                // leader-connected graph), so by Perron–Frobenius 𝟙 is never
-                // orthogonal to λ_min's eigenvector — and is it, when every
-                // follower has the same leader link and degree.
-                let product = (0..n).map(|i| ones[(i, 0)]).collect();
-                let mut col = Mat::<f64>::zeros(n, 1);
-                let (top, _) = lanczos_ritz(
-                    n,
-                    SHIFT_INVERT_SEED_STEPS,
-                    1,
-                    0.0,
-                    f64::INFINITY,
-                    Some((vec![1.0; n], product)),
-                    |x, y| {
-                        for i in 0..n {
-                            col[(i, 0)] = x[i];
-                        }
-                        llt.solve_in_place(col.as_mut());
-                        for i in 0..n {
-                            y[i] = col[(i, 0)];
-                        }
-                    },
-                );
-                1.0 / top
-            }
-            None => f64::NAN,
-        };
-        seed
+        self.sh.factor(1.0, 0.0)
     }
 
-    /// λ_min ∈ [max(0, Gershgorin), min M_ii]; σ > λ_min ⇔ M − σI is not
-    /// positive definite, from [`Bracketing::lambda_min_seed`]'s `seed`. 0
-    /// exactly when some component cannot reach the leader.
-    fn lambda_min_from(&mut self, g: &Graph, seed: f64) -> (f64, Interval) {
+    /// λ_min's seed, through the sparse Cholesky factor of `M`: inverse
+    /// iteration from `M⁻¹𝟙` with the rigorous Collatz–Wielandt interval of
+    /// every iterate ([`crate::collatz`]; one mat-vec each), and — only when
+    /// that interval stays wider than the tests could make it — the old
+    /// seed, `1/(top Ritz value of M⁻¹)` by shift-invert Lanczos from `𝟙`
+    /// (an upper bound of λ_min, to rounding). NaN when `M` is not positive
+    /// definite or some component cannot reach the leader. Files
+    /// `max_i (M⁻¹𝟙)_i` from the same factor.
+    fn lambda_min_seed(&self, g: &Graph, factor: Option<Llt<usize, f64>>) -> MinSeed {
+        use faer::linalg::solvers::Solve;
+        let (true, Some(llt)) = (g.leader_reaches_all(), factor) else {
+            return MinSeed {
+                value: f64::NAN,
+                bounds: None,
+            };
+        };
+        let n = g.n();
+        let mut col = Mat::<f64>::from_fn(n, 1, |_, _| 1.0);
+        let mut solve = |x: &[f64], y: &mut [f64]| {
+            for i in 0..n {
+                col[(i, 0)] = x[i];
+            }
+            llt.solve_in_place(col.as_mut());
+            for i in 0..n {
+                y[i] = col[(i, 0)];
+            }
+        };
+        // The same factorisation [`solve_m`] would make: M⁻¹𝟙 comes with it
+        // (laws S and C need it next).
+        let mut ones = vec![0.0; n];
+        solve(&vec![1.0; n], &mut ones);
+        let key = crate::cache::Fingerprint::of(g);
+        crate::cache::memo(&key, M_INV_ONES_MAX, || {
+            Some(max_entry(ones.iter().copied()))
+        });
+        // Inverse iteration: M⁻¹ is entrywise positive (M is a nonsingular
+        // M-matrix on a leader-connected graph), so every iterate is a
+        // positive vector whose Collatz–Wielandt interval holds λ_min; the
+        // intervals of successive iterates are intersected. It stops once
+        // the interval is as narrow as tests could make it, or when an
+        // iterate no longer halves its width (λ_min nearly degenerate, or
+        // rounding reached).
+        let mut x: Vec<f64> = ones.clone();
+        let mut next = vec![0.0; n];
+        let mut mx = vec![0.0; n];
+        let mut best: Option<(f64, Interval)> = None;
+        for step in 0..INVERSE_ITERATION_STEPS {
+            let top = max_entry(x.iter().copied());
+            if !(top.is_finite() && top > 0.0) {
+                break;
+            }
+            x.iter_mut().for_each(|v| *v /= top);
+            let Some((value, iv)) = crate::collatz::bounds(g, &x, &mut mx) else {
+                break;
+            };
+            let (merged, before) = match best {
+                Some((_, b)) => (
+                    Interval {
+                        lo: b.lo.max(iv.lo),
+                        hi: b.hi.min(iv.hi),
+                    },
+                    b.width(),
+                ),
+                None => (iv, f64::INFINITY),
+            };
+            best = Some((value.clamp(merged.lo, merged.hi), merged));
+            if self.min_bounds_suffice(&merged)
+                || merged.width() > 0.5 * before
+                || step + 1 == INVERSE_ITERATION_STEPS
+            {
+                break;
+            }
+            solve(&x, &mut next);
+            std::mem::swap(&mut x, &mut next);
+        }
+        if let Some((value, iv)) = best {
+            if self.min_bounds_suffice(&iv) {
+                return MinSeed {
+                    value,
+                    bounds: Some(iv),
+                };
+            }
+        }
+        // Shift-invert Lanczos started from 𝟙, whose product M⁻¹𝟙 is in
+        // hand: by Perron–Frobenius 𝟙 is never orthogonal to λ_min's
+        // eigenvector.
+        let (top, _) = lanczos_ritz(
+            n,
+            SHIFT_INVERT_SEED_STEPS,
+            1,
+            0.0,
+            f64::INFINITY,
+            Some((vec![1.0; n], ones)),
+            solve,
+        );
+        MinSeed {
+            value: 1.0 / top,
+            bounds: best.map(|(_, iv)| iv),
+        }
+    }
+
+    /// Whether a rigorous interval for λ_min is as narrow as Cholesky tests
+    /// could make it (the tolerance, or the tests' own rounding allowance).
+    fn min_bounds_suffice(&self, iv: &Interval) -> bool {
+        iv.width() <= (LAMBDA_MIN_REL_TOL * iv.hi).max(2.0 * self.delta)
+    }
+
+    /// λ_min from its seed: the Collatz–Wielandt interval when it is narrow
+    /// enough, else tests inside it (or inside `[max(0, Gershgorin),
+    /// min M_ii]`): σ > λ_min ⇔ M − σI is not positive definite. 0 exactly
+    /// when some component cannot reach the leader.
+    fn lambda_min_from(&mut self, g: &Graph, seed: MinSeed) -> (f64, Interval) {
         if !g.leader_reaches_all() {
             return (0.0, Interval { lo: 0.0, hi: 0.0 });
         }
+        if let Some(iv) = seed.bounds.filter(|iv| self.min_bounds_suffice(iv)) {
+            return (seed.value, iv);
+        }
+        let (floor, ceiling) = match seed.bounds {
+            Some(iv) => (iv.lo.max(self.gersh_lo).max(0.0), iv.hi.min(self.diag_lo)),
+            None => (self.gersh_lo.max(0.0), self.diag_lo),
+        };
         // 1/(top Ritz value of M⁻¹) is an upper bound of λ_min.
-        let near = if seed.is_finite() && seed > 0.0 {
-            seed.clamp(self.gersh_lo.max(0.0), self.diag_lo)
+        let near = if seed.value.is_finite() && seed.value > 0.0 {
+            seed.value.clamp(floor, ceiling)
         } else {
-            self.diag_lo
+            ceiling
         };
         let sh = &mut self.sh;
         // The shift-invert seed is accurate (λ_min is well separated in
@@ -720,18 +820,34 @@ impl Bracketing {
         let (hi, lo) = narrow(
             |s| sh.positive_definite(1.0, -s),
             near,
-            self.gersh_lo.max(0.0),
+            floor,
             LAMBDA_MIN_REL_TOL,
             LAMBDA_MIN_REL_TOL,
         );
-        (
-            hi,
-            Interval {
-                lo: (lo - self.delta).max(0.0),
-                hi: hi + self.delta,
-            },
-        )
+        let mut iv = Interval {
+            lo: (lo - self.delta).max(0.0),
+            hi: hi + self.delta,
+        };
+        if let Some(cw) = seed.bounds {
+            // Both hold λ_min; were the tests' rounding allowance ever too
+            // small for them to overlap, the Collatz–Wielandt one is kept.
+            let both = Interval {
+                lo: iv.lo.max(cw.lo),
+                hi: iv.hi.min(cw.hi),
+            };
+            iv = if both.lo <= both.hi { both } else { cw };
+        }
+        (hi.clamp(iv.lo, iv.hi), iv)
     }
+}
+
+/// What λ_min's seed leaves for its bracketing.
+#[derive(Debug, Clone, Copy)]
+struct MinSeed {
+    /// An estimate of λ_min from above (NaN when `M` is singular).
+    value: f64,
+    /// A rigorous interval from inverse iteration, when one was found.
+    bounds: Option<Interval>,
 }
 
 /// What [`crate::cache`] files [`m_inv_ones_max`] under.
