@@ -163,6 +163,7 @@ fn law_b_infante(c: &mut Criterion) {
                 controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0])
                     .unwrap(),
                 k_v: 0.5,
+                estimator: None,
             };
             let law = LawB {
                 alpha: 4.0,
@@ -184,6 +185,7 @@ fn infante_plant_step(c: &mut Criterion) {
         plant: Vessel::new(p).unwrap(),
         controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
         k_v: 0.5,
+        estimator: None,
     };
     let n = 10_000;
     let states: Vec<_> = (0..n)
@@ -196,7 +198,9 @@ fn infante_plant_step(c: &mut Criterion) {
         let mut s = states.clone();
         b.iter(|| {
             for x in s.iter_mut() {
-                *x = plant.step(x, &cmd, false, 0.01, [0.0, 0.0]).0;
+                *x = plant
+                    .step(x, &cmd, false, 0.01, shoal_hydro::Water::STILL)
+                    .0;
             }
         })
     });
@@ -205,8 +209,13 @@ fn infante_plant_step(c: &mut Criterion) {
         let cmds = [&cmd; 4];
         b.iter(|| {
             for x in s.chunks_exact_mut(4) {
-                let out =
-                    plant.step_quad([&x[0], &x[1], &x[2], &x[3]], cmds, false, 0.01, [0.0; 2]);
+                let out = plant.step_quad(
+                    [&x[0], &x[1], &x[2], &x[3]],
+                    cmds,
+                    false,
+                    0.01,
+                    shoal_hydro::Water::STILL,
+                );
                 for (x, (next, _)) in x.iter_mut().zip(out) {
                     *x = next;
                 }

@@ -49,6 +49,7 @@ pub const PLOT_AGENTS: usize = 200;
 /// Streams frames to `timeseries.csv` and keeps a decimated copy for plots.
 struct Recorder {
     csv: Option<BufWriter<File>>,
+    water: WaterColumns,
     error: Option<std::io::Error>,
     plot: Option<PlotData>,
 }
@@ -79,33 +80,86 @@ fn push_f(out: &mut Vec<u8>, v: f64) {
     }
 }
 
+/// Most CSV fields after `t, agent`: 18 for vessels, then the current and
+/// its estimate.
+const FIELDS: usize = 22;
+
+/// Which optional columns the time series has: the true current where each
+/// vehicle is (when the scenario sets one, or a vehicle estimates it) and
+/// the on-board estimate (when the vehicles run an estimator).
+#[derive(Debug, Clone, Copy, Default)]
+struct WaterColumns {
+    current: bool,
+    estimate: bool,
+}
+
+impl WaterColumns {
+    fn of(sc: &Scenario) -> Self {
+        let estimate = matches!(
+            sc.vehicle,
+            Vehicle::Infante {
+                estimator: Some(_),
+                ..
+            } | Vehicle::Fossen {
+                estimator: Some(_),
+                ..
+            }
+        );
+        Self {
+            current: estimate || !sc.config.current.is_still(),
+            estimate,
+        }
+    }
+}
+
 /// The CSV fields of one follower, in [`header`]'s order after `t, agent`.
-fn agent_fields<const P: usize>(a: &shoal_sim::AgentRecord<P>) -> ([f64; 18], usize) {
-    let mut v = [0.0; 18];
-    if P == 2 {
+fn agent_fields<const P: usize>(
+    a: &shoal_sim::AgentRecord<P>,
+    water: WaterColumns,
+) -> ([f64; FIELDS], usize) {
+    let mut v = [0.0; FIELDS];
+    let mut m = if P == 2 {
         v[..10].copy_from_slice(&[
             a.pos[0], a.pos[1], a.vel[0], a.vel[1], a.err[0], a.err[1], a.verr[0], a.verr[1],
             a.cmd[0], a.cmd[1],
         ]);
-        (v, 10)
+        10
     } else {
         let blocks: [&[f64]; 6] = [&a.pos, &a.vel, &a.err, &a.verr, &a.cmd, &a.force];
         for (block, src) in blocks.into_iter().enumerate() {
             v[3 * block..3 * block + 3].copy_from_slice(&src[..3]);
         }
-        (v, 18)
+        18
+    };
+    if water.current {
+        v[m..m + 2].copy_from_slice(&a.current);
+        m += 2;
     }
+    if water.estimate {
+        v[m..m + 2].copy_from_slice(&a.estimate.unwrap_or([f64::NAN; 2]));
+        m += 2;
+    }
+    (v, m)
 }
 
 impl<const P: usize> Observer<P> for Recorder {
     fn record(&mut self, f: &Frame<'_, P>) {
         use rayon::prelude::*;
         if let Some(w) = self.csv.as_mut() {
-            // Leader row (agent 0): its state, zero errors and commands.
-            let mut lead = [0.0; 18];
+            // Leader row (agent 0): its state, zero errors and commands,
+            // the current where it is and (it estimates nothing) the
+            // current again in the estimate's columns.
+            let water = self.water;
+            let mut lead = [0.0; FIELDS];
             lead[..P].copy_from_slice(&f.leader_pos);
             lead[P..2 * P].copy_from_slice(&f.leader_vel);
-            let width = if P == 2 { 10 } else { 18 };
+            let mut width = if P == 2 { 10 } else { 18 };
+            for on in [water.current, water.estimate] {
+                if on {
+                    lead[width..width + 2].copy_from_slice(&f.leader_current);
+                    width += 2;
+                }
+            }
             let mut head = Vec::with_capacity(256);
             push_row(&mut head, f.t, 0, &lead[..width]);
             // Rows are formatted in parallel, chunk by chunk, and written
@@ -117,7 +171,7 @@ impl<const P: usize> Observer<P> for Recorder {
                 .map(|(c, agents)| {
                     let mut out = Vec::with_capacity(agents.len() * 24 * (width + 2));
                     for (k, a) in agents.iter().enumerate() {
-                        let (v, m) = agent_fields(a);
+                        let (v, m) = agent_fields(a, water);
                         push_row(&mut out, f.t, c * ROWS_PER_TASK + k + 1, &v[..m]);
                     }
                     out
@@ -136,8 +190,8 @@ impl<const P: usize> Observer<P> for Recorder {
     }
 }
 
-fn header(p: usize) -> Vec<&'static str> {
-    if p == 2 {
+fn header(p: usize, water: WaterColumns) -> Vec<&'static str> {
+    let mut h = if p == 2 {
         vec![
             "t", "agent", "x", "y", "vx", "vy", "ex", "ey", "evx", "evy", "ux", "uy",
         ]
@@ -146,7 +200,14 @@ fn header(p: usize) -> Vec<&'static str> {
             "t", "agent", "x", "y", "psi", "vx", "vy", "r", "ex", "ey", "epsi", "evx", "evy", "er",
             "ux", "uy", "upsi", "fu", "fv", "fr",
         ]
+    };
+    if water.current {
+        h.extend(["cx", "cy"]);
     }
+    if water.estimate {
+        h.extend(["cx_est", "cy_est"]);
+    }
+    h
 }
 
 fn marine<H: Hydrodynamics>(
@@ -154,12 +215,13 @@ fn marine<H: Hydrodynamics>(
     controller: H,
     limits: shoal_hydro::ActuatorLimits,
     k_v: f64,
-    current_estimate: [f64; 2],
+    (current_estimate, estimator): ([f64; 2], Option<shoal_hydro::DvlEstimator>),
 ) -> anyhow::Result<Marine<H>> {
     Ok(Marine {
         plant: Vessel::new(plant)?,
         controller: ComputedTorque::new(controller, limits, current_estimate)?,
         k_v,
+        estimator,
     })
 }
 
@@ -283,6 +345,7 @@ where
 pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
     let mut rec = Recorder {
         csv: None,
+        water: WaterColumns::default(),
         error: None,
         plot: None,
     };
@@ -302,14 +365,26 @@ fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Su
             limits: l,
             k_v,
             current_estimate: c,
-        } => with_law::<3, _>(sc, marine(*p, p.scaled(*e), *l, *k_v, *c)?, rec, quiet),
+            estimator: d,
+        } => with_law::<3, _>(
+            sc,
+            marine(*p, p.scaled(*e), *l, *k_v, (*c, *d))?,
+            rec,
+            quiet,
+        ),
         Vehicle::Fossen {
             params: p,
             model_error: e,
             limits: l,
             k_v,
             current_estimate: c,
-        } => with_law::<3, _>(sc, marine(*p, p.scaled(*e), *l, *k_v, *c)?, rec, quiet),
+            estimator: d,
+        } => with_law::<3, _>(
+            sc,
+            marine(*p, p.scaled(*e), *l, *k_v, (*c, *d))?,
+            rec,
+            quiet,
+        ),
     }
 }
 
@@ -504,11 +579,17 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
         File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?,
     );
     {
-        writeln!(w, "{}", header(sc.vehicle.p()).join(",")).context("writing timeseries.csv")?;
+        writeln!(
+            w,
+            "{}",
+            header(sc.vehicle.p(), WaterColumns::of(sc)).join(",")
+        )
+        .context("writing timeseries.csv")?;
     }
     let frames = (sc.config.duration / sc.config.record_interval).ceil() as usize + 2;
     let mut rec = Recorder {
         csv: Some(w),
+        water: WaterColumns::of(sc),
         error: None,
         plot: opts
             .plots

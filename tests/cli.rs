@@ -980,8 +980,9 @@ fn every_bundled_scenario_that_does_not_settle_is_flagged_by_check() {
         }
         let o = shoal(&["check", &sc, "--json"]);
         let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-        let flagged =
-            j["all_hold"] == false || !j["settle_warnings"].as_array().unwrap().is_empty();
+        let flagged = j["all_hold"] == false
+            || !j["settle_warnings"].as_array().unwrap().is_empty()
+            || j["current_warning"].is_string();
         let (_, summary) = run_into(&sc, tmp.path(), &["--no-plots"]);
         let settled = summary.unwrap()["outcome"]["settled"] == true;
         assert!(

@@ -7,7 +7,9 @@ use shoal_consensus::{num, CheckInput, InitialError, Law, Neighbourhood, Report,
 use shoal_sim::feasibility::{Feasibility, AXES};
 
 mod practical;
-use practical::{current_condition, feasibility, feasibility_condition, settle_warnings};
+use practical::{
+    current_condition, current_report, feasibility, feasibility_condition, settle_warnings,
+};
 
 /// The theorem report of a scenario, with the leader bounds used.
 #[derive(Debug, Clone)]
@@ -24,6 +26,9 @@ pub struct Check {
     /// Estimates that the run will not settle within the band (one
     /// sentence each; empty when none predicts it).
     pub settle_warnings: Vec<String>,
+    /// The current's speed and what the controllers know of it (vessels in
+    /// a current), and the warning when some of it is unknown.
+    pub current: (Option<String>, Option<String>),
 }
 
 /// Runs the theorem check of the scenario's law.
@@ -74,7 +79,11 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         }
     }
     let settle_warnings = settle_warnings(sc, &report, &eta, &vel);
+    let current = feasibility
+        .as_ref()
+        .map_or((None, None), |f| current_report(sc, f));
     Ok(Check {
+        current,
         report,
         phi_v: b.phi_v,
         phi_a: b.phi_a,
@@ -97,7 +106,7 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
         .iter()
         .map(|c| c.iter().map(|i| i + 1).collect())
         .collect();
-    json!({
+    let mut v = json!({
         "scenario": sc.name,
         "law": r.law,
         "n_followers": r.n,
@@ -161,7 +170,13 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
             "timeseries_rows": out.rows,
             "timeseries_bytes": out.bytes,
         },
-    })
+    });
+    // Only where a current is set (the keys would be null everywhere else).
+    if let (Some(line), warning) = &c.current {
+        v["current"] = json!(line);
+        v["current_warning"] = json!(warning);
+    }
+    v
 }
 
 /// The human-readable report.
@@ -286,6 +301,12 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     }
     for w in &c.settle_warnings {
         let _ = writeln!(s, "estimate  NOT EXPECTED TO SETTLE: {w}");
+    }
+    if let Some(line) = &c.current.0 {
+        let _ = writeln!(s, "current   {line}");
+    }
+    if let Some(w) = &c.current.1 {
+        let _ = writeln!(s, "warning   {w}");
     }
     if !c.settle_warnings.is_empty() || !r.all_hold() {
         let _ = writeln!(

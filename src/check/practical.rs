@@ -7,7 +7,7 @@
 
 use crate::scenario::{Scenario, Vehicle};
 use shoal_consensus::{num, Condition, Report};
-use shoal_sim::feasibility::{feedforward_peaks, Feasibility, Water, AXES};
+use shoal_sim::feasibility::{feedforward_peaks, Assumed, Feasibility, Water, AXES};
 
 /// A gain of the scenario's law by name (`"alpha"`, `"beta"`).
 fn gain(sc: &Scenario, name: &str) -> Option<f64> {
@@ -88,15 +88,37 @@ pub(super) fn feasibility(
             params,
             limits,
             current_estimate,
+            estimator,
             ..
-        } => Some(fly(sc, traj, params, limits, *current_estimate)),
+        } => Some(fly(
+            sc,
+            traj,
+            params,
+            limits,
+            assumed(*current_estimate, estimator),
+        )),
         Vehicle::Fossen {
             params,
             limits,
             current_estimate,
+            estimator,
             ..
-        } => Some(fly(sc, traj, params, limits, *current_estimate)),
+        } => Some(fly(
+            sc,
+            traj,
+            params,
+            limits,
+            assumed(*current_estimate, estimator),
+        )),
         Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
+    }
+}
+
+/// What the vessels' controllers take the current to be.
+fn assumed(fixed: [f64; 2], estimator: &Option<shoal_hydro::DvlEstimator>) -> Assumed {
+    match estimator {
+        Some(_) => Assumed::Tracked,
+        None => Assumed::Fixed(fixed),
     }
 }
 
@@ -105,11 +127,12 @@ fn fly<H: shoal_hydro::Hydrodynamics>(
     traj: &dyn shoal_consensus::Trajectory,
     model: &H,
     limits: &shoal_hydro::ActuatorLimits,
-    estimate: [f64; 2],
+    assumed: Assumed,
 ) -> Feasibility {
     let water = Water {
-        current: sc.config.current,
-        estimate,
+        current: &sc.config.current,
+        depth: sc.config.depth,
+        assumed,
     };
     let (n, t) = (sc.n(), sc.config.duration);
     feedforward_peaks(model, limits, traj, &sc.formation, n, t, water)
@@ -141,6 +164,61 @@ pub(super) fn current_condition(sc: &Scenario, f: &Feasibility) -> Option<Condit
             num(f.unknown_current)
         ),
     ))
+}
+
+/// What `check` says of the current (SPEC §10): its largest speed along the
+/// references against the leader's, and what the controllers know of it;
+/// and, when some of it is unknown, the warning that the disturbance
+/// estimate is not a promise (the sign term rejects the disturbance only
+/// with the thrust the feed-forward leaves: an INFANTE survey whose estimate
+/// is half of β still fails in an unknown 0.3 m/s tide, its sway thruster
+/// pinned at the limit).
+pub(super) fn current_report(sc: &Scenario, f: &Feasibility) -> (Option<String>, Option<String>) {
+    if sc.config.current.is_still() {
+        return (None, None);
+    }
+    let known = match &sc.vehicle {
+        Vehicle::Infante {
+            estimator: Some(e), ..
+        }
+        | Vehicle::Fossen {
+            estimator: Some(e), ..
+        } => {
+            format!(
+                "estimated on board (DVL, time constant {} s)",
+                num(e.time_constant())
+            )
+        }
+        Vehicle::Infante {
+            current_estimate: c,
+            ..
+        }
+        | Vehicle::Fossen {
+            current_estimate: c,
+            ..
+        } if *c != [0.0, 0.0] => {
+            format!("a fixed estimate [{}, {}] m/s", num(c[0]), num(c[1]))
+        }
+        _ => "unknown to the controllers".to_string(),
+    };
+    let line = format!(
+        "up to {} m/s along the references (the leader flies at up to {} m/s); {known}",
+        num(f.current_speed),
+        num(f.leader_speed)
+    );
+    let warning = (f.unknown_current > 0.0).then(|| {
+        let margins = f.margins();
+        format!(
+            "the controllers do not know up to {} m/s of the current; the disturbance estimate ({} m/s^2 against beta = {}) does not count the thrust the sign term needs to reject it, which is what the feed-forward leaves (surge {:.0} %, sway {:.0} %, yaw {:.0} %): run it, or estimate the current on board ([vehicle.estimator] kind = \"dvl\")",
+            num(f.unknown_current),
+            num(f.current_disturbance),
+            num(gain(sc, "beta").unwrap_or(0.0)),
+            100.0 * margins[0],
+            100.0 * margins[1],
+            100.0 * margins[2],
+        )
+    });
+    (Some(line), warning)
 }
 
 pub(super) fn feasibility_condition(f: &Feasibility) -> Condition {

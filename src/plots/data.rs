@@ -190,6 +190,12 @@ pub struct PlotData {
     pub verr: Vec<[Envelope; 2]>,
     /// Body forces `[τ_u, τ_v, τ_r]` per follower (vessels).
     pub force: Vec<[Envelope; 3]>,
+    /// The true current `[c_x, c_y]` where each follower is.
+    pub current: Vec<[Envelope; 2]>,
+    /// Each follower's on-board estimate `[ĉ_x, ĉ_y]` (empty without one).
+    pub estimate: Vec<[Envelope; 2]>,
+    /// Whether any frame had a current other than still water.
+    pub moving_water: bool,
     /// `‖x(t)‖`.
     pub norm_x: Envelope,
     /// Law S: `λ_min(M̂)` at the evaluated records.
@@ -223,6 +229,9 @@ impl PlotData {
             err: (0..n).map(|_| [e(), e()]).collect(),
             verr: (0..n).map(|_| [e(), e()]).collect(),
             force: (0..n).map(|_| [e(), e(), e()]).collect(),
+            current: (0..n).map(|_| [e(), e()]).collect(),
+            estimate: (0..n).map(|_| [e(), e()]).collect(),
+            moving_water: false,
             norm_x: e(),
             lambda: e(),
             slack: e(),
@@ -249,6 +258,13 @@ impl PlotData {
             }
             for c in 0..3 {
                 self.force[i][c].push(t, a.force[c]);
+            }
+            self.moving_water |= a.current != [0.0, 0.0];
+            for c in 0..2 {
+                self.current[i][c].push(t, a.current[c]);
+                if let Some(e) = a.estimate {
+                    self.estimate[i][c].push(t, e[c]);
+                }
             }
         }
         self.norm_x.push(t, f.norm_x);

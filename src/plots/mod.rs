@@ -89,6 +89,7 @@ figure!(Bound { d: &'a PlotData, k1: f64, k2: f64 } => |root, f| run_panels::bou
 figure!(Single { e: &'a data::Envelope, title: &'a str, ylabel: &'a str }
     => |root, f| run_panels::single(root, f.e, f.title, f.ylabel));
 figure!(Forces { d: &'a PlotData } => |root, f| run_panels::forces(root, f.d));
+figure!(CurrentPanel { d: &'a PlotData } => |root, f| run_panels::current(root, f.d));
 figure!(SweepLine { l: sweep_panels::Line<'a> } => |root, f| sweep_panels::line(root, &f.l));
 figure!(SweepHeat { h: sweep_panels::Heat<'a> } => |root, f| sweep_panels::heat(root, &f.h));
 figure!(Convergence { t: &'a crate::tune::Tuned, objective: &'a str }
@@ -205,6 +206,9 @@ pub fn write_all(
     }
     if d.p == 3 {
         save(dir, "forces", (1100, 950), &Forces { d, _life: NO })?;
+    }
+    if d.moving_water || d.estimate.iter().any(|e| !e[0].points().is_empty()) {
+        save(dir, "current", (1100, 800), &CurrentPanel { d, _life: NO })?;
     }
     if animate {
         run_panels::gif(&dir.join("formation.gif"), d)?;

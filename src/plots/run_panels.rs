@@ -394,6 +394,51 @@ where
     Ok(())
 }
 
+/// The current each follower meets (thin) and, where it runs an on-board
+/// estimator, its estimate (thick), per earth axis.
+pub fn current<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let Some(tr) = d.t_range else { return Ok(()) };
+    let estimated = d.estimate.iter().any(|e| !e[0].points().is_empty());
+    let what = if estimated {
+        "ocean current: true where each vehicle is (thin) and its on-board estimate (thick)"
+    } else {
+        "ocean current where each vehicle is (unknown to the controllers)"
+    };
+    let (main, side) = with_side(root, &format!("{what}{}", drawn_note(d)))?;
+    let panels = main.split_evenly((2, 1));
+    let names = [
+        ("east (x) component", "c_x (m/s)"),
+        ("north (y) component", "c_y (m/s)"),
+    ];
+    for (k, area) in panels.iter().enumerate() {
+        let truth: Vec<Vec<(f64, f64)>> = d.current.iter().map(|c| c[k].points()).collect();
+        let est: Vec<Vec<(f64, f64)>> = d.estimate.iter().map(|c| c[k].points()).collect();
+        let area = area.titled(names[k].0, ("sans-serif", 15))?;
+        let y = range(truth.iter().chain(&est).flatten().map(|p| p.1));
+        let mut chart = linear_chart(&area, tr, y, "t (s)", names[k].1)?;
+        for (i, s) in truth.iter().enumerate() {
+            chart.draw_series(LineSeries::new(s.iter().copied(), color(i).stroke_width(1)))?;
+        }
+        for (i, s) in est.iter().enumerate() {
+            chart.draw_series(LineSeries::new(s.iter().copied(), color(i).stroke_width(3)))?;
+        }
+    }
+    if d.n <= LEGEND_MAX {
+        let mut entries: Vec<Entry> = (0..d.n)
+            .map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line))
+            .collect();
+        if estimated {
+            entries.push(Entry::new("thin: true".to_string(), BLACK, Mark::Line));
+            entries.push(Entry::new("thick: estimate".to_string(), BLACK, Mark::Line));
+        }
+        legend(&side, &entries)?;
+    }
+    Ok(())
+}
+
 /// The formation over time as an animated GIF: equal aspect, labelled
 /// axes in metres, the time in each frame's title.
 pub fn gif(path: &std::path::Path, d: &PlotData) -> DrawResult<()> {

@@ -5,6 +5,7 @@
 //! (e.g. whether a plant takes a law's commands) and only adds the
 //! location.
 
+use super::current::current;
 use super::schema::{
     self, FileSpec, FollowersSpec, GraphSpec, LawSpec, LeaderSpec, Tag, VehicleSpec, VesselSpec,
 };
@@ -266,7 +267,11 @@ pub(super) fn build(
         record_interval,
         divergence_bound: m.divergence_bound.unwrap_or(1e5),
         settle_band: m.settle_band.unwrap_or(1.0),
-        current: f.environment.current.unwrap_or([0.0, 0.0]),
+        current: match &f.environment.current {
+            None => shoal_hydro::Current::still(),
+            Some(v) => current(l, v)?,
+        },
+        depth: f.environment.depth.unwrap_or(0.0),
         channel: channel.into(),
         seed: f.seed.unwrap_or(0),
         parallel: true,
@@ -287,7 +292,7 @@ pub(super) fn build(
             Some("record_interval") => "time.record_interval",
             Some("divergence_bound") => "metrics.divergence_bound",
             Some("settle_band") => "metrics.settle_band",
-            Some("current") => "environment.current",
+            Some("depth") => "environment.depth",
             Some("connectivity_every") => "metrics.connectivity_every",
             Some(other) => other,
             None => "time",
@@ -452,8 +457,13 @@ fn vehicle(
             Ok(Vehicle::SingleIntegrator)
         }
         Some(VehicleSpec::Infante(s)) => {
-            let (current_estimate, model_error, k_v, limits) =
-                vessel(l, s, InfanteParams::default_limits())?;
+            let Shared {
+                current_estimate,
+                estimator,
+                model_error,
+                k_v,
+                limits,
+            } = vessel(l, s, InfanteParams::default_limits())?;
             let mut params = InfanteParams::default();
             if let Some(t) = &s.params {
                 let given_iz = t.contains_key("iz");
@@ -473,11 +483,17 @@ fn vehicle(
                 limits,
                 k_v,
                 current_estimate,
+                estimator,
             })
         }
         Some(VehicleSpec::Fossen(s)) => {
-            let (current_estimate, model_error, k_v, limits) =
-                vessel(l, s, ActuatorLimits::unlimited())?;
+            let Shared {
+                current_estimate,
+                estimator,
+                model_error,
+                k_v,
+                limits,
+            } = vessel(l, s, ActuatorLimits::unlimited())?;
             let t = s
                 .params
                 .clone()
@@ -495,23 +511,47 @@ fn vehicle(
                 limits,
                 k_v,
                 current_estimate,
+                estimator,
             })
         }
     }
 }
 
-/// What both vessel models share: the current estimate, the model error,
+/// What both vessel models share: the current estimate or estimator, the model error,
 /// the velocity-loop gain and the thrust limits (`default` unless given).
-fn vessel(
-    l: &Locator<'_>,
-    v: &VesselSpec,
-    default: ActuatorLimits,
-) -> Result<([f64; 2], f64, f64, ActuatorLimits), InputError> {
+fn vessel(l: &Locator<'_>, v: &VesselSpec, default: ActuatorLimits) -> Result<Shared, InputError> {
     let current_estimate = finite2(
         l,
         "vehicle.current_estimate",
         v.current_estimate.unwrap_or([0.0, 0.0]),
     )?;
+    let estimator = match &v.estimator {
+        None => None,
+        Some(e) => {
+            if v.current_estimate.is_some() {
+                return Err(l.err(
+                    "vehicle.current_estimate",
+                    "conflicts with vehicle.estimator (the estimator's estimate replaces a fixed one)",
+                ));
+            }
+            if e.kind != "dvl" {
+                return Err(l.err(
+                    "vehicle.estimator.kind",
+                    format!("`{}` is not one of: dvl", e.kind),
+                ));
+            }
+            let t = pos(
+                l,
+                "vehicle.estimator.time_constant",
+                e.time_constant,
+                DVL_TIME_CONSTANT,
+            )?;
+            Some(
+                shoal_hydro::DvlEstimator::new(t)
+                    .map_err(|err| l.err("vehicle.estimator.time_constant", err.to_string()))?,
+            )
+        }
+    };
     let model_error = pos(l, "vehicle.model_error", v.model_error, 1.0)?;
     let k_v = pos(l, "vehicle.k_v", v.k_v, 1.0)?;
     let limits = match (v.limits, v.unlimited) {
@@ -524,7 +564,27 @@ fn vessel(
         (None, Some(true)) => ActuatorLimits::unlimited(),
         (None, _) => default,
     };
-    Ok((current_estimate, model_error, k_v, limits))
+    Ok(Shared {
+        current_estimate,
+        estimator,
+        model_error,
+        k_v,
+        limits,
+    })
+}
+
+/// The default time constant of the DVL current estimator (s): long
+/// against the tens of seconds a vessel's velocity loop takes, short
+/// against a tide's hours (docs/theory.md §4, "Currents").
+pub const DVL_TIME_CONSTANT: f64 = 30.0;
+
+/// What both vessel models share.
+struct Shared {
+    current_estimate: [f64; 2],
+    estimator: Option<shoal_hydro::DvlEstimator>,
+    model_error: f64,
+    k_v: f64,
+    limits: ActuatorLimits,
 }
 
 fn speed_profile(

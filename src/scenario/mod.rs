@@ -9,6 +9,7 @@
 //! is documented field by field in `docs/scenarios.md`.
 
 mod convert;
+mod current;
 pub(crate) mod schema;
 
 use crate::input::{InputError, Locator};
@@ -41,8 +42,10 @@ pub enum Vehicle {
         limits: ActuatorLimits,
         /// Velocity-loop gain (1/s).
         k_v: f64,
-        /// The controller's estimate of the current (m/s).
+        /// The controller's fixed estimate of the current (m/s).
         current_estimate: [f64; 2],
+        /// The on-board current estimator (replaces the fixed estimate).
+        estimator: Option<shoal_hydro::DvlEstimator>,
     },
     /// A generic Fossen 3-DOF vehicle with computed torque.
     Fossen {
@@ -54,8 +57,10 @@ pub enum Vehicle {
         limits: ActuatorLimits,
         /// Velocity-loop gain (1/s).
         k_v: f64,
-        /// The controller's estimate of the current (m/s).
+        /// The controller's fixed estimate of the current (m/s).
         current_estimate: [f64; 2],
+        /// The on-board current estimator (replaces the fixed estimate).
+        estimator: Option<shoal_hydro::DvlEstimator>,
     },
 }
 

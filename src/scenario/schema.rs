@@ -82,7 +82,10 @@ pub(super) struct ChannelSpec {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct EnvironmentSpec {
-    pub current: Option<[f64; 2]>,
+    /// `[x, y]`, one field's table, or an array of field tables (read by
+    /// `convert::current`, which names the field of any mistake).
+    pub current: Option<toml::Value>,
+    pub depth: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -162,6 +165,15 @@ pub(super) struct VesselSpec {
     pub unlimited: Option<bool>,
     pub model_error: Option<f64>,
     pub current_estimate: Option<[f64; 2]>,
+    pub estimator: Option<EstimatorSpec>,
+}
+
+/// `[vehicle.estimator]`: the on-board current estimator.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct EstimatorSpec {
+    pub kind: String,
+    pub time_constant: Option<f64>,
 }
 
 /// `[vehicle]` by `model` (default `double_integrator`).

@@ -145,7 +145,21 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
     /// caller (`trig` = [`Trig::of`]`(state[2])`).
     #[inline(always)]
     pub fn forces_at(&self, state: &[f64; 6], trig: Trig, a: [f64; 3]) -> ForceCommand {
-        let tau_unsaturated = self.torque_lanes(state, trig, a);
+        self.forces_with(state, trig, a, self.current_estimate)
+    }
+
+    /// [`ComputedTorque::forces_at`] with the current estimate supplied
+    /// (an on-board estimator's, instead of the fixed one this controller
+    /// was built with).
+    #[inline(always)]
+    pub fn forces_with(
+        &self,
+        state: &[f64; 6],
+        trig: Trig,
+        a: [f64; 3],
+        estimate: [f64; 2],
+    ) -> ForceCommand {
+        let tau_unsaturated = self.torque_with(state, trig, a, estimate);
         let (tau, saturated) = self.limits.saturate(tau_unsaturated);
         ForceCommand {
             tau,
@@ -159,15 +173,31 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
     /// [`ComputedTorque::forces_at`]'s `tau_unsaturated` for that vehicle.
     #[inline(always)]
     pub fn torque_lanes<L: Lanes>(&self, state: &[L; 6], trig: Trig<L>, a: [L; 3]) -> [L; 3] {
+        self.torque_with(state, trig, a, self.current_estimate)
+    }
+
+    /// The fixed current estimate this controller was built with (m/s).
+    pub fn current_estimate(&self) -> [f64; 2] {
+        self.current_estimate
+    }
+
+    #[inline(always)]
+    fn torque_with<L: Lanes>(
+        &self,
+        state: &[L; 6],
+        trig: Trig<L>,
+        a: [L; 3],
+        estimate: [f64; 2],
+    ) -> [L; 3] {
         let (u, v, r) = (state[3], state[4], state[5]);
         let [bx, by] = trig.to_body([a[0], a[1]]);
         // ν̇_d = R(ψ)ᵀa − S(r)ν, with S(r)ν = [−r v, r u, 0] written out.
         let nu_dot_d = [bx + r * v, by - r * u, a[2]];
-        let (acc, nu_r) = if self.current_estimate == [0.0, 0.0] {
+        let (acc, nu_r) = if estimate == [0.0, 0.0] {
             (nu_dot_d, [u, v, r])
         } else {
             // ν_r = ν − ν̂_c, ν̇_r,d = ν̇_d + S(r)ν̂_c.
-            let [cu, cv] = trig.to_body(self.current_estimate.map(L::splat));
+            let [cu, cv] = trig.to_body(estimate.map(L::splat));
             (
                 [nu_dot_d[0] - r * cv, nu_dot_d[1] + r * cu, nu_dot_d[2]],
                 [u - cu, v - cv, r],

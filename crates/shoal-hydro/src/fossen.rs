@@ -31,6 +31,7 @@
 //! forms above are the ones that reproduce the body-frame dynamics, which is
 //! tested.)
 
+use crate::current::Water;
 use crate::kinematics::{rotation, skew, to_body, Trig};
 use crate::lanes::Lanes;
 use crate::{HydroError, Vehicle};
@@ -174,28 +175,30 @@ impl<H: Hydrodynamics> Vessel<H> {
         tau: &[f64; 3],
         current: [f64; 2],
     ) -> [f64; 6] {
-        self.derivative_lanes(x, trig, tau, current)
+        self.derivative_lanes(x, trig, tau, (current != [0.0, 0.0]).then_some(current))
     }
 
-    /// [`Vessel::derivative_at`] for one vehicle per lane.
+    /// [`Vessel::derivative_at`] for one vehicle per lane, the current
+    /// (earth frame, per lane) given where the state is (`None`: still
+    /// water).
     #[inline(always)]
     pub fn derivative_lanes<L: Lanes>(
         &self,
         x: &[L; 6],
         trig: Trig<L>,
         tau: &[L; 3],
-        current: [f64; 2],
+        current: Option<[L; 2]>,
     ) -> [L; 6] {
         let (u, v, r) = (x[3], x[4], x[5]);
-        let nd = if current == [0.0, 0.0] {
-            let f = self.model.forces_lanes([u, v, r]);
-            self.mass_inv_times_lanes(std::array::from_fn(|k| f[k] + tau[k]))
-        } else {
+        let nd = if let Some(current) = current {
             // ν_r = ν − ν_c, ν̇ = ν̇_r − S(r)ν_c with S(r)ν_c = [−r c_v, r c_u, 0].
-            let [cu, cv] = trig.to_body(current.map(L::splat));
+            let [cu, cv] = trig.to_body(current);
             let f = self.model.forces_lanes([u - cu, v - cv, r]);
             let d = self.mass_inv_times_lanes(std::array::from_fn(|k| f[k] + tau[k]));
             [d[0] + r * cv, d[1] - r * cu, d[2]]
+        } else {
+            let f = self.model.forces_lanes([u, v, r]);
+            self.mass_inv_times_lanes(std::array::from_fn(|k| f[k] + tau[k]))
         };
         let [xd, yd] = trig.to_earth([u, v]);
         [xd, yd, r, nd[0], nd[1], nd[2]]
@@ -203,18 +206,21 @@ impl<H: Hydrodynamics> Vessel<H> {
 
     /// One RK4 stage: the derivative at `x + c·k`, whose heading's trig is
     /// `trig` advanced by `c·k_ψ` (by `advance`, which also says whether the
-    /// increment was in its range).
+    /// increment was in its range), in the current where and when (`c`
+    /// seconds into the step) the stage puts the vehicle.
     #[inline(always)]
     fn stage<L: Lanes>(
         &self,
         x: &[L; 6],
         k: &[L; 6],
-        c: L,
-        (trig, tau, current): (Trig<L>, &[L; 3], [f64; 2]),
+        c: f64,
+        (trig, tau, water): (Trig<L>, &[L; 3], Water<'_>),
         advance: impl Fn(&Trig<L>, L) -> (Trig<L>, bool),
     ) -> ([L; 6], bool) {
-        let (t, ok) = advance(&trig, c * k[2]);
-        let s = std::array::from_fn(|i| x[i] + c * k[i]);
+        let cl = L::splat(c);
+        let (t, ok) = advance(&trig, cl * k[2]);
+        let s: [L; 6] = std::array::from_fn(|i| x[i] + cl * k[i]);
+        let current = water.stage(s[0], s[1], c);
         (self.derivative_lanes(&s, t, tau, current), ok)
     }
 
@@ -227,12 +233,12 @@ impl<H: Hydrodynamics> Vessel<H> {
         trig: Trig<L>,
         tau: &[L; 3],
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
         advance: impl Fn(&Trig<L>, L) -> (Trig<L>, bool) + Copy,
     ) -> ([L; 6], bool) {
-        let (half, full) = (L::splat(0.5 * dt), L::splat(dt));
-        let at = (trig, tau, current);
-        let k1 = self.derivative_lanes(x, trig, tau, current);
+        let (half, full) = (0.5 * dt, dt);
+        let at = (trig, tau, water);
+        let k1 = self.derivative_lanes(x, trig, tau, water.stage(x[0], x[1], 0.0));
         let (k2, ok2) = self.stage(x, &k1, half, at, advance);
         let (k3, ok3) = self.stage(x, &k2, half, at, advance);
         let (k4, ok4) = self.stage(x, &k3, full, at, advance);
@@ -254,15 +260,15 @@ impl<H: Hydrodynamics> Vessel<H> {
         trig: Trig,
         tau: &[f64; 3],
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> [f64; 6] {
         // The hot path takes every stage's trig from the Taylor series and
         // checks afterwards that all three increments were in its range; a
         // step that turned too far is redone with libm (out of line, so the
         // rarely taken call does not cost the common path register spills).
-        match self.rk4_lanes(x, trig, tau, dt, current) {
+        match self.rk4_lanes(x, trig, tau, dt, water) {
             Some(next) => next,
-            None => self.rk4_large_turn(x, trig, tau, dt, current),
+            None => self.rk4_large_turn(x, trig, tau, dt, water),
         }
     }
 
@@ -278,9 +284,9 @@ impl<H: Hydrodynamics> Vessel<H> {
         trig: Trig<L>,
         tau: &[L; 3],
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> Option<[L; 6]> {
-        match self.rk4_stages(x, trig, tau, dt, current, |t, d| t.advanced_small(d)) {
+        match self.rk4_stages(x, trig, tau, dt, water, |t, d| t.advanced_small(d)) {
             (next, true) => Some(next),
             _ => None,
         }
@@ -296,9 +302,9 @@ impl<H: Hydrodynamics> Vessel<H> {
         trig: Trig,
         tau: &[f64; 3],
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> [f64; 6] {
-        self.rk4_stages(x, trig, tau, dt, current, |t, d| (t.advanced(d), true))
+        self.rk4_stages(x, trig, tau, dt, water, |t, d| (t.advanced(d), true))
             .0
     }
 }
@@ -581,7 +587,7 @@ mod tests {
             let tau = [tau.0, tau.1, tau.2];
             let cur = [c.0, c.1];
             let want = crate::plain_rk4(&vessel, x, tau, dt, cur);
-            let got = vessel.rk4_at(&x, Trig::of(psi), &tau, dt, cur);
+            let got = vessel.rk4_at(&x, Trig::of(psi), &tau, dt, Water::uniform(cur));
             for i in 0..6 {
                 prop_assert!((got[i] - want[i]).abs() <= 1e-12 * (1.0 + want[i].abs()),
                     "component {}: {:?} vs {:?}", i, got, want);
@@ -615,14 +621,14 @@ mod tests {
             trig,
             &pack([&tau[0], &tau[1], &tau[2], &tau[3]]),
             dt,
-            cur,
+            Water::uniform(cur),
         );
         match got {
             Some(v) => {
                 for (k, lane) in unpack(&v).iter().enumerate() {
                     assert_eq!(
                         *lane,
-                        vessel.rk4_at(&x[k], Trig::of(x[k][2]), &tau[k], dt, cur)
+                        vessel.rk4_at(&x[k], Trig::of(x[k][2]), &tau[k], dt, Water::uniform(cur))
                     );
                 }
             }

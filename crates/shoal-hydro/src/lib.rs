@@ -9,6 +9,11 @@
 //! * [`fossen`]: the generic Fossen 3-DOF model `Mν̇ + C(ν)ν + D(ν)ν = τ`
 //!   (eqs. 1–8) and its earth-frame form (eqs. 4–6);
 //! * [`infante`]: the INFANTE AUV of the paper's Table 1;
+//! * [`current`]: ocean current fields (constant, depth shear, tidal, the
+//!   double gyre; composable) and the [`Water`] each integration step sees;
+//! * [`estimator`]: the on-board current estimator (DVL: velocity over
+//!   ground minus velocity through water, low-passed with a stated time
+//!   constant);
 //! * [`control`]: actuator limits and saturation, the controller side's
 //!   inverse dynamics (computed torque) with its own — possibly mismatched —
 //!   model, and the velocity loop for first-order commands;
@@ -22,6 +27,8 @@
 //! Units are SI throughout: m, s, rad, kg, N, N·m.
 
 pub mod control;
+pub mod current;
+pub mod estimator;
 pub mod fossen;
 pub mod infante;
 pub mod kinematics;
@@ -29,6 +36,8 @@ pub mod lanes;
 pub mod point;
 
 pub use control::{ActuatorLimits, ComputedTorque};
+pub use current::{Current, CurrentField, Water};
+pub use estimator::DvlEstimator;
 pub use fossen::{FossenParams, Hydrodynamics, Vessel};
 pub use infante::InfanteParams;
 pub use lanes::Lanes;

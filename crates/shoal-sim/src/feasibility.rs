@@ -4,7 +4,8 @@
 //! Each follower's reference is `η_d(t) = [η_0(t) + d_i(t); ψ_0(t)]` (the
 //! leader's path plus its offset, offsets rotating with the leader frame
 //! when the formation says so, the leader's heading `ψ_0 = atan2(ẏ₀, ẋ₀)`).
-//! Relative to the water (a constant current `v_c`, earth frame) its body
+//! Relative to the water (the current `v_c` at the reference's position
+//! and time, earth frame) its body
 //! velocity is `ν = [Rᵀ(ψ)(η̇_p − v_c); r₀]` and, differentiating,
 //! `ν̇ = [Rᵀ(ψ)η̈_p + r₀ (dRᵀ/dψ)(η̇_p − v_c); ṙ₀]`, all from the leader's
 //! analytic derivatives and the offsets' (no numerical differences). The
@@ -48,8 +49,13 @@ pub struct AxisPeak {
 pub struct Feasibility {
     /// Per axis `[τ_u, τ_v, τ_r]`.
     pub peaks: [AxisPeak; 3],
-    /// The unknown part of the current, `‖v_c − v̂_c‖` (m/s).
+    /// The unknown part of the current, `max_t ‖v_c − v̂_c‖` along the
+    /// references (m/s; 0 when an on-board estimator tracks it).
     pub unknown_current: f64,
+    /// The largest current speed along the references (m/s).
+    pub current_speed: f64,
+    /// The leader's largest speed over ground (m/s).
+    pub leader_speed: f64,
     /// The largest planar disturbance acceleration the unknown part causes
     /// along the references (m/s², an estimate: `‖M⁻¹(f(ν) − f(ν̂))‖` with
     /// `ν` relative to the water and `ν̂` relative to the controller's
@@ -78,14 +84,27 @@ impl Feasibility {
     }
 }
 
-/// Where the vessels fly: a constant current and the controller's estimate
-/// of it (m/s, earth frame).
+/// What a vessel's controller takes the current to be.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Water {
+pub enum Assumed {
+    /// A fixed value (m/s, earth frame; zero when unknown).
+    Fixed([f64; 2]),
+    /// What an on-board estimator measures where the vessel is: the current
+    /// itself once its filter has settled (the lag it leaves on a varying
+    /// current is not counted here).
+    Tracked,
+}
+
+/// Where the vessels fly: the current at the fleet's depth and what the
+/// controllers assume of it.
+#[derive(Debug, Clone, Copy)]
+pub struct Water<'a> {
     /// The current.
-    pub current: [f64; 2],
-    /// What the controller assumes.
-    pub estimate: [f64; 2],
+    pub current: &'a shoal_hydro::Current,
+    /// The fleet's depth (m).
+    pub depth: f64,
+    /// What the controllers assume.
+    pub assumed: Assumed,
 }
 
 /// The feed-forward peaks of `n` followers flying `formation` behind
@@ -97,16 +116,14 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
     formation: &Formation,
     n: usize,
     duration: f64,
-    water: Water,
+    water: Water<'_>,
 ) -> Feasibility {
+    use shoal_hydro::CurrentField;
     let mass = model.mass();
     let mass_inv = mass.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros);
-    let current = water.current;
-    let unknown = [
-        water.current[0] - water.estimate[0],
-        water.current[1] - water.estimate[1],
-    ];
-    let unknown_current = unknown[0].hypot(unknown[1]);
+    let mut unknown_current: f64 = 0.0;
+    let mut current_speed: f64 = 0.0;
+    let mut leader_speed: f64 = 0.0;
     let mut current_disturbance: f64 = 0.0;
     let budget_steps = (MAX_EVALUATIONS / n.max(1)).max(2);
     let steps = ((duration / SAMPLE_DT).ceil() as usize).clamp(1, budget_steps);
@@ -122,8 +139,18 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
         let (psi, r, r_dot) = (l.heading(), l.yaw_rate(), l.yaw_accel());
         let (s, c) = psi.sin_cos();
         let at = formation.at(&l);
+        leader_speed = leader_speed.max(l.vel[0].hypot(l.vel[1]));
         for i in 0..n {
             let o = at.offset(i);
+            let (px, py) = (l.pos[0] + o.d[0], l.pos[1] + o.d[1]);
+            let current = water.current.velocity(px, py, water.depth, t);
+            let unknown = match water.assumed {
+                Assumed::Fixed(e) => [current[0] - e[0], current[1] - e[1]],
+                Assumed::Tracked => [0.0, 0.0],
+            };
+            let unknown_speed = unknown[0].hypot(unknown[1]);
+            unknown_current = unknown_current.max(unknown_speed);
+            current_speed = current_speed.max(current[0].hypot(current[1]));
             let w = [
                 l.vel[0] + o.d_dot[0] - current[0],
                 l.vel[1] + o.d_dot[1] - current[1],
@@ -137,7 +164,7 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
             );
             let f_true = model.forces(&nu);
             let tau = mass * nu_dot - f_true;
-            if unknown_current > 0.0 {
+            if unknown_speed > 0.0 {
                 // The controller's relative velocity: off by Rᵀ(v_c − v̂_c).
                 let nu_hat = Vector3::new(
                     nu[0] + c * unknown[0] + s * unknown[1],
@@ -172,6 +199,8 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
     Feasibility {
         peaks,
         unknown_current,
+        current_speed,
+        leader_speed,
         current_disturbance,
         limits: limits.tau_max(),
         spacing,
@@ -192,9 +221,11 @@ mod tests {
             vel: [1.5, 0.0],
         };
         let column = Formation::new(shoal_consensus::OffsetFrame::Earth, vec![[0.0, 5.0]; 3]);
+        let none = shoal_hydro::Current::still();
         let still = Water {
-            current: [0.0; 2],
-            estimate: [0.0; 2],
+            current: &none,
+            depth: 0.0,
+            assumed: Assumed::Fixed([0.0; 2]),
         };
         let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, still);
         assert_eq!((f.unknown_current, f.current_disturbance), (0.0, 0.0));
@@ -202,9 +233,11 @@ mod tests {
         assert!((f.peaks[0].tau - drag[0].abs()).abs() < 1e-9, "{f:?}");
         assert!(f.peaks[1].tau < 1e-9 && f.peaks[2].tau < 1e-9, "{f:?}");
         // A head current of 0.5 m/s: the drag at 2 m/s through the water.
+        let against = shoal_hydro::Current::constant([-0.5, 0.0]);
         let head = Water {
-            current: [-0.5, 0.0],
-            estimate: [0.0; 2],
+            current: &against,
+            depth: 0.0,
+            assumed: Assumed::Fixed([0.0; 2]),
         };
         let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, head);
         let drag = -model.forces(&Vector3::new(2.0, 0.0, 0.0));
@@ -219,5 +252,14 @@ mod tests {
             "{f:?} vs {want}"
         );
         assert!((f.unknown_current - 0.5).abs() < 1e-15);
+        assert!((f.current_speed - 0.5).abs() < 1e-15);
+        // Tracked on board: nothing unknown, the same forces.
+        let tracked = Water {
+            assumed: Assumed::Tracked,
+            ..head
+        };
+        let g = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, tracked);
+        assert_eq!((g.unknown_current, g.current_disturbance), (0.0, 0.0));
+        assert_eq!(g.peaks, f.peaks);
     }
 }

@@ -24,7 +24,7 @@ use shoal_consensus::Order;
 use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand};
 use shoal_hydro::kinematics::Trig;
 use shoal_hydro::lanes::{f64x4, pack, unpack, Lanes};
-use shoal_hydro::{Hydrodynamics, SingleIntegrator, Vehicle, Vessel};
+use shoal_hydro::{DvlEstimator, Hydrodynamics, SingleIntegrator, Vehicle, Vessel, Water};
 
 /// Arithmetic RK4 needs on a state.
 pub trait StateVec: Copy + Send + Sync + std::fmt::Debug {
@@ -73,6 +73,9 @@ pub struct VesselState {
     trig: Trig,
     /// Forces applied over the step that led here (N, N, N·m).
     tau: [f64; 3],
+    /// The on-board current estimate (m/s, earth frame; zero without an
+    /// estimator).
+    estimate: [f64; 2],
     /// Steps since the trig was last computed by libm.
     age: u32,
 }
@@ -88,6 +91,7 @@ impl VesselState {
             x,
             trig: Trig::of(x[2]),
             tau: [0.0; 3],
+            estimate: [0.0; 2],
             age: 0,
         }
     }
@@ -101,12 +105,13 @@ impl VesselState {
     #[inline(always)]
     fn stepped_to(&self, x: [f64; 6], trig: Trig, tau: [f64; 3]) -> Self {
         if self.age + 1 >= Self::RESYNC_STEPS {
-            return Self::resynced(x, tau);
+            return Self::resynced(x, tau, self.estimate);
         }
         Self {
             x,
             trig,
             tau,
+            estimate: self.estimate,
             age: self.age + 1,
         }
     }
@@ -115,9 +120,10 @@ impl VesselState {
     /// on every step and select the result (see [`Trig::advanced`]).
     #[cold]
     #[inline(never)]
-    fn resynced(x: [f64; 6], tau: [f64; 3]) -> Self {
+    fn resynced(x: [f64; 6], tau: [f64; 3], estimate: [f64; 2]) -> Self {
         Self {
             tau,
+            estimate,
             ..Self::new(x)
         }
     }
@@ -130,6 +136,11 @@ impl VesselState {
     #[inline]
     pub fn trig(&self) -> Trig {
         self.trig
+    }
+    /// The on-board current estimate (m/s, earth frame).
+    #[inline]
+    pub fn estimate(&self) -> [f64; 2] {
+        self.estimate
     }
 }
 
@@ -146,16 +157,27 @@ impl PlantState for VesselState {
     }
 }
 
-/// One classical RK4 step of `v` from `x` with the input held.
+/// One classical RK4 step of `v` from `x` with the input held, each stage
+/// in the current `current(state, offset)` gives where the stage's state is,
+/// `offset` seconds into the step.
 #[inline]
-pub fn rk4<V: Vehicle>(v: &V, x: &V::State, u: &V::Input, dt: f64, current: [f64; 2]) -> V::State
+pub fn rk4<V: Vehicle>(
+    v: &V,
+    x: &V::State,
+    u: &V::Input,
+    dt: f64,
+    current: impl Fn(&V::State, f64) -> [f64; 2],
+) -> V::State
 where
     V::State: StateVec,
 {
-    let k1 = v.derivative(x, u, current);
-    let k2 = v.derivative(&x.axpy(0.5 * dt, &k1), u, current);
-    let k3 = v.derivative(&x.axpy(0.5 * dt, &k2), u, current);
-    let k4 = v.derivative(&x.axpy(dt, &k3), u, current);
+    let k1 = v.derivative(x, u, current(x, 0.0));
+    let x2 = x.axpy(0.5 * dt, &k1);
+    let k2 = v.derivative(&x2, u, current(&x2, 0.5 * dt));
+    let x3 = x.axpy(0.5 * dt, &k2);
+    let k3 = v.derivative(&x3, u, current(&x3, 0.5 * dt));
+    let x4 = x.axpy(dt, &k3);
+    let k4 = v.derivative(&x4, u, current(&x4, dt));
     let s = k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4);
     x.axpy(dt / 6.0, &s)
 }
@@ -188,6 +210,11 @@ pub trait Plant<const P: usize>: Sync {
     fn force(&self, _s: &Self::State) -> [f64; 3] {
         [0.0; 3]
     }
+    /// The on-board current estimate in `s` (vessels with an estimator;
+    /// `None` for every other plant).
+    fn current_estimate(&self, _s: &Self::State) -> Option<[f64; 2]> {
+        None
+    }
     /// Advances one step `dt` under the held command (a velocity for
     /// first-order laws, an acceleration otherwise).
     fn step(
@@ -196,7 +223,7 @@ pub trait Plant<const P: usize>: Sync {
         cmd: &[f64; P],
         first_order: bool,
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> (Self::State, Actuation);
 
     /// Whether [`Plant::step_quad`] is faster than four [`Plant::step`]s
@@ -213,11 +240,11 @@ pub trait Plant<const P: usize>: Sync {
         cmd: [&[f64; P]; 2],
         first_order: bool,
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> [(Self::State, Actuation); 2] {
         [
-            self.step(s[0], cmd[0], first_order, dt, current),
-            self.step(s[1], cmd[1], first_order, dt, current),
+            self.step(s[0], cmd[0], first_order, dt, water),
+            self.step(s[1], cmd[1], first_order, dt, water),
         ]
     }
 
@@ -232,9 +259,9 @@ pub trait Plant<const P: usize>: Sync {
         cmd: [&[f64; P]; 4],
         first_order: bool,
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> [(Self::State, Actuation); 4] {
-        let one = |k: usize| self.step(s[k], cmd[k], first_order, dt, current);
+        let one = |k: usize| self.step(s[k], cmd[k], first_order, dt, water);
         [one(0), one(1), one(2), one(3)]
     }
 }
@@ -273,11 +300,19 @@ impl Plant<2> for PointMass1 {
         cmd: &[f64; 2],
         _first: bool,
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> ([f64; 4], Actuation) {
-        let p = rk4(&SingleIntegrator, &[s[0], s[1]], cmd, dt, current);
+        let p = rk4(&SingleIntegrator, &[s[0], s[1]], cmd, dt, |q, o| {
+            water.at(q[0], q[1], o)
+        });
+        // The velocity applied over the step: the command plus the current
+        // (its mean over the step where the current varies).
+        let vel = match water.constant() {
+            Some(c) => [cmd[0] + c[0], cmd[1] + c[1]],
+            None => [(p[0] - s[0]) / dt, (p[1] - s[1]) / dt],
+        };
         (
-            [p[0], p[1], cmd[0] + current[0], cmd[1] + current[1]],
+            [p[0], p[1], vel[0], vel[1]],
             Actuation {
                 effort: norm(cmd),
                 ..Actuation::default()
@@ -316,7 +351,7 @@ impl Plant<2> for PointMass2 {
         cmd: &[f64; 2],
         first: bool,
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> ([f64; 4], Actuation) {
         if first {
             return self.velocity_loop_step(s, cmd, dt);
@@ -324,7 +359,7 @@ impl Plant<2> for PointMass2 {
         let a = *cmd;
         // RK4 with the input held over the step is exact for η̈ = a; this is
         // its closed form (equal to rounding, and the hot path of swarms).
-        let _ = current;
+        let _ = water;
         let h2 = 0.5 * dt * dt;
         let next = [
             s[0] + s[2] * dt + a[0] * h2,
@@ -386,6 +421,9 @@ pub struct Marine<H: Hydrodynamics> {
     pub controller: ComputedTorque<H>,
     /// Velocity-loop gain `k_v` (1/s) for first-order laws.
     pub k_v: f64,
+    /// The on-board current estimator, whose estimate replaces the
+    /// controller's fixed one (`None`: the fixed one, zero when unknown).
+    pub estimator: Option<DvlEstimator>,
 }
 
 impl<H: Hydrodynamics> Plant<3> for Marine<H> {
@@ -404,6 +442,9 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
     fn force(&self, s: &VesselState) -> [f64; 3] {
         s.tau
     }
+    fn current_estimate(&self, s: &VesselState) -> Option<[f64; 2]> {
+        self.estimator.map(|_| s.estimate)
+    }
     #[inline]
     fn step(
         &self,
@@ -411,14 +452,20 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
         cmd: &[f64; 3],
         first: bool,
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> (VesselState, Actuation) {
         if first {
-            return self.velocity_loop_step(s, cmd, dt, current);
+            return self.velocity_loop_step(s, cmd, dt, water);
         }
-        let f = self.controller.forces_at(&s.x, s.trig, *cmd);
-        let next = self.plant.rk4_at(&s.x, s.trig, &f.tau, dt, current);
-        (s.stepped(next, f.tau), actuation(&f))
+        let f = match self.estimator {
+            None => self.controller.forces_at(&s.x, s.trig, *cmd),
+            Some(_) => self.controller.forces_with(&s.x, s.trig, *cmd, s.estimate),
+        };
+        let next = self.plant.rk4_at(&s.x, s.trig, &f.tau, dt, water);
+        (
+            self.estimated(s.stepped(next, f.tau), water, dt),
+            actuation(&f),
+        )
     }
     #[inline]
     fn step_quad(
@@ -427,16 +474,17 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
         cmd: [&[f64; 3]; 4],
         first: bool,
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> [(VesselState, Actuation); 4] {
-        // First-order commands take the coupled step one vessel at a time.
-        match (!first)
-            .then(|| self.step_lanes(s, cmd, dt, current))
+        // First-order commands take the coupled step one vessel at a time,
+        // and so do vessels that estimate the current on board.
+        match (!first && self.estimator.is_none())
+            .then(|| self.step_lanes(s, cmd, dt, water))
             .flatten()
         {
             Some(out) => out,
             None => {
-                let one = |k: usize| self.step(s[k], cmd[k], first, dt, current);
+                let one = |k: usize| self.step(s[k], cmd[k], first, dt, water);
                 [one(0), one(1), one(2), one(3)]
             }
         }
@@ -455,7 +503,7 @@ impl<H: Hydrodynamics> Marine<H> {
         s: [&VesselState; 4],
         cmd: [&[f64; 3]; 4],
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> Option<[(VesselState, Actuation); 4]> {
         let x = pack(s.map(|s| &s.x));
         let trig = Trig {
@@ -465,7 +513,7 @@ impl<H: Hydrodynamics> Marine<H> {
         let a = pack(cmd);
         let torque = self.controller.torque_lanes(&x, trig, a);
         let (tau, saturated) = self.controller.limits().saturate_lanes(torque)?;
-        let next = self.plant.rk4_lanes(&x, trig, &tau, dt, current)?;
+        let next = self.plant.rk4_lanes(&x, trig, &tau, dt, water)?;
         let (next_trig, ok) = trig.advanced_small(next[2] - x[2]);
         if !ok {
             return None;
@@ -496,22 +544,26 @@ impl<H: Hydrodynamics> Marine<H> {
         s: &VesselState,
         u: &[f64; 3],
         dt: f64,
-        current: [f64; 2],
+        water: Water<'_>,
     ) -> (VesselState, Actuation) {
-        let stage = |x: &[f64; 6], trig: Trig| {
+        let stage = |x: &[f64; 6], trig: Trig, offset: f64| {
             let [xd, yd] = trig.to_earth([x[3], x[4]]);
             let a = velocity_loop(self.k_v, *u, [xd, yd, x[5]]);
-            let f = self.controller.forces_at(x, trig, a);
+            let f = match self.estimator {
+                None => self.controller.forces_at(x, trig, a),
+                Some(_) => self.controller.forces_with(x, trig, a, s.estimate),
+            };
+            let current = water.at(x[0], x[1], offset);
             (self.plant.derivative_at(x, trig, &f.tau, current), f)
         };
         let x0 = &s.x;
-        let (k1, f1) = stage(x0, s.trig);
+        let (k1, f1) = stage(x0, s.trig, 0.0);
         let x2 = x0.axpy(0.5 * dt, &k1);
-        let (k2, f2) = stage(&x2, Trig::of(x2[2]));
+        let (k2, f2) = stage(&x2, Trig::of(x2[2]), 0.5 * dt);
         let x3 = x0.axpy(0.5 * dt, &k2);
-        let (k3, f3) = stage(&x3, Trig::of(x3[2]));
+        let (k3, f3) = stage(&x3, Trig::of(x3[2]), 0.5 * dt);
         let x4 = x0.axpy(dt, &k3);
-        let (k4, f4) = stage(&x4, Trig::of(x4[2]));
+        let (k4, f4) = stage(&x4, Trig::of(x4[2]), dt);
         let next = x0.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
         let tau: [f64; 3] = std::array::from_fn(|c| {
             (f1.tau[c] + 2.0 * f2.tau[c] + 2.0 * f3.tau[c] + f4.tau[c]) / 6.0
@@ -520,7 +572,24 @@ impl<H: Hydrodynamics> Marine<H> {
             effort: effort(&tau),
             saturated: f1.saturated || f2.saturated || f3.saturated || f4.saturated,
         };
-        (s.stepped(next, tau), act)
+        (self.estimated(s.stepped(next, tau), water, dt), act)
+    }
+
+    /// `next` with the on-board current estimate advanced over the step
+    /// that led to it (unchanged without an estimator): the DVL measures
+    /// velocity over ground minus velocity through the water where the
+    /// vessel now is.
+    #[inline]
+    fn estimated(&self, mut next: VesselState, water: Water<'_>, dt: f64) -> VesselState {
+        if let Some(est) = &self.estimator {
+            let x = &next.x;
+            let over_ground = next.trig.to_earth([x[3], x[4]]);
+            let c = water.at(x[0], x[1], dt);
+            let through_water = [over_ground[0] - c[0], over_ground[1] - c[1]];
+            let m = DvlEstimator::measure(over_ground, through_water);
+            next.estimate = est.update(next.estimate, m, dt);
+        }
+        next
     }
 }
 
@@ -541,6 +610,7 @@ fn effort<L: Lanes>(tau: &[L; 3]) -> L {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use shoal_hydro::CurrentField;
 
     /// An INFANTE plant whose controller has the true model, these limits
     /// and this current estimate; velocity-loop gain 1/s.
@@ -553,6 +623,7 @@ mod tests {
             plant: Vessel::new(p).unwrap(),
             controller: ComputedTorque::new(p, limits, estimate).unwrap(),
             k_v: 1.0,
+            estimator: None,
         }
     }
 
@@ -564,7 +635,7 @@ mod tests {
         let dt = 0.01;
         let steps = 1000;
         for _ in 0..steps {
-            s = p.step(&s, &a, false, dt, [0.0, 0.0]).0;
+            s = p.step(&s, &a, false, dt, Water::STILL).0;
         }
         let t = dt * steps as f64;
         for k in 0..2 {
@@ -595,9 +666,9 @@ mod tests {
         let mut s = p.state_at(x0, v0);
         let mut held = s;
         for _ in 0..20 {
-            s = p.step(&s, &u, true, 0.05, [0.0, 0.0]).0;
+            s = p.step(&s, &u, true, 0.05, Water::STILL).0;
             let a = velocity_loop(p.k_v, u, [held[2], held[3]]);
-            held = p.step(&held, &a, false, 0.05, [0.0, 0.0]).0;
+            held = p.step(&held, &a, false, 0.05, Water::STILL).0;
         }
         for k in 0..4 {
             assert!((s[k] - fine[k]).abs() < 1e-10, "{s:?} vs {fine:?}");
@@ -614,8 +685,10 @@ mod tests {
         let p = PointMass2::default();
         let s = [1.5, -2.0, 0.3, 0.7];
         let a = [0.2, -0.4];
-        let fast = p.step(&s, &a, false, 0.05, [0.0, 0.0]).0;
-        let slow = rk4(&shoal_hydro::DoubleIntegrator, &s, &a, 0.05, [0.0, 0.0]);
+        let fast = p.step(&s, &a, false, 0.05, Water::STILL).0;
+        let slow = rk4(&shoal_hydro::DoubleIntegrator, &s, &a, 0.05, |_, _| {
+            [0.0, 0.0]
+        });
         for k in 0..4 {
             assert!((fast[k] - slow[k]).abs() < 1e-15, "{fast:?} vs {slow:?}");
         }
@@ -645,10 +718,10 @@ mod tests {
         let mut x = *s.coords();
         let (cmd, cur, dt) = ([0.05, -0.02, 0.01], [0.15, -0.05], 0.02);
         for _ in 0..500 {
-            s = m.step(&s, &cmd, false, dt, cur).0;
+            s = m.step(&s, &cmd, false, dt, Water::uniform(cur)).0;
             // The same arithmetic from the plain pieces: libm trig, generic RK4.
             let tau = m.controller.forces(&x, cmd).tau;
-            x = rk4(&m.plant, &x, &tau, dt, cur);
+            x = rk4(&m.plant, &x, &tau, dt, |_, _| cur);
             let exact = Trig::of(s.coords()[2]);
             assert!((s.trig().sin - exact.sin).abs() < 1e-13);
             assert!((s.trig().cos - exact.cos).abs() < 1e-13);
@@ -659,11 +732,14 @@ mod tests {
             let group = [&s, &other, &still, &s];
             let cmds = [&cmd, &[0.0, 0.01, 0.0], &[5.0, -3.0, 1.0], &[0.0; 3]];
             // (second-order commands by the lanes, not the fallback)
-            assert!(m.step_lanes(group, cmds, dt, cur).is_some());
+            assert!(m.step_lanes(group, cmds, dt, Water::uniform(cur)).is_some());
             for first in [false, true] {
-                let quad = m.step_quad(group, cmds, first, dt, cur);
+                let quad = m.step_quad(group, cmds, first, dt, Water::uniform(cur));
                 for k in 0..4 {
-                    assert_eq!(quad[k], m.step(group[k], cmds[k], first, dt, cur));
+                    assert_eq!(
+                        quad[k],
+                        m.step(group[k], cmds[k], first, dt, Water::uniform(cur))
+                    );
                 }
             }
         }
@@ -690,9 +766,9 @@ mod tests {
                 s = if held {
                     let (_, eta_dot) = m.pose(&s);
                     let a = velocity_loop(m.k_v, u, eta_dot);
-                    m.step(&s, &a, false, dt, [0.0; 2]).0
+                    m.step(&s, &a, false, dt, Water::STILL).0
                 } else {
-                    m.step(&s, &u, true, dt, [0.0; 2]).0
+                    m.step(&s, &u, true, dt, Water::STILL).0
                 };
             }
             *s.coords()
@@ -714,7 +790,7 @@ mod tests {
         let mut s = m.state_at([0.0, 0.0, 0.0], [1.0, 0.0, 1.0]);
         let mut worst: f64 = 0.0;
         for k in 1..=100_000u32 {
-            s = m.step(&s, &[0.0, 0.0, 0.0], false, 0.01, [0.0; 2]).0;
+            s = m.step(&s, &[0.0, 0.0, 0.0], false, 0.01, Water::STILL).0;
             let exact = Trig::of(s.coords()[2]);
             let dev = (s.trig().sin - exact.sin)
                 .abs()
@@ -726,5 +802,87 @@ mod tests {
         }
         assert!(s.coords()[5] > 0.5, "still turning: {s:?}");
         assert!(worst < 1e-13, "{worst:e}");
+    }
+
+    #[test]
+    fn the_on_board_estimate_follows_a_current_step_with_its_time_constant() {
+        // INFANTE holding station-keeping commands (zero acceleration) in a
+        // 0.3 m/s current it starts not knowing: after T the estimate has
+        // covered 1 − e^{−1} of the way, as the filter alone would.
+        let mut m = infante(shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2]);
+        let t_c = 20.0;
+        m.estimator = Some(DvlEstimator::new(t_c).unwrap());
+        let field = shoal_hydro::Current::constant([0.3, -0.1]);
+        let dt = 0.05;
+        let mut s = m.state_at(
+            [0.0, 0.0, 0.3],
+            [1.5 * 0.3f64.cos(), 1.5 * 0.3f64.sin(), 0.0],
+        );
+        for k in 0..400 {
+            let w = Water::of(&field, k as f64 * dt, 0.0);
+            s = m.step(&s, &[0.0, 0.0, 0.0], false, dt, w).0;
+        }
+        let want = 1.0 - (-1.0f64).exp();
+        let e = s.estimate();
+        assert!((e[0] / 0.3 - want).abs() < 1e-9, "{e:?}");
+        assert!((e[1] / -0.1 - want).abs() < 1e-9, "{e:?}");
+        // Without the estimator the state carries no estimate.
+        let plain = infante(shoal_hydro::ActuatorLimits::unlimited(), [0.0; 2]);
+        let w = Water::of(&field, 0.0, 0.0);
+        let p = plain.step(
+            &plain.state_at([0.0; 3], [1.5, 0.0, 0.0]),
+            &[0.0; 3],
+            false,
+            dt,
+            w,
+        );
+        assert_eq!(p.0.estimate(), [0.0, 0.0]);
+    }
+
+    #[test]
+    fn rk4_stages_see_the_current_where_and_when_they_are() {
+        // A single integrator drifting in the unsteady double gyre with no
+        // command: dη/dt = V_c(η, t). RK4 at dt = 2 s against the same RK4
+        // at 0.01 s over 200 s: fourth order, so within 1e-6 m; a current
+        // frozen at the step's start would be first order (metres off).
+        let gyre = shoal_hydro::current::DoubleGyre {
+            speed: 0.3,
+            scale: 200.0,
+            epsilon: 0.25,
+            period: 300.0,
+            origin: [0.0, 0.0],
+        };
+        let field =
+            shoal_hydro::Current::new(vec![shoal_hydro::current::Part::DoubleGyre(gyre)]).unwrap();
+        let run = |dt: f64| {
+            let mut s = PointMass1.state_at([130.0, 60.0], [0.0, 0.0]);
+            let steps = (200.0 / dt).round() as usize;
+            for k in 0..steps {
+                s = PointMass1
+                    .step(
+                        &s,
+                        &[0.0, 0.0],
+                        true,
+                        dt,
+                        Water::of(&field, k as f64 * dt, 0.0),
+                    )
+                    .0;
+            }
+            s
+        };
+        let (coarse, fine) = (run(2.0), run(0.01));
+        let moved = (fine[0] - 130.0).hypot(fine[1] - 60.0);
+        assert!(moved > 20.0, "the gyre moves it: {moved}");
+        let err = (coarse[0] - fine[0]).hypot(coarse[1] - fine[1]);
+        assert!(err < 1e-3, "{err}");
+        let frozen = {
+            let mut s = [130.0, 60.0];
+            for k in 0..100 {
+                let c = field.velocity(s[0], s[1], 0.0, k as f64 * 2.0);
+                s = [s[0] + 2.0 * c[0], s[1] + 2.0 * c[1]];
+            }
+            s
+        };
+        assert!((frozen[0] - fine[0]).hypot(frozen[1] - fine[1]) > 100.0 * err);
     }
 }

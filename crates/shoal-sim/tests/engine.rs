@@ -94,6 +94,7 @@ fn infante_with_matched_computed_torque_tracks_like_point_masses() {
         plant: Vessel::new(p).unwrap(),
         controller: ComputedTorque::new(p, ActuatorLimits::unlimited(), [0.0, 0.0]).unwrap(),
         k_v: 1.0,
+        estimator: None,
     };
     let auv = Engine::new(
         law,
@@ -146,6 +147,7 @@ fn thrust_limits_saturate_and_are_reported() {
         plant: Vessel::new(p).unwrap(),
         controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
         k_v: 1.0,
+        estimator: None,
     };
     let leader = ConstantVelocity {
         start: [0.0, 0.0],
@@ -326,6 +328,7 @@ fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64)
         plant: Vessel::new(p).unwrap(),
         controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
         k_v: 0.5,
+        estimator: None,
     };
     let cfg = SimConfig {
         duration: 2.0,
@@ -333,7 +336,7 @@ fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64)
         h: 0.01,
         record_interval: 0.5,
         parallel,
-        current: [0.1, -0.05],
+        current: shoal_hydro::Current::constant([0.1, -0.05]),
         ..SimConfig::default()
     };
     let e = Engine::new(

@@ -25,8 +25,12 @@ pub struct SimConfig {
     pub divergence_bound: f64,
     /// Band for the settling time (m).
     pub settle_band: f64,
-    /// Constant earth-frame ocean current (m/s).
-    pub current: [f64; 2],
+    /// The earth-frame ocean current (m/s; still water by default): a
+    /// constant or a field ([`shoal_hydro::current`]), validated when built.
+    pub current: shoal_hydro::Current,
+    /// Depth (m, positive down) at which the planar fleet flies: where a
+    /// depth-varying current is evaluated.
+    pub depth: f64,
     /// The channel's stages (none: a perfect channel).
     pub channel: Channel,
     /// Seed of every random draw.
@@ -48,7 +52,8 @@ impl Default for SimConfig {
             record_interval: 0.1,
             divergence_bound: 1e6,
             settle_band: 1.0,
-            current: [0.0, 0.0],
+            current: shoal_hydro::Current::still(),
+            depth: 0.0,
             channel: Channel::perfect(),
             seed: 0,
             parallel: true,
@@ -93,8 +98,8 @@ impl SimConfig {
                 return bad(name, format!("must be finite and > 0, got {v}"));
             }
         }
-        if !(c.current[0].is_finite() && c.current[1].is_finite()) {
-            return bad("current", format!("must be finite, got {:?}", c.current));
+        if !c.depth.is_finite() {
+            return bad("depth", format!("must be finite, got {}", c.depth));
         }
         let ratio_f = c.h / c.dt;
         let ratio = ratio_f.round();

@@ -31,7 +31,7 @@ pub(super) struct StepConsts<'a, const P: usize> {
     /// The formation at `t1`.
     pub(super) form: FormationAt<'a>,
     pub(super) first_order: bool,
-    pub(super) current: [f64; 2],
+    pub(super) water: shoal_hydro::Water<'a>,
     pub(super) band: f64,
     pub(super) bound: f64,
     pub(super) any_bad: &'a AtomicBool,
@@ -55,7 +55,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
     fn integrate(&self, i: usize, slot: &mut Slot<Pl::State, P>, k: &StepConsts<'_, P>) {
         let (s, act) = self
             .plant
-            .step(&slot.state, &slot.held, k.first_order, k.dt, k.current);
+            .step(&slot.state, &slot.held, k.first_order, k.dt, k.water);
         self.account(i, slot, s, act, k);
     }
 
@@ -71,7 +71,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             [&a.held, &b.held],
             k.first_order,
             k.dt,
-            k.current,
+            k.water,
         );
         self.account(i, a, sa, aa, k);
         self.account(i + 1, b, sb, ab, k);
@@ -128,7 +128,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                         [&a.held, &b.held, &c.held, &d.held],
                         k.first_order,
                         k.dt,
-                        k.current,
+                        k.water,
                     );
                     self.account(i, a, sa, aa, k);
                     self.account(i + 1, b, sb, ab, k);

@@ -26,6 +26,10 @@ pub struct AgentRecord<const P: usize> {
     pub cmd: [f64; P],
     /// Applied body forces over the last step (vessels).
     pub force: [f64; 3],
+    /// The true current where the follower is (m/s, earth frame).
+    pub current: [f64; 2],
+    /// Its on-board estimate of the current, if it runs an estimator.
+    pub estimate: Option<[f64; 2]>,
 }
 
 impl<const P: usize> Default for AgentRecord<P> {
@@ -37,6 +41,8 @@ impl<const P: usize> Default for AgentRecord<P> {
             verr: [0.0; P],
             cmd: [0.0; P],
             force: [0.0; 3],
+            current: [0.0; 2],
+            estimate: None,
         }
     }
 }
@@ -50,6 +56,8 @@ pub struct Frame<'a, const P: usize> {
     pub leader_pos: [f64; P],
     /// Leader velocity.
     pub leader_vel: [f64; P],
+    /// The current where the leader is (m/s, earth frame).
+    pub leader_current: [f64; 2],
     /// Every follower.
     pub agents: &'a [AgentRecord<P>],
     /// `‖x‖₂ = ‖[η̃; ṽ]‖₂` over all followers and coordinates (law B's bound).
@@ -82,6 +90,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         let leader = self.trajectory.state(w.clock.t);
         let (lp, lv, _) = leader.coords::<P>();
         let form = self.formation.at(&leader);
+        let water = shoal_hydro::Water::of(&self.config.current, w.clock.t, self.config.depth);
         let mut sq = 0.0;
         rec.points.clear();
         for (i, (slot, r)) in w.fleet.iter().zip(rec.records.iter_mut()).enumerate() {
@@ -97,6 +106,8 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 verr,
                 cmd: slot.held,
                 force: self.plant.force(&slot.state),
+                current: water.at(pos[0], pos[1], 0.0),
+                estimate: self.plant.current_estimate(&slot.state),
             };
             rec.points.push([pos[0], pos[1]]);
         }
@@ -109,6 +120,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             t: w.clock.t,
             leader_pos: lp,
             leader_vel: lv,
+            leader_current: water.at(lp[0], lp[1], 0.0),
             agents: &rec.records,
             norm_x: sq.sqrt(),
             lambda_min: w.links.last_lambda,

@@ -51,7 +51,12 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             lp,
             form: self.formation.at(&leader),
             first_order: self.law.order() == Order::First,
-            current: self.config.current,
+            // The water over the step that ends at t1.
+            water: shoal_hydro::Water::of(
+                &self.config.current,
+                steps as f64 * dt,
+                self.config.depth,
+            ),
             band: self.config.settle_band,
             bound: self.config.divergence_bound,
             any_bad: &any_bad,
