@@ -573,10 +573,12 @@ fn vessel(l: &Locator<'_>, v: &VesselSpec, default: ActuatorLimits) -> Result<Sh
     })
 }
 
-/// The default time constant of the DVL current estimator (s): long
-/// against the tens of seconds a vessel's velocity loop takes, short
-/// against a tide's hours (docs/theory.md §4, "Currents").
-pub const DVL_TIME_CONSTANT: f64 = 30.0;
+/// The default time constant of the DVL current estimator (s): short
+/// enough that the start, with the estimate at zero, does not break a
+/// formation (the INFANTE survey in a 0.3 m/s tide strays 50 m with 30 s,
+/// 29 m with 10 s), long against the control period and short against a
+/// tide's hours (docs/theory.md §4, "Currents").
+pub const DVL_TIME_CONSTANT: f64 = 10.0;
 
 /// What both vessel models share.
 struct Shared {

@@ -48,7 +48,7 @@ use crate::spectrum::Interval;
 /// Rayleigh quotient of `x` (clamped into it), or `None` when some
 /// `x_i` is not positive and finite (the bound needs `x > 0`). `mx` is
 /// scratch of length `n`.
-pub(crate) fn bounds(g: &Graph, x: &[f64], mx: &mut [f64]) -> Option<(f64, Interval)> {
+pub fn bounds(g: &Graph, x: &[f64], mx: &mut [f64]) -> Option<(f64, Interval)> {
     let n = g.n();
     assert_eq!(x.len(), n);
     if !x.iter().all(|v| v.is_finite() && *v > 0.0) {

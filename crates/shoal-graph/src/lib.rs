@@ -9,7 +9,8 @@
 //! generators ([`generators`]), a spatial hash for radius neighbourhoods
 //! ([`spatial`]) and the spectral algebra the theorem checks are built from
 //! ([`algebra`]: P and Q per eigenvalue, the γ bound, ZOH radii, k₁ and k₂),
-//! each analysis computed once per graph and process ([`cache`]).
+//! each analysis computed once per graph and process ([`cache`]), and the
+//! Collatz–Wielandt bounds on `λ_min(M)` ([`collatz`]).
 //!
 //! Invariant: this crate knows nothing about vehicles, control laws (their
 //! theorems live beside them, in shoal-consensus), simulation or files. Positions appear only as planar
@@ -40,7 +41,7 @@
 
 pub mod algebra;
 pub mod cache;
-mod collatz;
+pub mod collatz;
 pub mod generators;
 mod graph;
 pub mod links;
