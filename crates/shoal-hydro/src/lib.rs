@@ -9,6 +9,8 @@
 //! * [`fossen`]: the generic Fossen 3-DOF model `Mν̇ + C(ν)ν + D(ν)ν = τ`
 //!   (eqs. 1–8) and its earth-frame form (eqs. 4–6);
 //! * [`infante`]: the INFANTE AUV of the paper's Table 1;
+//! * [`remus`]: the REMUS 100 torpedo AUV in 6-DOF (Fossen 2021 §8.4):
+//!   the model and its derivative (guidance and autopilots to come);
 //! * [`current`]: ocean current fields (constant, depth shear, tidal, the
 //!   double gyre; composable) and the [`Water`] each integration step sees;
 //! * [`estimator`]: the on-board current estimator (DVL: velocity over
@@ -34,6 +36,7 @@ pub mod infante;
 pub mod kinematics;
 pub mod lanes;
 pub mod point;
+pub mod remus;
 
 pub use control::{ActuatorLimits, ComputedTorque};
 pub use current::{Current, CurrentField, Water};
@@ -42,6 +45,7 @@ pub use fossen::{FossenParams, Hydrodynamics, Vessel};
 pub use infante::InfanteParams;
 pub use lanes::Lanes;
 pub use point::{DoubleIntegrator, SingleIntegrator};
+pub use remus::{Remus100, Remus100Params};
 
 /// A vehicle model: state layout and dynamics (one required method).
 pub trait Vehicle: Send + Sync {
