@@ -10,7 +10,9 @@
 //!   (eqs. 1–8) and its earth-frame form (eqs. 4–6);
 //! * [`infante`]: the INFANTE AUV of the paper's Table 1;
 //! * [`remus`]: the REMUS 100 torpedo AUV in 6-DOF (Fossen 2021 §8.4):
-//!   the model and its derivative (guidance and autopilots to come);
+//!   the model and its derivative;
+//! * [`autopilot`]: heading (integral SMC), depth (cascaded PI–PID) and
+//!   speed (feed-forward + PI) loops for torpedo AUVs, with anti-windup;
 //! * [`current`]: ocean current fields (constant, depth shear, tidal, the
 //!   double gyre; composable) and the [`Water`] each integration step sees;
 //! * [`estimator`]: the on-board current estimator (DVL: velocity over
@@ -28,6 +30,7 @@
 //!
 //! Units are SI throughout: m, s, rad, kg, N, N·m.
 
+pub mod autopilot;
 pub mod control;
 pub mod current;
 pub mod estimator;
@@ -58,17 +61,18 @@ pub trait Vehicle: Send + Sync {
 }
 
 /// Textbook RK4 over [`Vehicle::derivative`] with the input held: the
-/// reference the optimised vessel integrators are tested against.
+/// reference the optimised vessel integrators are tested against (and the
+/// REMUS tests' integrator).
 #[cfg(test)]
-pub(crate) fn plain_rk4<V: Vehicle<State = [f64; 6], Input = [f64; 3]>>(
+pub(crate) fn plain_rk4<const N: usize, V: Vehicle<State = [f64; N], Input = [f64; 3]>>(
     v: &V,
-    x: [f64; 6],
+    x: [f64; N],
     tau: [f64; 3],
     dt: f64,
     current: [f64; 2],
-) -> [f64; 6] {
-    let f = |s: &[f64; 6]| v.derivative(s, &tau, current);
-    let add = |a: &[f64; 6], b: &[f64; 6], k: f64| -> [f64; 6] {
+) -> [f64; N] {
+    let f = |s: &[f64; N]| v.derivative(s, &tau, current);
+    let add = |a: &[f64; N], b: &[f64; N], k: f64| -> [f64; N] {
         std::array::from_fn(|i| a[i] + k * b[i])
     };
     let k1 = f(&x);

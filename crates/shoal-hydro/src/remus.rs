@@ -803,15 +803,7 @@ mod tests {
     }
 
     fn rk4(m: &Remus100, x: [f64; 15], u: [f64; 3], dt: f64) -> [f64; 15] {
-        let f = |s: &[f64; 15]| m.derivative(s, &u, [0.0, 0.0]);
-        let add = |a: &[f64; 15], b: &[f64; 15], k: f64| -> [f64; 15] {
-            std::array::from_fn(|i| a[i] + k * b[i])
-        };
-        let k1 = f(&x);
-        let k2 = f(&add(&x, &k1, dt / 2.0));
-        let k3 = f(&add(&x, &k2, dt / 2.0));
-        let k4 = f(&add(&x, &k3, dt));
-        std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+        crate::plain_rk4(m, x, u, dt, [0.0, 0.0])
     }
 
     #[test]
