@@ -13,6 +13,9 @@
 //!   the model and its derivative;
 //! * [`autopilot`]: heading (integral SMC), depth (cascaded PI–PID) and
 //!   speed (feed-forward + PI) loops for torpedo AUVs, with anti-windup;
+//! * [`guidance`]: from a consensus command to those loops' setpoints (a
+//!   bounded reference model for accelerations, speed–course–depth, the
+//!   minimum-speed weave);
 //! * [`current`]: ocean current fields (constant, depth shear, tidal, the
 //!   double gyre; composable) and the [`Water`] each integration step sees;
 //! * [`estimator`]: the on-board current estimator (DVL: velocity over
@@ -35,6 +38,7 @@ pub mod control;
 pub mod current;
 pub mod estimator;
 pub mod fossen;
+pub mod guidance;
 pub mod infante;
 pub mod kinematics;
 pub mod lanes;
