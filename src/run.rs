@@ -95,16 +95,7 @@ struct WaterColumns {
 
 impl WaterColumns {
     fn of(sc: &Scenario) -> Self {
-        let estimate = matches!(
-            sc.vehicle,
-            Vehicle::Infante {
-                estimator: Some(_),
-                ..
-            } | Vehicle::Fossen {
-                estimator: Some(_),
-                ..
-            }
-        );
+        let estimate = sc.vehicle.vessel().is_some_and(|v| v.estimator.is_some());
         Self {
             current: estimate || !sc.config.current.is_still(),
             estimate,
@@ -213,15 +204,13 @@ fn header(p: usize, water: WaterColumns) -> Vec<&'static str> {
 fn marine<H: Hydrodynamics>(
     plant: H,
     controller: H,
-    limits: shoal_hydro::ActuatorLimits,
-    k_v: f64,
-    (current_estimate, estimator): ([f64; 2], Option<shoal_hydro::DvlEstimator>),
+    v: &crate::scenario::VesselSetup,
 ) -> anyhow::Result<Marine<H>> {
     Ok(Marine {
         plant: Vessel::new(plant)?,
-        controller: ComputedTorque::new(controller, limits, current_estimate)?,
-        k_v,
-        estimator,
+        controller: ComputedTorque::new(controller, v.limits, v.current_estimate)?,
+        k_v: v.k_v,
+        estimator: v.estimator,
     })
 }
 
@@ -359,29 +348,15 @@ fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Su
             with_law::<2, _>(sc, PointMass2 { k_v: *k_v }, rec, quiet)
         }
         // The two vessel models differ only in their parameter type.
-        Vehicle::Infante {
-            params: p,
-            model_error: e,
-            limits: l,
-            k_v,
-            current_estimate: c,
-            estimator: d,
-        } => with_law::<3, _>(
+        Vehicle::Infante { params: p, vessel } => with_law::<3, _>(
             sc,
-            marine(*p, p.scaled(*e), *l, *k_v, (*c, *d))?,
+            marine(*p, p.scaled(vessel.model_error), vessel)?,
             rec,
             quiet,
         ),
-        Vehicle::Fossen {
-            params: p,
-            model_error: e,
-            limits: l,
-            k_v,
-            current_estimate: c,
-            estimator: d,
-        } => with_law::<3, _>(
+        Vehicle::Fossen { params: p, vessel } => with_law::<3, _>(
             sc,
-            marine(*p, p.scaled(*e), *l, *k_v, (*c, *d))?,
+            marine(*p, p.scaled(vessel.model_error), vessel)?,
             rec,
             quiet,
         ),

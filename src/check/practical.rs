@@ -5,7 +5,7 @@
 //! The sign term's own sampled-data figures (sign band, ZOH inside the
 //! boundary layer) live beside each law, in shoal-consensus.
 
-use crate::scenario::{Scenario, Vehicle};
+use crate::scenario::{Scenario, Vehicle, VesselSetup};
 use shoal_consensus::{num, Condition, Report};
 use shoal_sim::feasibility::{feedforward_peaks, Assumed, Feasibility, Water, AXES};
 
@@ -84,41 +84,17 @@ pub(super) fn feasibility(
     traj: &dyn shoal_consensus::Trajectory,
 ) -> Option<Feasibility> {
     match &sc.vehicle {
-        Vehicle::Infante {
-            params,
-            limits,
-            current_estimate,
-            estimator,
-            ..
-        } => Some(fly(
-            sc,
-            traj,
-            params,
-            limits,
-            assumed(*current_estimate, estimator),
-        )),
-        Vehicle::Fossen {
-            params,
-            limits,
-            current_estimate,
-            estimator,
-            ..
-        } => Some(fly(
-            sc,
-            traj,
-            params,
-            limits,
-            assumed(*current_estimate, estimator),
-        )),
+        Vehicle::Infante { params, vessel } => Some(fly(sc, traj, params, vessel)),
+        Vehicle::Fossen { params, vessel } => Some(fly(sc, traj, params, vessel)),
         Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
     }
 }
 
 /// What the vessels' controllers take the current to be.
-fn assumed(fixed: [f64; 2], estimator: &Option<shoal_hydro::DvlEstimator>) -> Assumed {
-    match estimator {
+fn assumed(v: &VesselSetup) -> Assumed {
+    match v.estimator {
         Some(_) => Assumed::Tracked,
-        None => Assumed::Fixed(fixed),
+        None => Assumed::Fixed(v.current_estimate),
     }
 }
 
@@ -126,16 +102,15 @@ fn fly<H: shoal_hydro::Hydrodynamics>(
     sc: &Scenario,
     traj: &dyn shoal_consensus::Trajectory,
     model: &H,
-    limits: &shoal_hydro::ActuatorLimits,
-    assumed: Assumed,
+    vessel: &VesselSetup,
 ) -> Feasibility {
     let water = Water {
         current: &sc.config.current,
         depth: sc.config.depth,
-        assumed,
+        assumed: assumed(vessel),
     };
     let (n, t) = (sc.n(), sc.config.duration);
-    feedforward_peaks(model, limits, traj, &sc.formation, n, t, water)
+    feedforward_peaks(model, &vessel.limits, traj, &sc.formation, n, t, water)
 }
 
 /// An unknown current against the sign term's authority β (SPEC §10): for
@@ -177,26 +152,15 @@ pub(super) fn current_report(sc: &Scenario, f: &Feasibility) -> (Option<String>,
     if sc.config.current.is_still() {
         return (None, None);
     }
-    let known = match &sc.vehicle {
-        Vehicle::Infante {
+    let known = match sc.vehicle.vessel() {
+        Some(VesselSetup {
             estimator: Some(e), ..
-        }
-        | Vehicle::Fossen {
-            estimator: Some(e), ..
-        } => {
-            format!(
-                "estimated on board (DVL, time constant {} s)",
-                num(e.time_constant())
-            )
-        }
-        Vehicle::Infante {
-            current_estimate: c,
-            ..
-        }
-        | Vehicle::Fossen {
-            current_estimate: c,
-            ..
-        } if *c != [0.0, 0.0] => {
+        }) => format!(
+            "estimated on board (DVL, time constant {} s)",
+            num(e.time_constant())
+        ),
+        Some(v) if v.current_estimate != [0.0, 0.0] => {
+            let c = v.current_estimate;
             format!("a fixed estimate [{}, {}] m/s", num(c[0]), num(c[1]))
         }
         _ => "unknown to the controllers".to_string(),

@@ -9,7 +9,7 @@ use super::current::current;
 use super::schema::{
     self, FileSpec, FollowersSpec, GraphSpec, LawSpec, LeaderSpec, Tag, VehicleSpec, VesselSpec,
 };
-use super::{Leader, Scenario, Vehicle};
+use super::{Leader, Scenario, Vehicle, VesselSetup};
 use crate::input::{locate, InputError, Locator};
 use crate::laws::{LawChoice, LawKind};
 use serde::de::IntoDeserializer;
@@ -457,13 +457,7 @@ fn vehicle(
             Ok(Vehicle::SingleIntegrator)
         }
         Some(VehicleSpec::Infante(s)) => {
-            let Shared {
-                current_estimate,
-                estimator,
-                model_error,
-                k_v,
-                limits,
-            } = vessel(l, s, InfanteParams::default_limits())?;
+            let vessel = vessel(l, s, InfanteParams::default_limits())?;
             let mut params = InfanteParams::default();
             if let Some(t) = &s.params {
                 let given_iz = t.contains_key("iz");
@@ -477,23 +471,10 @@ fn vehicle(
             params
                 .validate()
                 .map_err(|e| l.err("vehicle.params", e.to_string()))?;
-            Ok(Vehicle::Infante {
-                params,
-                model_error,
-                limits,
-                k_v,
-                current_estimate,
-                estimator,
-            })
+            Ok(Vehicle::Infante { params, vessel })
         }
         Some(VehicleSpec::Fossen(s)) => {
-            let Shared {
-                current_estimate,
-                estimator,
-                model_error,
-                k_v,
-                limits,
-            } = vessel(l, s, ActuatorLimits::unlimited())?;
+            let vessel = vessel(l, s, ActuatorLimits::unlimited())?;
             let t = s
                 .params
                 .clone()
@@ -505,21 +486,18 @@ fn vehicle(
                 .validate()
                 .map_err(|e| l.err("vehicle.params", e.to_string()))?;
             shoal_hydro::Vessel::new(params).map_err(|e| l.err("vehicle.params", e.to_string()))?;
-            Ok(Vehicle::Fossen {
-                params,
-                model_error,
-                limits,
-                k_v,
-                current_estimate,
-                estimator,
-            })
+            Ok(Vehicle::Fossen { params, vessel })
         }
     }
 }
 
 /// What both vessel models share: the current estimate or estimator, the model error,
 /// the velocity-loop gain and the thrust limits (`default` unless given).
-fn vessel(l: &Locator<'_>, v: &VesselSpec, default: ActuatorLimits) -> Result<Shared, InputError> {
+fn vessel(
+    l: &Locator<'_>,
+    v: &VesselSpec,
+    default: ActuatorLimits,
+) -> Result<VesselSetup, InputError> {
     let current_estimate = finite2(
         l,
         "vehicle.current_estimate",
@@ -564,7 +542,7 @@ fn vessel(l: &Locator<'_>, v: &VesselSpec, default: ActuatorLimits) -> Result<Sh
         (None, Some(true)) => ActuatorLimits::unlimited(),
         (None, _) => default,
     };
-    Ok(Shared {
+    Ok(VesselSetup {
         current_estimate,
         estimator,
         model_error,
@@ -579,15 +557,6 @@ fn vessel(l: &Locator<'_>, v: &VesselSpec, default: ActuatorLimits) -> Result<Sh
 /// 29 m with 10 s), long against the control period and short against a
 /// tide's hours (docs/theory.md §4, "Currents").
 pub const DVL_TIME_CONSTANT: f64 = 10.0;
-
-/// What both vessel models share.
-struct Shared {
-    current_estimate: [f64; 2],
-    estimator: Option<shoal_hydro::DvlEstimator>,
-    model_error: f64,
-    k_v: f64,
-    limits: ActuatorLimits,
-}
 
 fn speed_profile(
     l: &Locator<'_>,

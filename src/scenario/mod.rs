@@ -36,35 +36,42 @@ pub enum Vehicle {
     Infante {
         /// Plant parameters.
         params: InfanteParams,
-        /// Controller-side coefficient scale.
-        model_error: f64,
-        /// Thrust limits.
-        limits: ActuatorLimits,
-        /// Velocity-loop gain (1/s).
-        k_v: f64,
-        /// The controller's fixed estimate of the current (m/s).
-        current_estimate: [f64; 2],
-        /// The on-board current estimator (replaces the fixed estimate).
-        estimator: Option<shoal_hydro::DvlEstimator>,
+        /// How the controller flies it.
+        vessel: VesselSetup,
     },
     /// A generic Fossen 3-DOF vehicle with computed torque.
     Fossen {
         /// Plant parameters.
         params: FossenParams,
-        /// Controller-side coefficient scale.
-        model_error: f64,
-        /// Thrust limits.
-        limits: ActuatorLimits,
-        /// Velocity-loop gain (1/s).
-        k_v: f64,
-        /// The controller's fixed estimate of the current (m/s).
-        current_estimate: [f64; 2],
-        /// The on-board current estimator (replaces the fixed estimate).
-        estimator: Option<shoal_hydro::DvlEstimator>,
+        /// How the controller flies it.
+        vessel: VesselSetup,
     },
 }
 
+/// What both vessel models share: how the controller flies the plant.
+#[derive(Debug, Clone, Copy)]
+pub struct VesselSetup {
+    /// Controller-side coefficient scale.
+    pub model_error: f64,
+    /// Thrust limits.
+    pub limits: ActuatorLimits,
+    /// Velocity-loop gain (1/s).
+    pub k_v: f64,
+    /// The controller's fixed estimate of the current (m/s).
+    pub current_estimate: [f64; 2],
+    /// The on-board current estimator (replaces the fixed estimate).
+    pub estimator: Option<shoal_hydro::DvlEstimator>,
+}
+
 impl Vehicle {
+    /// The controller set-up of a vessel (`None` for point masses).
+    pub fn vessel(&self) -> Option<&VesselSetup> {
+        match self {
+            Vehicle::Infante { vessel, .. } | Vehicle::Fossen { vessel, .. } => Some(vessel),
+            Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
+        }
+    }
+
     /// Coordinates per agent: 2 for point masses, 3 for vessels.
     pub fn p(&self) -> usize {
         match self {
