@@ -8,7 +8,7 @@
 //!    [`ReferenceModel`] that bounds the acceleration it passes (`a_max`)
 //!    and the velocity it reaches (horizontal `u_max`, vertical `w_max`),
 //!    so the autopilots are never asked for what the vehicle cannot do.
-//! 2. [`Setpoints::from_velocity`] turns `v_d` into the autopilots'
+//! 2. [`Guidance::setpoints`] turns `v_d` into the autopilots'
 //!    setpoints: speed `U_d = |v_d,xy|`, course `χ_d = atan2(v_y, v_x)` and
 //!    a depth setpoint that moves at `w_d` (integrated each step).
 //! 3. **Minimum speed.** Below `u_min` the fins lose authority. A vehicle
