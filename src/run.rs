@@ -553,18 +553,12 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     let mut w = BufWriter::new(
         File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?,
     );
-    {
-        writeln!(
-            w,
-            "{}",
-            header(sc.vehicle.p(), WaterColumns::of(sc)).join(",")
-        )
-        .context("writing timeseries.csv")?;
-    }
+    let water = WaterColumns::of(sc);
+    writeln!(w, "{}", header(sc.vehicle.p(), water).join(",")).context("writing timeseries.csv")?;
     let frames = (sc.config.duration / sc.config.record_interval).ceil() as usize + 2;
     let mut rec = Recorder {
         csv: Some(w),
-        water: WaterColumns::of(sc),
+        water,
         error: None,
         plot: opts
             .plots

@@ -158,16 +158,26 @@ pub enum Part {
     DoubleGyre(DoubleGyre),
 }
 
-impl Part {
-    fn field(&self) -> Option<&dyn CurrentField> {
+impl CurrentField for Part {
+    fn velocity(&self, x: f64, y: f64, z: f64, t: f64) -> [f64; 2] {
         match self {
-            Part::Constant(_) => None,
-            Part::Shear(f) => Some(f),
-            Part::Tidal(f) => Some(f),
-            Part::DoubleGyre(f) => Some(f),
+            Part::Constant(c) => *c,
+            Part::Shear(f) => f.velocity(x, y, z, t),
+            Part::Tidal(f) => f.velocity(x, y, z, t),
+            Part::DoubleGyre(f) => f.velocity(x, y, z, t),
         }
     }
+    fn max_speed(&self) -> f64 {
+        match self {
+            Part::Constant(c) => c[0].hypot(c[1]),
+            Part::Shear(f) => f.max_speed(),
+            Part::Tidal(f) => f.max_speed(),
+            Part::DoubleGyre(f) => f.max_speed(),
+        }
+    }
+}
 
+impl Part {
     /// Checks that every number is finite and every length and period
     /// positive, naming the offending one.
     fn validate(&self) -> Result<(), HydroError> {
@@ -283,10 +293,7 @@ impl CurrentField for Current {
         }
         let mut v = [0.0, 0.0];
         for p in &self.parts {
-            let c = match p {
-                Part::Constant(c) => *c,
-                _ => p.field().map_or([0.0, 0.0], |f| f.velocity(x, y, z, t)),
-            };
+            let c = p.velocity(x, y, z, t);
             v = [v[0] + c[0], v[1] + c[1]];
         }
         v
@@ -295,13 +302,7 @@ impl CurrentField for Current {
         if let Some(u) = self.uniform {
             return u[0].hypot(u[1]);
         }
-        self.parts
-            .iter()
-            .map(|p| match p {
-                Part::Constant(c) => c[0].hypot(c[1]),
-                _ => p.field().map_or(0.0, |f| f.max_speed()),
-            })
-            .sum()
+        self.parts.iter().map(|p| p.max_speed()).sum()
     }
 }
 
