@@ -18,7 +18,8 @@
 //!   [`LAMBDA_MIN_REL_TOL`] or the tests' rounding allowance `2n·ε·‖M‖∞`,
 //!   whichever is wider (a 10⁵ radius graph: 3e-6 relative), `λ_max` to
 //!   [`LAMBDA_MAX_REL_TOL`] relative where [`TESTS_PER_EXTREME`]
-//!   factorisations reach it (wider, and reported, where they do not; plus
+//!   factorisations reach it, or [`RESCUE_TESTS`] more when the seed misled
+//!   (wider, and reported, where they do not; plus
 //!   the rounding allowance `n·ε·‖M‖∞`). No n×n storage anywhere. When some
 //!   component cannot reach the leader, `M` is singular and `λ_min = 0`
 //!   exactly (the component's indicator vector is in the kernel), so no
@@ -422,6 +423,13 @@ const INVERSE_ITERATION_STEPS: usize = 12;
 /// as hundreds of Lanczos steps on a 2-D neighbourhood graph.
 pub const TESTS_PER_EXTREME: usize = 4;
 
+/// Further factorisations allowed when the seed misled (its first test was
+/// not beyond the eigenvalue): the step-out then leaves a bracket of at
+/// most a factor 100 in distance, which a few geometric and at most seven
+/// arithmetic halvings bring to 1e-3 relative. Rare (a close pair at the
+/// top of the spectrum, tested); costs up to eight more factorisations.
+pub const RESCUE_TESTS: usize = 8;
+
 /// Narrows `[near, far]` (or `[far, near]`) around an eigenvalue known to
 /// lie between them: `near` is a bound from the Lanczos seed's side, `far`
 /// a rigorous bound on the other; `beyond(σ)` holds exactly when σ lies
@@ -430,8 +438,12 @@ pub const TESTS_PER_EXTREME: usize = 4;
 /// σ beyond), then bisects the distance from `near` (geometrically while
 /// the step-out left its order of magnitude open, i.e. the bracket of
 /// distances excludes 0 and spans more than a factor 4), within
-/// [`TESTS_PER_EXTREME`] tests and down to relative width `tol`. Returns
-/// the final `(near, far)`.
+/// [`TESTS_PER_EXTREME`] tests and down to relative width `tol`. When the
+/// first test is not beyond, the seed misled (e.g. Lanczos converged to the
+/// second eigenvalue of a close pair and its residual, a bound on the
+/// distance to *some* eigenvalue, said nothing about the extreme one) and
+/// [`RESCUE_TESTS`] more are allowed, enough to reach `tol` from any
+/// bracket the step-out leaves. Returns the final `(near, far)`.
 fn narrow(
     mut beyond: impl FnMut(f64) -> bool,
     near: f64,
@@ -445,8 +457,9 @@ fn narrow(
     let at = |d: f64| if up { start + d } else { start - d };
     let past = |s: f64, far: f64| if up { s >= far } else { s <= far };
     let mut tests = 0;
+    let mut budget = TESTS_PER_EXTREME;
     let mut rho = first.max(tol);
-    while tests < TESTS_PER_EXTREME && start > 0.0 {
+    while tests < budget && start > 0.0 {
         let s = at(rho * start);
         if past(s, far) || !(s > 0.0) {
             break;
@@ -456,10 +469,13 @@ fn narrow(
             far = s;
             break;
         }
+        if tests == 1 {
+            budget += RESCUE_TESTS;
+        }
         near = s;
         rho *= 100.0;
     }
-    while tests < TESTS_PER_EXTREME && (far - near).abs() > tol * far.abs().max(near.abs()) {
+    while tests < budget && (far - near).abs() > tol * far.abs().max(near.abs()) {
         let d_near = (near - start).abs();
         let d_far = (far - start).abs();
         let d = if d_near > 0.0 && d_far > 4.0 * d_near {

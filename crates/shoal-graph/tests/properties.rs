@@ -127,3 +127,35 @@ proptest! {
         prop_assert!(it.max_interval.width() <= 1.01 * spectrum::LAMBDA_MAX_REL_TOL * ev[n - 1], "{:?}", it.max_interval);
     }
 }
+
+/// A close pair at the top of the spectrum (16.893, 16.964): λ_max's
+/// Lanczos seed converges to the second of the pair with a small residual,
+/// so the first test above it is not beyond λ_max; the rescue tests still
+/// bring the interval to the stated accuracy (it was 7× too wide).
+#[test]
+fn a_misleading_lambda_max_seed_is_rescued() {
+    let (n, seed) = (1001, 9_520_979_130_752_544_128u64);
+    let mut leader = vec![0.0; n];
+    for k in 0..4 {
+        leader[(seed as usize).wrapping_add(k * 7919) % n] = 0.5 + k as f64;
+    }
+    let g = generators::random_connected(n, 410, (0.5, 2.0), seed, leader).unwrap();
+    let ev = spectrum::dense_eigenvalues(&g).unwrap();
+    assert!(
+        ev[n - 1] - ev[n - 2] < 0.1,
+        "the pair this test is about: {:?}",
+        &ev[n - 2..]
+    );
+    let it = spectrum::extremes_iterative(&g).unwrap();
+    assert!(
+        it.max_interval.contains(ev[n - 1]),
+        "{:?} vs {}",
+        it.max_interval,
+        ev[n - 1]
+    );
+    assert!(
+        it.max_interval.width() <= 1.01 * spectrum::LAMBDA_MAX_REL_TOL * ev[n - 1],
+        "{:?}",
+        it.max_interval
+    );
+}
