@@ -143,7 +143,7 @@ fn law_s_radius(c: &mut Criterion) {
                 law,
                 PointMass2::default(),
                 topo,
-                Formation::Earth(offsets),
+                Formation::new(shoal_consensus::OffsetFrame::Earth, offsets),
                 10.0,
             )
         },

@@ -58,7 +58,7 @@ impl<const P: usize> Law<P> for SaturatedLaw {
         let (xi, vi) = inbox.own(i);
         let mut u = [0.0; P];
         inbox.for_each_heard(i, |h| {
-            let dp = rel(&xi, &h.pos);
+            let dp = rel(&xi, &h.pos, inbox.third());
             let dv = diff(&vi, &h.vel);
             for k in 0..P {
                 u[k] -= h.weight

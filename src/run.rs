@@ -49,7 +49,7 @@ pub const PLOT_AGENTS: usize = 200;
 /// Streams frames to `timeseries.csv` and keeps a decimated copy for plots.
 struct Recorder {
     csv: Option<BufWriter<File>>,
-    water: WaterColumns,
+    water: Columns,
     error: Option<std::io::Error>,
     plot: Option<PlotData>,
 }
@@ -84,29 +84,41 @@ fn push_f(out: &mut Vec<u8>, v: f64) {
 /// its estimate.
 const FIELDS: usize = 22;
 
-/// Which optional columns the time series has: the true current where each
-/// vehicle is (when the scenario sets one, or a vehicle estimates it) and
-/// the on-board estimate (when the vehicles run an estimator).
+/// Which columns the time series has: the third coordinate's (`psi` for
+/// vessels, `z` in 3-D), the actuators' (vessels' forces, REMUS's fins and
+/// rpm; none for point masses), the true current where each vehicle is
+/// (when the scenario sets one, or a vehicle estimates it) and the on-board
+/// estimate (when the vehicles run an estimator).
 #[derive(Debug, Clone, Copy, Default)]
-struct WaterColumns {
+struct Columns {
+    spatial: bool,
+    actuators: bool,
     current: bool,
     estimate: bool,
 }
 
-impl WaterColumns {
+impl Columns {
     fn of(sc: &Scenario) -> Self {
-        let estimate = sc.vehicle.vessel().is_some_and(|v| v.estimator.is_some());
+        let estimate = sc.vehicle.estimator().is_some();
         Self {
+            spatial: sc.vehicle.spatial(),
+            actuators: sc.vehicle.p() == 3 && !sc.vehicle.point_mass(),
             current: estimate || !sc.config.current.is_still(),
             estimate,
         }
+    }
+
+    /// Position, velocity, error, velocity error, command (and actuator)
+    /// fields per agent.
+    fn motion(&self, p: usize) -> usize {
+        5 * p + if self.actuators { 3 } else { 0 }
     }
 }
 
 /// The CSV fields of one follower, in [`header`]'s order after `t, agent`.
 fn agent_fields<const P: usize>(
     a: &shoal_sim::AgentRecord<P>,
-    water: WaterColumns,
+    water: Columns,
 ) -> ([f64; FIELDS], usize) {
     let mut v = [0.0; FIELDS];
     let mut m = if P == 2 {
@@ -120,7 +132,7 @@ fn agent_fields<const P: usize>(
         for (block, src) in blocks.into_iter().enumerate() {
             v[3 * block..3 * block + 3].copy_from_slice(&src[..3]);
         }
-        18
+        water.motion(3)
     };
     if water.current {
         v[m..m + 2].copy_from_slice(&a.current);
@@ -144,7 +156,7 @@ impl<const P: usize> Observer<P> for Recorder {
             let mut lead = [0.0; FIELDS];
             lead[..P].copy_from_slice(&f.leader_pos);
             lead[P..2 * P].copy_from_slice(&f.leader_vel);
-            let mut width = if P == 2 { 10 } else { 18 };
+            let mut width = water.motion(P);
             for on in [water.current, water.estimate] {
                 if on {
                     lead[width..width + 2].copy_from_slice(&f.leader_current);
@@ -181,10 +193,15 @@ impl<const P: usize> Observer<P> for Recorder {
     }
 }
 
-fn header(p: usize, water: WaterColumns) -> Vec<&'static str> {
+fn header(p: usize, water: Columns) -> Vec<&'static str> {
     let mut h = if p == 2 {
         vec![
             "t", "agent", "x", "y", "vx", "vy", "ex", "ey", "evx", "evy", "ux", "uy",
+        ]
+    } else if water.spatial {
+        vec![
+            "t", "agent", "x", "y", "z", "vx", "vy", "vz", "ex", "ey", "ez", "evx", "evy", "evz",
+            "ux", "uy", "uz",
         ]
     } else {
         vec![
@@ -192,6 +209,10 @@ fn header(p: usize, water: WaterColumns) -> Vec<&'static str> {
             "ux", "uy", "upsi", "fu", "fv", "fr",
         ]
     };
+    if water.spatial && water.actuators {
+        // REMUS: rudder and stern-plane commands (rad), propeller (rpm).
+        h.extend(["delta_r", "delta_s", "rpm"]);
+    }
     if water.current {
         h.extend(["cx", "cy"]);
     }
@@ -334,7 +355,7 @@ where
 pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
     let mut rec = Recorder {
         csv: None,
-        water: WaterColumns::default(),
+        water: Columns::default(),
         error: None,
         plot: None,
     };
@@ -343,10 +364,30 @@ pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
 
 fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Summary> {
     match &sc.vehicle {
-        Vehicle::SingleIntegrator => with_law::<2, _>(sc, PointMass1, rec, quiet),
-        Vehicle::DoubleIntegrator { k_v } => {
+        Vehicle::SingleIntegrator { dims: 2 } => with_law::<2, _>(sc, PointMass1, rec, quiet),
+        Vehicle::SingleIntegrator { .. } => with_law::<3, _>(sc, PointMass1, rec, quiet),
+        Vehicle::DoubleIntegrator { k_v, dims: 2 } => {
             with_law::<2, _>(sc, PointMass2 { k_v: *k_v }, rec, quiet)
         }
+        Vehicle::DoubleIntegrator { k_v, .. } => {
+            with_law::<3, _>(sc, PointMass2 { k_v: *k_v }, rec, quiet)
+        }
+        Vehicle::Remus100 {
+            params,
+            gains,
+            current_estimate,
+            estimator,
+        } => with_law::<3, _>(
+            sc,
+            shoal_sim::Torpedo {
+                model: shoal_hydro::Remus100::new(*params)?,
+                gains: *gains,
+                estimator: *estimator,
+                known_current: *current_estimate,
+            },
+            rec,
+            quiet,
+        ),
         // The two vessel models differ only in their parameter type.
         Vehicle::Infante { params: p, vessel } => with_law::<3, _>(
             sc,
@@ -553,16 +594,18 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     let mut w = BufWriter::new(
         File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?,
     );
-    let water = WaterColumns::of(sc);
+    let water = Columns::of(sc);
     writeln!(w, "{}", header(sc.vehicle.p(), water).join(",")).context("writing timeseries.csv")?;
     let frames = (sc.config.duration / sc.config.record_interval).ceil() as usize + 2;
     let mut rec = Recorder {
         csv: Some(w),
         water,
         error: None,
-        plot: opts
-            .plots
-            .then(|| PlotData::new(sc.n().min(PLOT_AGENTS), sc.n(), frames, sc.config.duration)),
+        plot: opts.plots.then(|| {
+            let mut d = PlotData::new(sc.n().min(PLOT_AGENTS), sc.n(), frames, sc.config.duration);
+            d.spatial = sc.vehicle.spatial();
+            d
+        }),
     };
     let summary = dispatch(sc, &mut rec, opts.quiet)?;
     if let Some(e) = rec.error.take() {

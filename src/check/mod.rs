@@ -35,17 +35,23 @@ pub struct Check {
 pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
     let traj = sc.leader.boxed();
     let p = sc.vehicle.p();
-    let b = traj.bounds(0.0, sc.config.duration, p == 3);
+    let third = sc.vehicle.third();
+    let b = traj.bounds(
+        0.0,
+        sc.config.duration,
+        p == 3 && third == shoal_consensus::Third::Heading,
+    );
     let l0 = traj.state(0.0);
-    let (lp, lv, _) = l0.coords::<3>();
+    let (lp, lv, _) = l0.coords::<3>(third);
     let n = sc.n();
     let mut eta = vec![vec![0.0; n]; p];
     let mut vel = vec![vec![0.0; n]; p];
     for (i, (q, v)) in sc.initial.iter().enumerate() {
         let o = sc.formation.offset(i, &l0);
-        let d = [o.d[0], o.d[1], 0.0];
+        let dz = if sc.vehicle.spatial() { o.dz } else { 0.0 };
+        let d = [o.d[0], o.d[1], dz];
         let dd = [o.d_dot[0], o.d_dot[1], 0.0];
-        let e = shoal_consensus::tracking_error(q, &lp, &d);
+        let e = shoal_consensus::tracking_error(q, &lp, &d, third);
         for c in 0..p {
             eta[c][i] = e[c];
             vel[c][i] = v[c] - lv[c] - dd[c];

@@ -86,7 +86,9 @@ pub(super) fn feasibility(
     match &sc.vehicle {
         Vehicle::Infante { params, vessel } => Some(fly(sc, traj, params, vessel)),
         Vehicle::Fossen { params, vessel } => Some(fly(sc, traj, params, vessel)),
-        Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
+        Vehicle::SingleIntegrator { .. }
+        | Vehicle::DoubleIntegrator { .. }
+        | Vehicle::Remus100 { .. } => None,
     }
 }
 

@@ -196,6 +196,12 @@ pub struct PlotData {
     pub estimate: Vec<[Envelope; 2]>,
     /// Whether any frame had a current other than still water.
     pub moving_water: bool,
+    /// 3-D runs (`x, y, z`): the leader's depth.
+    pub leader_depth: Envelope,
+    /// 3-D runs: each follower's depth and its vertical error `e_z`.
+    pub depth: Vec<[Envelope; 2]>,
+    /// Whether the third coordinate is a depth (set by the runner).
+    pub spatial: bool,
     /// `‖x(t)‖`.
     pub norm_x: Envelope,
     /// Law S: `λ_min(M̂)` at the evaluated records.
@@ -232,6 +238,9 @@ impl PlotData {
             current: (0..n).map(|_| [e(), e()]).collect(),
             estimate: (0..n).map(|_| [e(), e()]).collect(),
             moving_water: false,
+            leader_depth: e(),
+            depth: (0..n).map(|_| [e(), e()]).collect(),
+            spatial: false,
             norm_x: e(),
             lambda: e(),
             slack: e(),
@@ -250,8 +259,15 @@ impl PlotData {
         let t = f.t;
         self.t_range = Some(self.t_range.map_or((t, t), |(a, _)| (a, t)));
         self.leader.push([f.leader_pos[0], f.leader_pos[1]]);
+        if self.spatial && P == 3 {
+            self.leader_depth.push(t, f.leader_pos[2]);
+        }
         for (i, a) in f.agents.iter().take(self.n).enumerate() {
             self.pos[i].push([a.pos[0], a.pos[1]]);
+            if self.spatial && P == 3 {
+                self.depth[i][0].push(t, a.pos[2]);
+                self.depth[i][1].push(t, a.err[2]);
+            }
             for c in 0..2 {
                 self.err[i][c].push(t, a.err[c]);
                 self.verr[i][c].push(t, a.verr[c]);

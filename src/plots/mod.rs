@@ -90,6 +90,7 @@ figure!(Single { e: &'a data::Envelope, title: &'a str, ylabel: &'a str }
     => |root, f| run_panels::single(root, f.e, f.title, f.ylabel));
 figure!(Forces { d: &'a PlotData } => |root, f| run_panels::forces(root, f.d));
 figure!(CurrentPanel { d: &'a PlotData } => |root, f| run_panels::current(root, f.d));
+figure!(DepthPanel { d: &'a PlotData } => |root, f| run_panels::depth(root, f.d));
 figure!(SweepLine { l: sweep_panels::Line<'a> } => |root, f| sweep_panels::line(root, &f.l));
 figure!(SweepHeat { h: sweep_panels::Heat<'a> } => |root, f| sweep_panels::heat(root, &f.h));
 figure!(Convergence { t: &'a crate::tune::Tuned, objective: &'a str }
@@ -204,7 +205,9 @@ pub fn write_all(
             )?;
         }
     }
-    if d.p == 3 {
+    if d.spatial {
+        save(dir, "depth", (1100, 900), &DepthPanel { d, _life: NO })?;
+    } else if d.p == 3 {
         save(dir, "forces", (1100, 950), &Forces { d, _life: NO })?;
     }
     if d.moving_water || d.estimate.iter().any(|e| !e[0].points().is_empty()) {

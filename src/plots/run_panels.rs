@@ -394,6 +394,63 @@ where
     Ok(())
 }
 
+/// 3-D runs: depth against time (leader dashed; the axis points down, as
+/// depth does) above the vertical tracking error `e_z = z − z_0 − d_z`.
+pub fn depth<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let Some(tr) = d.t_range else { return Ok(()) };
+    let (main, side) = with_side(root, &format!("depth{}", drawn_note(d)))?;
+    let h = main.dim_in_pixel().1;
+    let (top, bottom) = main.split_vertically(h * 55 / 100);
+    let lead = d.leader_depth.points();
+    let z: Vec<Vec<(f64, f64)>> = d.depth.iter().map(|e| e[0].points()).collect();
+    // Plotted as −z so that deeper is lower; the ticks say z.
+    let (lo, hi) = range(z.iter().flatten().chain(&lead).map(|p| p.1));
+    let top = top.titled("depth z (positive down)", ("sans-serif", 15))?;
+    let mut chart = chart_builder(&top).build_cartesian_2d(tr.0..tr.1, -hi..-lo)?;
+    let (xs, ys) = (tr.1 - tr.0, hi - lo);
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("z (m)")
+        .x_label_formatter(&|v| tick_label(*v, xs))
+        .y_label_formatter(&|v| tick_label(-*v, ys))
+        .light_line_style(BLACK.mix(0.04))
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for (i, s) in z.iter().enumerate() {
+        chart.draw_series(LineSeries::new(
+            s.iter().map(|p| (p.0, -p.1)),
+            color(i).stroke_width(1),
+        ))?;
+    }
+    chart.draw_series(DashedLineSeries::new(
+        lead.iter().map(|p| (p.0, -p.1)),
+        10,
+        6,
+        BLACK.stroke_width(1),
+    ))?;
+    let ez: Vec<Vec<(f64, f64)>> = d.depth.iter().map(|e| e[1].points()).collect();
+    let bottom = bottom.titled(
+        "vertical tracking error e_z = z - z0 - d_z",
+        ("sans-serif", 15),
+    )?;
+    let y = range(ez.iter().flatten().map(|p| p.1));
+    let mut chart = linear_chart(&bottom, tr, y, "t (s)", "e_z (m)")?;
+    for (i, s) in ez.iter().enumerate() {
+        chart.draw_series(LineSeries::new(s.iter().copied(), color(i).stroke_width(1)))?;
+    }
+    let mut entries = vec![Entry::new("leader", BLACK, Mark::Dashed)];
+    if d.n <= LEGEND_MAX {
+        entries
+            .extend((0..d.n).map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line)));
+    }
+    legend(&side, &entries)?;
+    Ok(())
+}
+
 /// The current each follower meets (thin) and, where it runs an on-board
 /// estimator, its estimate (thick), per earth axis.
 pub fn current<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> DrawResult<()>

@@ -9,7 +9,7 @@ use super::current::current;
 use super::schema::{
     self, FileSpec, FollowersSpec, GraphSpec, LawSpec, LeaderSpec, Tag, VehicleSpec, VesselSpec,
 };
-use super::{Leader, Scenario, Vehicle, VesselSetup};
+use super::{Leader, LeaderPath, Scenario, Vehicle, VesselSetup};
 use crate::input::{locate, InputError, Locator};
 use crate::laws::{LawChoice, LawKind};
 use serde::de::IntoDeserializer;
@@ -173,11 +173,18 @@ pub(super) fn build(
     let leader = leader(l, &leader_spec)?;
     let traj = leader.boxed();
     let l0_state = traj.state(0.0);
+    // A follower given `[x, y]` only starts on the leader's heading (a
+    // vessel) or at its depth (in 3-D).
+    let third0 = match vehicle.third() {
+        shoal_consensus::Third::Heading => l0_state.heading(),
+        shoal_consensus::Third::Depth => l0_state.depth[0],
+    };
     let initial = followers(
         l,
         &followers_spec,
         p,
-        l0_state.heading(),
+        vehicle.spatial(),
+        third0,
         f.seed.unwrap_or(0),
     )?;
     let n = initial.len();
@@ -249,7 +256,13 @@ pub(super) fn build(
             ),
         ));
     }
-    let formation = formation(l, f.formation.as_ref(), &raw, &l0_state)?;
+    let formation = formation(
+        l,
+        f.formation.as_ref(),
+        &initial,
+        vehicle.spatial(),
+        &l0_state,
+    )?;
     let c = &f.channel;
     let channel = ChannelConfig {
         loss: c.loss.unwrap_or(0.0),
@@ -444,18 +457,28 @@ fn vehicle(
     order: Order,
     law: &str,
 ) -> Result<Vehicle, InputError> {
+    let dims = |d: Option<usize>| match d.unwrap_or(2) {
+        d @ (2 | 3) => Ok(d),
+        other => Err(l.err(
+            "vehicle.dims",
+            format!("must be 2 (x, y) or 3 (x, y, z), got {other}"),
+        )),
+    };
     match v {
-        None => Ok(Vehicle::DoubleIntegrator { k_v: 1.0 }),
+        None => Ok(Vehicle::DoubleIntegrator { k_v: 1.0, dims: 2 }),
         Some(VehicleSpec::DoubleIntegrator(d)) => Ok(Vehicle::DoubleIntegrator {
             k_v: pos(l, "vehicle.k_v", d.k_v, 1.0)?,
+            dims: dims(d.dims)?,
         }),
-        Some(VehicleSpec::SingleIntegrator(_)) => {
+        Some(VehicleSpec::SingleIntegrator(s)) => {
             // The plant owns the rule; the message is located here.
-            PointMass1
-                .accepts(order)
+            Plant::<2>::accepts(&PointMass1, order)
                 .map_err(|e| l.err("vehicle.model", format!("law {law}: {e}")))?;
-            Ok(Vehicle::SingleIntegrator)
+            Ok(Vehicle::SingleIntegrator {
+                dims: dims(s.dims)?,
+            })
         }
+        Some(VehicleSpec::Remus100(s)) => remus(l, s),
         Some(VehicleSpec::Infante(s)) => {
             let vessel = vessel(l, s, InfanteParams::default_limits())?;
             let mut params = InfanteParams::default();
@@ -491,6 +514,69 @@ fn vehicle(
     }
 }
 
+/// REMUS 100: its parameters (`params`, the reference's by default), the
+/// guidance limits and the current it knows or estimates.
+fn remus(l: &Locator<'_>, s: &schema::RemusSpec) -> Result<Vehicle, InputError> {
+    let mut params = shoal_hydro::Remus100Params::default();
+    if let Some(t) = &s.params {
+        params = t.clone().try_into().map_err(|e: toml::de::Error| {
+            l.err("vehicle.params", e.message().trim().to_string())
+        })?;
+    }
+    shoal_hydro::Remus100::new(params).map_err(|e| l.err("vehicle.params", e.to_string()))?;
+    let mut gains = shoal_hydro::PilotGains {
+        n_max: params.n_max,
+        ..shoal_hydro::PilotGains::default()
+    };
+    gains.heading.delta_max = params.delta_max;
+    gains.depth.delta_max = params.delta_max;
+    if let Some(g) = &s.guidance {
+        let d = gains.limits;
+        let lim = &mut gains.limits;
+        lim.u_min = pos(l, "vehicle.guidance.u_min", g.u_min, d.u_min)?;
+        lim.u_max = pos(l, "vehicle.guidance.u_max", g.u_max, d.u_max)?;
+        lim.w_max = pos(l, "vehicle.guidance.w_max", g.w_max, d.w_max)?;
+        lim.a_max = pos(l, "vehicle.guidance.a_max", g.a_max, d.a_max)?;
+        lim.weave_period = pos(
+            l,
+            "vehicle.guidance.weave_period",
+            g.weave_period,
+            d.weave_period,
+        )?;
+        lim.lead_max = pos(l, "vehicle.guidance.lead_max", g.lead_max, d.lead_max)?;
+        lim.depth_lead = pos(l, "vehicle.guidance.depth_lead", g.depth_lead, d.depth_lead)?;
+        if lim.u_min >= lim.u_max {
+            return Err(l.err(
+                "vehicle.guidance.u_min",
+                format!(
+                    "must be below vehicle.guidance.u_max ({} m/s), got {} m/s",
+                    lim.u_max, lim.u_min
+                ),
+            ));
+        }
+    }
+    if let Some(a) = &s.autopilot {
+        let (h, d) = (&mut gains.heading, &mut gains.depth);
+        h.wn_d = pos(l, "vehicle.autopilot.heading_wn", a.heading_wn, h.wn_d)?;
+        h.lambda = pos(
+            l,
+            "vehicle.autopilot.heading_lambda",
+            a.heading_lambda,
+            h.lambda,
+        )?;
+        d.wn_z = pos(l, "vehicle.autopilot.depth_wn", a.depth_wn, d.wn_z)?;
+        d.kp_z = pos(l, "vehicle.autopilot.depth_kp", a.depth_kp, d.kp_z)?;
+    }
+    let (current_estimate, estimator) =
+        current_knowledge(l, s.current_estimate, s.estimator.as_ref())?;
+    Ok(Vehicle::Remus100 {
+        params,
+        gains,
+        current_estimate,
+        estimator,
+    })
+}
+
 /// What both vessel models share: the current estimate or estimator, the model error,
 /// the velocity-loop gain and the thrust limits (`default` unless given).
 fn vessel(
@@ -498,15 +584,42 @@ fn vessel(
     v: &VesselSpec,
     default: ActuatorLimits,
 ) -> Result<VesselSetup, InputError> {
-    let current_estimate = finite2(
-        l,
-        "vehicle.current_estimate",
-        v.current_estimate.unwrap_or([0.0, 0.0]),
-    )?;
-    let estimator = match &v.estimator {
+    let (current_estimate, estimator) =
+        current_knowledge(l, v.current_estimate, v.estimator.as_ref())?;
+    let model_error = pos(l, "vehicle.model_error", v.model_error, 1.0)?;
+    let k_v = pos(l, "vehicle.k_v", v.k_v, 1.0)?;
+    let limits = match (v.limits, v.unlimited) {
+        (Some(_), Some(true)) => {
+            return Err(l.err("vehicle.unlimited", "conflicts with vehicle.limits"))
+        }
+        (Some(lim), _) => {
+            ActuatorLimits::new(lim).map_err(|e| l.err("vehicle.limits", e.to_string()))?
+        }
+        (None, Some(true)) => ActuatorLimits::unlimited(),
+        (None, _) => default,
+    };
+    Ok(VesselSetup {
+        current_estimate,
+        estimator,
+        model_error,
+        k_v,
+        limits,
+    })
+}
+
+/// What a vehicle knows of the current: a fixed estimate
+/// (`vehicle.current_estimate`, zero when not given) or an on-board
+/// estimator (`[vehicle.estimator]`), not both.
+fn current_knowledge(
+    l: &Locator<'_>,
+    fixed: Option<[f64; 2]>,
+    estimator: Option<&schema::EstimatorSpec>,
+) -> Result<([f64; 2], Option<shoal_hydro::DvlEstimator>), InputError> {
+    let current_estimate = finite2(l, "vehicle.current_estimate", fixed.unwrap_or([0.0, 0.0]))?;
+    let estimator = match estimator {
         None => None,
         Some(e) => {
-            if v.current_estimate.is_some() {
+            if fixed.is_some() {
                 return Err(l.err(
                     "vehicle.current_estimate",
                     "conflicts with vehicle.estimator (the estimator's estimate replaces a fixed one)",
@@ -530,25 +643,7 @@ fn vessel(
             )
         }
     };
-    let model_error = pos(l, "vehicle.model_error", v.model_error, 1.0)?;
-    let k_v = pos(l, "vehicle.k_v", v.k_v, 1.0)?;
-    let limits = match (v.limits, v.unlimited) {
-        (Some(_), Some(true)) => {
-            return Err(l.err("vehicle.unlimited", "conflicts with vehicle.limits"))
-        }
-        (Some(lim), _) => {
-            ActuatorLimits::new(lim).map_err(|e| l.err("vehicle.limits", e.to_string()))?
-        }
-        (None, Some(true)) => ActuatorLimits::unlimited(),
-        (None, _) => default,
-    };
-    Ok(VesselSetup {
-        current_estimate,
-        estimator,
-        model_error,
-        k_v,
-        limits,
-    })
+    Ok((current_estimate, estimator))
 }
 
 /// The default time constant of the DVL current estimator (s): short
@@ -580,28 +675,114 @@ fn speed_profile(
 }
 
 fn leader(l: &Locator<'_>, s: &LeaderSpec) -> Result<Leader, InputError> {
+    Ok(Leader {
+        path: leader_path(l, s)?,
+        depth: s.depth().map(|d| depth(l, d)).transpose()?,
+    })
+}
+
+/// `[leader.depth]`: each kind takes its own fields and refuses the rest.
+fn depth(
+    l: &Locator<'_>,
+    d: &schema::DepthSpec,
+) -> Result<shoal_consensus::DepthProfile, InputError> {
+    use shoal_consensus::DepthProfile;
+    let given = [
+        ("z", d.z),
+        ("z0", d.z0),
+        ("z1", d.z1),
+        ("rate", d.rate),
+        ("start", d.start),
+        ("until", d.until),
+        ("duration", d.duration),
+    ];
+    let (takes, needs): (&[&str], &[&str]) = match d.kind.as_str() {
+        "constant" => (&["z"], &["z"]),
+        "ramp" => (&["z0", "rate", "start", "until"], &["z0", "rate", "until"]),
+        "change" => (
+            &["z0", "z1", "start", "duration"],
+            &["z0", "z1", "duration"],
+        ),
+        other => {
+            return Err(l.err(
+                "leader.depth.kind",
+                format!("`{other}` is not one of: constant, ramp, change"),
+            ))
+        }
+    };
+    for (name, v) in given {
+        let field = format!("leader.depth.{name}");
+        match v {
+            Some(x) if !takes.contains(&name) => {
+                let _ = x;
+                return Err(l.err(
+                    &field,
+                    format!(
+                        "is not a field of depth kind `{}` (it takes: {})",
+                        d.kind,
+                        takes.join(", ")
+                    ),
+                ));
+            }
+            Some(x) if !x.is_finite() => {
+                return Err(l.err(&field, format!("must be finite, got {x}")))
+            }
+            None if needs.contains(&name) => {
+                return Err(l.err(&field, format!("is required by depth kind `{}`", d.kind)))
+            }
+            _ => {}
+        }
+    }
+    let get = |v: Option<f64>| v.unwrap_or(0.0);
+    let profile = match d.kind.as_str() {
+        "constant" => DepthProfile::Constant { z: get(d.z) },
+        "ramp" => DepthProfile::Ramp {
+            start: get(d.start),
+            z0: get(d.z0),
+            rate: get(d.rate),
+            until: get(d.until),
+        },
+        _ => DepthProfile::Change {
+            start: get(d.start),
+            z0: get(d.z0),
+            z1: get(d.z1),
+            duration: get(d.duration),
+        },
+    };
+    profile.validate().map_err(|e| {
+        let field = match d.kind.as_str() {
+            "ramp" => "leader.depth.until",
+            "change" => "leader.depth.duration",
+            _ => "leader.depth",
+        };
+        l.err(field, e.to_string())
+    })?;
+    Ok(profile)
+}
+
+fn leader_path(l: &Locator<'_>, s: &LeaderSpec) -> Result<LeaderPath, InputError> {
     let start = |v: Option<[f64; 2]>| finite2(l, "leader.start", v.unwrap_or([0.0, 0.0]));
     let wp_err = |e: trajectory::TrajectoryError| l.err("leader", e.to_string());
     Ok(match s {
-        LeaderSpec::Paper4344(p) => Leader::Sinusoid(Sinusoid {
+        LeaderSpec::Paper4344(p) => LeaderPath::Sinusoid(Sinusoid {
             start: start(p.start)?,
             ..Sinusoid::paper_43_44()
         }),
-        LeaderSpec::Paper4546(p) => Leader::Sinusoid(Sinusoid {
+        LeaderSpec::Paper4546(p) => LeaderPath::Sinusoid(Sinusoid {
             start: start(p.start)?,
             ..Sinusoid::paper_45_46()
         }),
-        LeaderSpec::Sinusoid(p) => Leader::Sinusoid(Sinusoid {
+        LeaderSpec::Sinusoid(p) => LeaderPath::Sinusoid(Sinusoid {
             start: start(p.start)?,
             drift: finite2(l, "leader.drift", p.drift.unwrap_or([1.0, 0.0]))?,
             amplitude: nonneg(l, "leader.amplitude", p.amplitude, 0.0)?,
             period: pos(l, "leader.period", p.period, 72.0)?,
         }),
-        LeaderSpec::ConstantVelocity(p) => Leader::Constant(ConstantVelocity {
+        LeaderSpec::ConstantVelocity(p) => LeaderPath::Constant(ConstantVelocity {
             start: start(p.start)?,
             vel: finite2(l, "leader.velocity", p.velocity)?,
         }),
-        LeaderSpec::Circle(p) => Leader::Circle(Circle {
+        LeaderSpec::Circle(p) => LeaderPath::Circle(Circle {
             center: finite2(l, "leader.center", p.center.unwrap_or([0.0, 0.0]))?,
             radius: pos(l, "leader.radius", Some(p.radius), 0.0)?,
             speed: {
@@ -612,7 +793,7 @@ fn leader(l: &Locator<'_>, s: &LeaderSpec) -> Result<Leader, InputError> {
             },
             phase: p.phase.unwrap_or(0.0),
         }),
-        LeaderSpec::Waypoints(p) => Leader::Waypoints(
+        LeaderSpec::Waypoints(p) => LeaderPath::Waypoints(
             WaypointPath::new(
                 &p.points,
                 pos(l, "leader.turn_radius", p.turn_radius, 20.0)?,
@@ -629,18 +810,20 @@ fn leader(l: &Locator<'_>, s: &LeaderSpec) -> Result<Leader, InputError> {
             );
             let rho = pos(l, "leader.turn_radius", p.turn_radius, 0.5 * p.spacing)?;
             let profile = speed_profile(l, p.speed_min, p.speed_max, p.speed_period)?;
-            Leader::Waypoints(WaypointPath::new(&pts, rho, profile).map_err(wp_err)?)
+            LeaderPath::Waypoints(WaypointPath::new(&pts, rho, profile).map_err(wp_err)?)
         }
     })
 }
 
 /// The followers' initial states; a random layout without its own seed
-/// uses the scenario's `seed`.
+/// uses the scenario's `seed`. A third coordinate not given is `third0`
+/// (the leader's heading for vessels, its depth in 3-D).
 fn followers(
     l: &Locator<'_>,
     s: &FollowersSpec,
     p: usize,
-    psi0: f64,
+    spatial: bool,
+    third0: f64,
     seed: u64,
 ) -> Result<Vec<([f64; 3], [f64; 3])>, InputError> {
     let at_least_one = |n: usize| {
@@ -698,7 +881,9 @@ fn followers(
     for (k, (q, v)) in points.iter().zip(&vels).enumerate() {
         let field = format!("followers.positions.{k}");
         if !(q.len() == 2 || (q.len() == 3 && p == 3)) {
-            let want = if p == 3 {
+            let want = if spatial {
+                "[x, y] or [x, y, z]"
+            } else if p == 3 {
                 "[x, y] or [x, y, psi]"
             } else {
                 "[x, y]"
@@ -718,9 +903,9 @@ fn followers(
                 format!("follower {} velocity must be {} finite numbers", k + 1, p),
             ));
         }
-        let psi = if q.len() == 3 { q[2] } else { psi0 };
+        let third = if q.len() == 3 { q[2] } else { third0 };
         out.push((
-            [q[0], q[1], psi],
+            [q[0], q[1], third],
             [v[0], v[1], if v.len() == 3 { v[2] } else { 0.0 }],
         ));
     }
@@ -876,13 +1061,14 @@ fn graph(
 fn formation(
     l: &Locator<'_>,
     f: Option<&schema::FormationSpec>,
-    raw: &[[f64; 2]],
+    initial: &[([f64; 3], [f64; 3])],
+    spatial: bool,
     leader0: &shoal_consensus::LeaderState,
 ) -> Result<Formation, InputError> {
     let Some(fs) = f else {
         return Ok(Formation::None);
     };
-    let n = raw.len();
+    let n = initial.len();
     let frame = match fs.frame.as_deref().unwrap_or("earth") {
         "earth" => shoal_consensus::OffsetFrame::Earth,
         "leader" => shoal_consensus::OffsetFrame::Leader,
@@ -905,13 +1091,35 @@ fn formation(
                     format!("{} offsets for {n} followers", o.len()),
                 ));
             }
+            let mut offsets = Vec::with_capacity(n);
             for (k, d) in o.iter().enumerate() {
-                finite2(l, &format!("formation.offsets.{k}"), *d)?;
+                let field = format!("formation.offsets.{k}");
+                if !(d.len() == 2 || (d.len() == 3 && spatial)) {
+                    let want = if spatial {
+                        "[x, y] or [x, y, z]"
+                    } else {
+                        "[x, y] (a z offset needs a vehicle in 3-D)"
+                    };
+                    return Err(l.err(
+                        &field,
+                        format!("offset {} needs {want}, got {} numbers", k + 1, d.len()),
+                    ));
+                }
+                if d.iter().any(|x| !x.is_finite()) {
+                    return Err(l.err(&field, format!("must be finite, got {d:?}")));
+                }
+                offsets.push([d[0], d[1], d.get(2).copied().unwrap_or(0.0)]);
             }
-            Formation::new(frame, o.clone())
+            Formation::new_3d(frame, offsets)
         }
         // The initial shape relative to the leader, in the chosen frame.
-        (None, true) => Formation::from_initial(frame, raw, leader0),
+        (None, true) => {
+            let at: Vec<[f64; 3]> = initial
+                .iter()
+                .map(|(p, _)| [p[0], p[1], if spatial { p[2] } else { leader0.depth[0] }])
+                .collect();
+            Formation::from_initial(frame, &at, leader0)
+        }
     };
     Ok(formation)
 }

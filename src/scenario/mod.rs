@@ -26,11 +26,27 @@ use toml::de::DeTable;
 #[derive(Debug, Clone)]
 pub enum Vehicle {
     /// `η̇ = u` (first-order laws).
-    SingleIntegrator,
+    SingleIntegrator {
+        /// Coordinates: 2 (`x, y`) or 3 (`x, y, z`).
+        dims: usize,
+    },
     /// `η̈ = u`, velocity-loop gain for first-order laws.
     DoubleIntegrator {
         /// Velocity-loop gain (1/s).
         k_v: f64,
+        /// Coordinates: 2 (`x, y`) or 3 (`x, y, z`).
+        dims: usize,
+    },
+    /// REMUS 100 in 6-DOF through guidance and autopilots (`x, y, z`).
+    Remus100 {
+        /// The model's parameters.
+        params: shoal_hydro::Remus100Params,
+        /// Guidance and autopilot gains and limits.
+        gains: shoal_hydro::PilotGains,
+        /// The fixed current the guidance compensates (m/s).
+        current_estimate: [f64; 2],
+        /// The on-board current estimator (replaces the fixed estimate).
+        estimator: Option<shoal_hydro::DvlEstimator>,
     },
     /// INFANTE (Table 1) with computed torque.
     Infante {
@@ -68,32 +84,91 @@ impl Vehicle {
     pub fn vessel(&self) -> Option<&VesselSetup> {
         match self {
             Vehicle::Infante { vessel, .. } | Vehicle::Fossen { vessel, .. } => Some(vessel),
-            Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => None,
+            Vehicle::SingleIntegrator { .. }
+            | Vehicle::DoubleIntegrator { .. }
+            | Vehicle::Remus100 { .. } => None,
         }
     }
 
-    /// Coordinates per agent: 2 for point masses, 3 for vessels.
+    /// The on-board current estimator, if the vehicles run one.
+    pub fn estimator(&self) -> Option<shoal_hydro::DvlEstimator> {
+        match self {
+            Vehicle::Remus100 { estimator, .. } => *estimator,
+            other => other.vessel().and_then(|v| v.estimator),
+        }
+    }
+
+    /// Whether the vehicle is a point mass (no actuators of its own).
+    pub fn point_mass(&self) -> bool {
+        matches!(
+            self,
+            Vehicle::SingleIntegrator { .. } | Vehicle::DoubleIntegrator { .. }
+        )
+    }
+
+    /// Coordinates per agent: 2 for planar point masses, 3 for vessels
+    /// (`x, y, ψ`) and for vehicles in 3-D (`x, y, z`).
     pub fn p(&self) -> usize {
         match self {
-            Vehicle::SingleIntegrator | Vehicle::DoubleIntegrator { .. } => 2,
+            Vehicle::SingleIntegrator { dims } | Vehicle::DoubleIntegrator { dims, .. } => *dims,
             _ => 3,
         }
+    }
+
+    /// What the third coordinate is (when `p() = 3`).
+    pub fn third(&self) -> shoal_consensus::Third {
+        match self {
+            Vehicle::Infante { .. } | Vehicle::Fossen { .. } => shoal_consensus::Third::Heading,
+            _ => shoal_consensus::Third::Depth,
+        }
+    }
+
+    /// Whether agents move in 3-D (`x, y, z`).
+    pub fn spatial(&self) -> bool {
+        self.p() == 3 && self.third() == shoal_consensus::Third::Depth
     }
 
     /// The name used in files.
     pub fn name(&self) -> &'static str {
         match self {
-            Vehicle::SingleIntegrator => "single_integrator",
+            Vehicle::SingleIntegrator { .. } => "single_integrator",
             Vehicle::DoubleIntegrator { .. } => "double_integrator",
             Vehicle::Infante { .. } => "infante",
             Vehicle::Fossen { .. } => "fossen",
+            Vehicle::Remus100 { .. } => "remus100",
         }
     }
 }
 
-/// The leader trajectory, rebuildable.
+/// The leader trajectory, rebuildable: a planar path and, for 3-D
+/// missions, a depth profile.
 #[derive(Debug, Clone)]
-pub enum Leader {
+pub struct Leader {
+    /// The planar path.
+    pub path: LeaderPath,
+    /// The depth profile (`None`: planar, depth 0).
+    pub depth: Option<shoal_consensus::DepthProfile>,
+}
+
+impl Leader {
+    /// A boxed trajectory for the engine.
+    pub fn boxed(&self) -> Box<dyn Trajectory> {
+        let plan = self.path.boxed();
+        match self.depth {
+            None => plan,
+            Some(profile) => Box::new(shoal_consensus::AtDepth { plan, profile }),
+        }
+    }
+
+    /// The kind's name (the planar path's).
+    pub fn name(&self) -> &'static str {
+        self.path.name()
+    }
+}
+
+/// The leader's planar path.
+#[derive(Debug, Clone)]
+pub enum LeaderPath {
     /// Constant velocity.
     Constant(ConstantVelocity),
     /// Sinusoid family.
@@ -104,24 +179,24 @@ pub enum Leader {
     Waypoints(WaypointPath),
 }
 
-impl Leader {
+impl LeaderPath {
     /// A boxed trajectory for the engine.
     pub fn boxed(&self) -> Box<dyn Trajectory> {
         match self {
-            Leader::Constant(t) => Box::new(*t),
-            Leader::Sinusoid(t) => Box::new(*t),
-            Leader::Circle(t) => Box::new(*t),
-            Leader::Waypoints(t) => Box::new(t.clone()),
+            LeaderPath::Constant(t) => Box::new(*t),
+            LeaderPath::Sinusoid(t) => Box::new(*t),
+            LeaderPath::Circle(t) => Box::new(*t),
+            LeaderPath::Waypoints(t) => Box::new(t.clone()),
         }
     }
 
     /// The kind's name.
     pub fn name(&self) -> &'static str {
         match self {
-            Leader::Constant(_) => "constant_velocity",
-            Leader::Sinusoid(_) => "sinusoid",
-            Leader::Circle(_) => "circle",
-            Leader::Waypoints(_) => "waypoints",
+            LeaderPath::Constant(_) => "constant_velocity",
+            LeaderPath::Sinusoid(_) => "sinusoid",
+            LeaderPath::Circle(_) => "circle",
+            LeaderPath::Waypoints(_) => "waypoints",
         }
     }
 }

@@ -64,7 +64,8 @@ pub(super) struct TimeSpec {
 pub(super) struct FormationSpec {
     /// `earth` (the default) or `leader`.
     pub frame: Option<String>,
-    pub offsets: Option<Vec<[f64; 2]>>,
+    /// `[x, y]`, or `[x, y, z]` for vehicles in 3-D.
+    pub offsets: Option<Vec<Vec<f64>>>,
     pub from_initial: Option<bool>,
 }
 
@@ -147,12 +148,51 @@ pub(super) enum LawSpec {
 /// The single integrator takes no field (first-order laws only).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct SingleIntegratorSpec {}
+pub(super) struct SingleIntegratorSpec {
+    /// 2 (the plane, the default) or 3 (`x, y, z`).
+    pub dims: Option<usize>,
+}
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct DoubleIntegratorSpec {
     pub k_v: Option<f64>,
+    /// 2 (the plane, the default) or 3 (`x, y, z`).
+    pub dims: Option<usize>,
+}
+
+/// REMUS 100 (6-DOF, always in 3-D).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RemusSpec {
+    pub params: Option<toml::Table>,
+    pub guidance: Option<GuidanceSpec>,
+    pub autopilot: Option<AutopilotSpec>,
+    pub current_estimate: Option<[f64; 2]>,
+    pub estimator: Option<EstimatorSpec>,
+}
+
+/// `[vehicle.autopilot]`: the torpedo's loop bandwidths.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct AutopilotSpec {
+    pub heading_wn: Option<f64>,
+    pub heading_lambda: Option<f64>,
+    pub depth_wn: Option<f64>,
+    pub depth_kp: Option<f64>,
+}
+
+/// `[vehicle.guidance]`: what the guidance may ask of a torpedo.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct GuidanceSpec {
+    pub u_min: Option<f64>,
+    pub u_max: Option<f64>,
+    pub w_max: Option<f64>,
+    pub a_max: Option<f64>,
+    pub weave_period: Option<f64>,
+    pub lead_max: Option<f64>,
+    pub depth_lead: Option<f64>,
 }
 
 /// The fields of both vessel models (INFANTE and the generic Fossen one).
@@ -183,6 +223,7 @@ pub(super) enum VehicleSpec {
     DoubleIntegrator(DoubleIntegratorSpec),
     Infante(VesselSpec),
     Fossen(VesselSpec),
+    Remus100(RemusSpec),
 }
 
 // ---- [followers], tag `layout` ------------------------------------------
@@ -301,6 +342,23 @@ pub(super) struct LeaderLinks<'a> {
 #[serde(deny_unknown_fields)]
 pub(super) struct PaperLeaderSpec {
     pub start: Option<[f64; 2]>,
+    pub depth: Option<DepthSpec>,
+}
+
+/// `[leader.depth]`: the leader's depth profile (3-D missions), by `kind`
+/// (`constant`, `ramp`, `change`; `convert::depth` names the fields each
+/// takes).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct DepthSpec {
+    pub kind: String,
+    pub z: Option<f64>,
+    pub z0: Option<f64>,
+    pub z1: Option<f64>,
+    pub rate: Option<f64>,
+    pub start: Option<f64>,
+    pub until: Option<f64>,
+    pub duration: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -310,6 +368,7 @@ pub(super) struct SinusoidSpec {
     pub drift: Option<[f64; 2]>,
     pub amplitude: Option<f64>,
     pub period: Option<f64>,
+    pub depth: Option<DepthSpec>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -317,6 +376,7 @@ pub(super) struct SinusoidSpec {
 pub(super) struct ConstantVelocitySpec {
     pub start: Option<[f64; 2]>,
     pub velocity: [f64; 2],
+    pub depth: Option<DepthSpec>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -326,6 +386,7 @@ pub(super) struct CircleSpec {
     pub radius: f64,
     pub speed: f64,
     pub phase: Option<f64>,
+    pub depth: Option<DepthSpec>,
 }
 
 macro_rules! path_fields {
@@ -338,6 +399,7 @@ macro_rules! path_fields {
             pub speed_min: Option<f64>,
             pub speed_max: Option<f64>,
             pub speed_period: Option<f64>,
+            pub depth: Option<DepthSpec>,
         }
     };
 }
@@ -355,6 +417,20 @@ pub(super) enum LeaderSpec {
     Circle(CircleSpec),
     Waypoints(WaypointsSpec),
     Lawnmower(LawnmowerSpec),
+}
+
+impl LeaderSpec {
+    /// The depth profile, whatever the kind.
+    pub fn depth(&self) -> Option<&DepthSpec> {
+        match self {
+            LeaderSpec::Paper4344(s) | LeaderSpec::Paper4546(s) => s.depth.as_ref(),
+            LeaderSpec::Sinusoid(s) => s.depth.as_ref(),
+            LeaderSpec::ConstantVelocity(s) => s.depth.as_ref(),
+            LeaderSpec::Circle(s) => s.depth.as_ref(),
+            LeaderSpec::Waypoints(s) => s.depth.as_ref(),
+            LeaderSpec::Lawnmower(s) => s.depth.as_ref(),
+        }
+    }
 }
 
 // ---- choosing a variant -------------------------------------------------
@@ -385,6 +461,7 @@ pub(super) const VEHICLES: &[Variant<VehicleSpec>] = variants![
     "double_integrator" => VehicleSpec::DoubleIntegrator, DoubleIntegratorSpec;
     "infante" => VehicleSpec::Infante, VesselSpec;
     "fossen" => VehicleSpec::Fossen, VesselSpec;
+    "remus100" => VehicleSpec::Remus100, RemusSpec;
 ];
 
 pub(super) const FOLLOWERS: &[Variant<FollowersSpec>] = variants![

@@ -139,8 +139,8 @@ fn first_order(sc: &Scenario) -> bool {
 
 fn k_v(v: &Vehicle) -> Option<f64> {
     match v {
-        Vehicle::SingleIntegrator => None,
-        Vehicle::DoubleIntegrator { k_v } => Some(*k_v),
+        Vehicle::SingleIntegrator { .. } | Vehicle::Remus100 { .. } => None,
+        Vehicle::DoubleIntegrator { k_v, .. } => Some(*k_v),
         Vehicle::Infante { vessel, .. } | Vehicle::Fossen { vessel, .. } => Some(vessel.k_v),
     }
 }

@@ -13,44 +13,63 @@
 //!   that `ξ̈_i` obeys the law exactly. Without it the offset's own motion
 //!   acts as a disturbance of size `‖d̈‖`.
 //!
-//! For `P = 3` the heading coordinate has no offset.
+//! For `P = 3` with a heading the heading coordinate has no offset; with a
+//! depth ([`Third::Depth`]) each offset has a vertical part `d_z` (m,
+//! positive down), the same in both frames (leader-frame offsets rotate
+//! about the vertical only) and constant.
 
-use crate::inbox::wrap_angle;
+use crate::inbox::{wrap_angle, Third};
 use crate::trajectory::LeaderState;
 
 /// Follower `i`'s tracking error at pose `pos`: `η_i − η_0 − d_i` per
-/// coordinate, the heading (`P = 3`) wrapped to `(−π, π]`. The one
-/// definition behind every error metric, recorded error and theorem check
-/// (docs/theory.md §7), written in this order of operations everywhere.
+/// coordinate, a heading (`P = 3`, [`Third::Heading`]) wrapped to
+/// `(−π, π]`. The one definition behind every error metric, recorded error
+/// and theorem check (docs/theory.md §7), written in this order of
+/// operations everywhere.
 #[inline(always)]
-pub fn tracking_error<const P: usize>(pos: &[f64; P], leader: &[f64; P], d: &[f64; P]) -> [f64; P] {
+pub fn tracking_error<const P: usize>(
+    pos: &[f64; P],
+    leader: &[f64; P],
+    d: &[f64; P],
+    third: Third,
+) -> [f64; P] {
     let mut e: [f64; P] = std::array::from_fn(|c| pos[c] - leader[c] - d[c]);
-    if P == 3 {
+    if P == 3 && third == Third::Heading {
         e[2] = wrap_angle(e[2]);
     }
     e
 }
 
-/// The planar size `‖(e_x, e_y)‖` of a [`tracking_error`] (m): what the
-/// metrics, the settling band and the divergence bound measure.
+/// The size of a [`tracking_error`]'s position (m): `‖(e_x, e_y)‖`, or
+/// `‖(e_x, e_y, e_z)‖` in 3-D ([`Third::Depth`]; a heading error is not a
+/// distance and does not count). What the metrics, the settling band and
+/// the divergence bound measure.
 #[inline(always)]
-pub fn planar_error<const P: usize>(e: &[f64; P]) -> f64 {
-    (e[0].powi(2) + e[1].powi(2)).sqrt()
+pub fn position_error<const P: usize>(e: &[f64; P], third: Third) -> f64 {
+    let planar = e[0].powi(2) + e[1].powi(2);
+    if P == 3 && third == Third::Depth {
+        (planar + e[2].powi(2)).sqrt()
+    } else {
+        planar.sqrt()
+    }
 }
 
-/// Offsets of every follower.
+/// Offsets of every follower, `[x, y, z]` (m; `z` used only by 3-D
+/// missions, 0 otherwise).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum Formation {
     /// All followers on the leader (`d_i = 0`).
     #[default]
     None,
     /// Constant earth-frame offsets (m).
-    Earth(Vec<[f64; 2]>),
-    /// Offsets in the leader's frame (x ahead, y to port), rotating with ψ_0.
-    LeaderFrame(Vec<[f64; 2]>),
+    Earth(Vec<[f64; 3]>),
+    /// Offsets in the leader's frame (x ahead, y to port, z down), rotating
+    /// with ψ_0 about the vertical.
+    LeaderFrame(Vec<[f64; 3]>),
 }
 
-/// An offset and its first two time derivatives (earth frame).
+/// An offset and its first two time derivatives (earth frame): the planar
+/// part and the (constant) vertical one.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Offset {
     /// `d_i` (m).
@@ -59,6 +78,8 @@ pub struct Offset {
     pub d_dot: [f64; 2],
     /// `d̈_i` (m/s²).
     pub d_ddot: [f64; 2],
+    /// The vertical offset `d_z` (m, positive down).
+    pub dz: f64,
 }
 
 /// The frame formation offsets are given in.
@@ -71,8 +92,16 @@ pub enum OffsetFrame {
 }
 
 impl Formation {
-    /// Offsets given in `frame`.
+    /// Planar offsets given in `frame`.
     pub fn new(frame: OffsetFrame, offsets: Vec<[f64; 2]>) -> Self {
+        Self::new_3d(
+            frame,
+            offsets.into_iter().map(|[x, y]| [x, y, 0.0]).collect(),
+        )
+    }
+
+    /// Offsets `[x, y, z]` given in `frame`.
+    pub fn new_3d(frame: OffsetFrame, offsets: Vec<[f64; 3]>) -> Self {
         match frame {
             OffsetFrame::Earth => Formation::Earth(offsets),
             OffsetFrame::Leader => Formation::LeaderFrame(offsets),
@@ -80,22 +109,24 @@ impl Formation {
     }
 
     /// The formation the followers start in: each follower's initial
-    /// position relative to the leader's (`leader` at `t = 0`), expressed
-    /// in `frame` (rotated by `−ψ_0` for the leader frame).
-    pub fn from_initial(frame: OffsetFrame, positions: &[[f64; 2]], leader: &LeaderState) -> Self {
+    /// position `[x, y, z]` relative to the leader's (`leader` at `t = 0`),
+    /// expressed in `frame` (rotated by `−ψ_0` for the leader frame; `z`
+    /// relative to the leader's depth, 0 for planar missions).
+    pub fn from_initial(frame: OffsetFrame, positions: &[[f64; 3]], leader: &LeaderState) -> Self {
         let l0 = leader.pos;
         let (sn, cs) = leader.heading().sin_cos();
         let offsets = positions
             .iter()
             .map(|p| {
                 let d = [p[0] - l0[0], p[1] - l0[1]];
+                let dz = p[2] - leader.depth[0];
                 match frame {
-                    OffsetFrame::Leader => [cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]],
-                    OffsetFrame::Earth => d,
+                    OffsetFrame::Leader => [cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1], dz],
+                    OffsetFrame::Earth => [d[0], d[1], dz],
                 }
             })
             .collect();
-        Self::new(frame, offsets)
+        Self::new_3d(frame, offsets)
     }
 
     /// Number of offsets (0 for [`Formation::None`]).
@@ -146,11 +177,11 @@ pub struct FormationAt<'a>(At<'a>);
 #[derive(Debug, Clone, Copy)]
 enum At<'a> {
     None,
-    Earth(&'a [[f64; 2]]),
+    Earth(&'a [[f64; 3]]),
     /// Offsets in the leader frame; `(s, c) = (sin ψ_0, cos ψ_0)`, `r` and
     /// `rd` the leader's yaw rate (rad/s) and acceleration (rad/s²).
     LeaderFrame {
-        v: &'a [[f64; 2]],
+        v: &'a [[f64; 3]],
         s: f64,
         c: f64,
         r: f64,
@@ -165,7 +196,8 @@ impl FormationAt<'_> {
         match self.0 {
             At::None => Offset::default(),
             At::Earth(v) => Offset {
-                d: v[i],
+                d: [v[i][0], v[i][1]],
+                dz: v[i][2],
                 ..Offset::default()
             },
             At::LeaderFrame { v, s, c, r, rd } => {
@@ -176,6 +208,7 @@ impl FormationAt<'_> {
                     d,
                     d_dot: [r * jd[0], r * jd[1]],
                     d_ddot: [rd * jd[0] - r * r * d[0], rd * jd[1] - r * r * d[1]],
+                    dz: l[2],
                 }
             }
         }
@@ -195,7 +228,7 @@ mod tests {
             speed: 2.0,
             phase: 0.3,
         };
-        let f = Formation::LeaderFrame(vec![[-10.0, 5.0]]);
+        let f = Formation::LeaderFrame(vec![[-10.0, 5.0, 2.0]]);
         let h = 1e-4;
         for t in [0.0, 3.0, 17.0] {
             let o = f.offset(0, &traj.state(t));
@@ -208,8 +241,9 @@ mod tests {
             // Rigid: the offset keeps its length.
             assert!(((o.d[0].powi(2) + o.d[1].powi(2)).sqrt() - 125f64.sqrt()).abs() < 1e-12);
         }
-        let e = Formation::Earth(vec![[1.0, 2.0]]).offset(0, &traj.state(1.0));
-        assert_eq!(e.d, [1.0, 2.0]);
+        assert_eq!(f.offset(0, &traj.state(3.0)).dz, 2.0);
+        let e = Formation::Earth(vec![[1.0, 2.0, -3.0]]).offset(0, &traj.state(1.0));
+        assert_eq!((e.d, e.dz), ([1.0, 2.0], -3.0));
         assert_eq!(e.d_ddot, [0.0, 0.0]);
     }
 }

@@ -12,8 +12,10 @@
 //! `η_0 + d_i`. `raw` carries the unshifted planar position for range-based
 //! rules (law C's weights).
 //!
-//! For `P = 3` the third coordinate is the heading ψ, and every difference
-//! of it is wrapped to `(−π, π]` ([`rel`]).
+//! For `P = 3` the third coordinate is either the heading ψ (3-DOF
+//! vessels), every difference of which is wrapped to `(−π, π]`, or the
+//! depth z (positive down, m: point masses and torpedo AUVs in 3-D), which
+//! is not ([`Third`], [`rel`]). The inbox says which ([`Inbox::third`]).
 
 use crate::topology::{Link, Topology, LEADER};
 
@@ -34,9 +36,28 @@ pub struct Heard<const P: usize> {
     pub raw: [f64; 2],
 }
 
+/// What the third of `P = 3` coordinates is (`P = 2` has none; the
+/// distinction is then unused).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Third {
+    /// The heading ψ (rad): an angle, differences wrapped to `(−π, π]`
+    /// (`x, y, ψ`: 3-DOF vessels).
+    #[default]
+    Heading,
+    /// The depth z (m, positive down): a length, never wrapped (`x, y, z`:
+    /// point masses and torpedo AUVs in 3-D, NED).
+    Depth,
+}
+
 /// A follower's view of the world: its own broadcast and the messages it
 /// holds (two required methods).
 pub trait Inbox<const P: usize>: Sync {
+    /// What the third coordinate is when `P = 3` (the heading unless the
+    /// inbox says otherwise).
+    #[inline]
+    fn third(&self) -> Third {
+        Third::Heading
+    }
     /// Every follower's own broadcast this sample (what it knows of itself).
     fn own_msgs(&self) -> &[Message<P>];
     /// Calls `f` for every message follower `i` holds (leader first if linked).
@@ -63,12 +84,12 @@ pub trait Inbox<const P: usize>: Sync {
     }
 }
 
-/// `a − b`, with the heading component (index 2 when `P = 3`) wrapped to
-/// `(−π, π]`.
+/// `a − b`, with the heading component (index 2 when `P = 3` and the third
+/// coordinate is [`Third::Heading`]) wrapped to `(−π, π]`.
 #[inline]
-pub fn rel<const P: usize>(a: &[f64; P], b: &[f64; P]) -> [f64; P] {
+pub fn rel<const P: usize>(a: &[f64; P], b: &[f64; P], third: Third) -> [f64; P] {
     let mut d: [f64; P] = std::array::from_fn(|k| a[k] - b[k]);
-    if P == 3 {
+    if P == 3 && third == Third::Heading {
         d[2] = wrap_angle(d[2]);
     }
     d
@@ -140,9 +161,15 @@ pub struct SnapshotInbox<'a, T: Topology, const P: usize> {
     pub msgs: &'a [Message<P>],
     /// The leader's broadcast (its sign term is 0).
     pub leader: Message<P>,
+    /// What the third coordinate is (`P = 3`).
+    pub third: Third,
 }
 
 impl<T: Topology, const P: usize> Inbox<P> for SnapshotInbox<'_, T, P> {
+    #[inline]
+    fn third(&self) -> Third {
+        self.third
+    }
     #[inline]
     fn own_msgs(&self) -> &[Message<P>] {
         self.msgs
@@ -169,12 +196,12 @@ mod tests {
     fn heading_differences_take_the_short_way() {
         let a = [0.0, 0.0, PI - 0.1];
         let b = [0.0, 0.0, -PI + 0.1];
-        let d = rel(&a, &b);
+        let d = rel(&a, &b, Third::Heading);
         assert!((d[2] + 0.2).abs() < 1e-12, "{d:?}");
-        let d = rel(&b, &a);
+        let d = rel(&b, &a, Third::Heading);
         assert!((d[2] - 0.2).abs() < 1e-12, "{d:?}");
         // P = 2: no wrapping, the second coordinate is a position.
-        assert_eq!(rel(&[10.0, 7.0], &[0.0, 0.0]), [10.0, 7.0]);
+        assert_eq!(rel(&[10.0, 7.0], &[0.0, 0.0], Third::Heading), [10.0, 7.0]);
         assert_eq!(wrap_angle(-PI), PI);
         assert!((wrap_angle(7.0 * PI) - PI).abs() < 1e-12);
     }

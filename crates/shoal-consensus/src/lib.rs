@@ -14,9 +14,11 @@
 //!   stale, lost or noisy neighbour data;
 //! * law-specific state (law C's edge set, law S's neighbour sets) is
 //!   explicit, owned by the caller ([`topology`]);
-//! * for `p = 3` (`x, y, ψ`) every heading difference is wrapped to
-//!   `(−π, π]`.
+//! * for `p = 3` the third coordinate is the heading ψ (every difference
+//!   wrapped to `(−π, π]`) or the depth z (never wrapped), as the inbox's
+//!   [`Third`] says.
 
+pub mod depth;
 pub mod formation;
 pub mod inbox;
 pub mod laws;
@@ -28,8 +30,9 @@ pub mod trajectory;
 #[cfg(test)]
 pub(crate) mod test_support;
 
-pub use formation::{planar_error, tracking_error, Formation, FormationAt, Offset, OffsetFrame};
-pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox};
+pub use depth::{AtDepth, DepthProfile};
+pub use formation::{position_error, tracking_error, Formation, FormationAt, Offset, OffsetFrame};
+pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox, Third};
 pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawS, Neighbourhood, Order};
 pub use sign::{sgn, SignFn};
 pub use theorems::{

@@ -10,13 +10,18 @@
 //! speed that varies smoothly between set values (the paper: 1.5–2.2 m/s),
 //! so the acceleration is bounded.
 //!
+//! A depth profile joins any of them through [`crate::AtDepth`] (3-D
+//! missions, `x, y, z`).
+//!
 //! Bounds `φ_v = sup‖η̇_0‖_∞`, `φ_a = sup‖η̈_0‖_∞` over a horizon come from
 //! [`Trajectory::bounds`]: analytic for the sinusoid, sampled every 5 ms
 //! otherwise (exact for constant-velocity and circles, whose bounds are
 //! constant). With `heading = true` the yaw rate and yaw acceleration join
 //! the sup (the `p = 3` case).
 
-/// The leader's planar state at one instant.
+use crate::inbox::Third;
+
+/// The leader's state at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LeaderState {
     /// Position (m).
@@ -27,6 +32,9 @@ pub struct LeaderState {
     pub acc: [f64; 2],
     /// Jerk (m/s³).
     pub jerk: [f64; 2],
+    /// Depth `z` (m, positive down), its rate `ż` (m/s) and acceleration
+    /// `z̈` (m/s²): zero for planar trajectories, set by [`crate::AtDepth`].
+    pub depth: [f64; 3],
 }
 
 impl LeaderState {
@@ -61,8 +69,8 @@ impl LeaderState {
     }
 
     /// Position, velocity and acceleration in `P` coordinates: `(x, y)` for
-    /// `P = 2`, `(x, y, ψ)` for `P = 3`.
-    pub fn coords<const P: usize>(&self) -> ([f64; P], [f64; P], [f64; P]) {
+    /// `P = 2`; for `P = 3`, `(x, y, ψ)` or `(x, y, z)` as `third` says.
+    pub fn coords<const P: usize>(&self, third: Third) -> ([f64; P], [f64; P], [f64; P]) {
         assert!(P == 2 || P == 3, "P must be 2 or 3");
         let mut p = [0.0; P];
         let mut v = [0.0; P];
@@ -71,9 +79,14 @@ impl LeaderState {
         v[..2].copy_from_slice(&self.vel);
         a[..2].copy_from_slice(&self.acc);
         if P == 3 {
-            p[2] = self.heading();
-            v[2] = self.yaw_rate();
-            a[2] = self.yaw_accel();
+            match third {
+                Third::Heading => {
+                    p[2] = self.heading();
+                    v[2] = self.yaw_rate();
+                    a[2] = self.yaw_accel();
+                }
+                Third::Depth => [p[2], v[2], a[2]] = self.depth,
+            }
         }
         (p, v, a)
     }
@@ -109,8 +122,9 @@ fn sampled_bounds<T: Trajectory + ?Sized>(traj: &T, t0: f64, t1: f64, heading: b
     };
     for s in 0..=k {
         let st = traj.state(t0 + span * s as f64 / k as f64);
-        let mut v = st.vel[0].abs().max(st.vel[1].abs());
-        let mut a = st.acc[0].abs().max(st.acc[1].abs());
+        // The depth's rates count always (zero for planar trajectories).
+        let mut v = st.vel[0].abs().max(st.vel[1].abs()).max(st.depth[1].abs());
+        let mut a = st.acc[0].abs().max(st.acc[1].abs()).max(st.depth[2].abs());
         if heading {
             v = v.max(st.yaw_rate().abs());
             a = a.max(st.yaw_accel().abs());
@@ -138,6 +152,9 @@ pub enum TrajectoryError {
     /// A parameter is NaN or infinite.
     #[error("trajectory parameter `{0}` is not finite")]
     NotFinite(&'static str),
+    /// A depth profile's times are inconsistent.
+    #[error("depth profile: {0}")]
+    Depth(String),
 }
 
 /// `η_0 = p_0 + v t`.
@@ -232,6 +249,7 @@ impl Trajectory for Sinusoid {
             vel: [self.drift[0], self.drift[1] + a * w * c],
             acc: [0.0, -a * w * w * s],
             jerk: [0.0, -a * w * w * w * c],
+            ..LeaderState::default()
         }
     }
 
@@ -277,6 +295,7 @@ impl Trajectory for Circle {
             vel: [-r * w * s, r * w * c],
             acc: [-r * w * w * c, -r * w * w * s],
             jerk: [r * w * w * w * s, -r * w * w * w * c],
+            ..LeaderState::default()
         }
     }
 }
@@ -509,6 +528,7 @@ impl Trajectory for WaypointPath {
             vel: [sd * tg[0], sd * tg[1]],
             acc: [sdd * tg[0] + a_n * nrm[0], sdd * tg[1] + a_n * nrm[1]],
             jerk: [j_t * tg[0] + j_n * nrm[0], j_t * tg[1] + j_n * nrm[1]],
+            ..LeaderState::default()
         }
     }
 }

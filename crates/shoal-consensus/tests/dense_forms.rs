@@ -5,7 +5,7 @@ use proptest::prelude::*;
 use shoal_consensus::{
     connectivity_weight, sgn, Law, LawB, LawC, LawF, LawS, SignFn, SnapshotInbox, Topology,
 };
-use shoal_consensus::{LawA, MaintainedEdges, Message};
+use shoal_consensus::{LawA, MaintainedEdges, Message, Third};
 use shoal_graph::{generators, Graph};
 
 fn case() -> impl Strategy<Value = (Graph, Vec<[f64; 2]>, Vec<[f64; 2]>, [f64; 2], [f64; 2])> {
@@ -70,6 +70,7 @@ fn commands<L: Law<2>>(
             topology: g,
             msgs: &msgs,
             leader,
+            third: Third::Heading,
         };
         let s: Vec<[f64; 2]> = (0..n).map(|i| law.sign(i, &inbox)).collect();
         msgs.iter_mut().zip(s).for_each(|(m, s)| m.sign = s);
@@ -78,6 +79,7 @@ fn commands<L: Law<2>>(
         topology: g,
         msgs: &msgs,
         leader,
+        third: Third::Heading,
     };
     (0..n).map(|i| law.command(i, &inbox)).collect()
 }
@@ -164,11 +166,11 @@ proptest! {
         let mut msgs: Vec<Message<2>> = (0..n).map(|i| Message { pos: pts[i], vel: v[i], sign: [0.0; 2], raw: pts[i] }).collect();
         let leader = Message { pos: lp, vel: [0.0; 2], sign: [0.0; 2], raw: lp };
         let s: Vec<[f64; 2]> = {
-            let inbox = SnapshotInbox { topology: &edges, msgs: &msgs, leader };
+            let inbox = SnapshotInbox { topology: &edges, msgs: &msgs, leader, third: Third::Heading };
             (0..n).map(|i| Law::<2>::sign(&law, i, &inbox)).collect()
         };
         msgs.iter_mut().zip(s).for_each(|(m, s)| m.sign = s);
-        let inbox = SnapshotInbox { topology: &edges, msgs: &msgs, leader };
+        let inbox = SnapshotInbox { topology: &edges, msgs: &msgs, leader, third: Third::Heading };
         let got: Vec<[f64; 2]> = (0..n).map(|i| law.command(i, &inbox)).collect();
         let e = dense_m(&mhat, &tilde(&pts, lp));
         let se: Vec<[f64; 2]> = e.iter().map(|x| [sgn(x[0]), sgn(x[1])]).collect();

@@ -5,7 +5,7 @@
 
 use proptest::prelude::*;
 use shoal_consensus::{
-    CheckInput, Law, LawA, LawB, LawF, LawS, Message, Order, SignFn, SnapshotInbox, Theorem,
+    CheckInput, Law, LawA, LawB, LawF, LawS, Message, Order, SignFn, SnapshotInbox, Theorem, Third,
 };
 use shoal_graph::{generators, Graph};
 
@@ -34,6 +34,7 @@ fn sample<L: Law<2>>(law: &L, g: &Graph, h: f64, eta: &[f64], vel: &[f64]) -> (V
                 topology: g,
                 msgs: &msgs,
                 leader,
+                third: Third::Heading,
             };
             (0..n).map(|i| law.sign(i, &inbox)).collect()
         };
@@ -45,6 +46,7 @@ fn sample<L: Law<2>>(law: &L, g: &Graph, h: f64, eta: &[f64], vel: &[f64]) -> (V
         topology: g,
         msgs: &msgs,
         leader,
+        third: Third::Heading,
     };
     let u: Vec<f64> = (0..n).map(|i| law.command(i, &inbox)[0]).collect();
     match law.order() {

@@ -85,11 +85,17 @@ impl SpectralData {
         out.extremes.lambda_min = min_at;
         out.extremes.lambda_max = max_at;
         if let Some(ev) = out.eigenvalues.as_mut() {
+            // One follower: its one eigenvalue is both extremes (the last
+            // assignment wins; the two ends coincide to the interval).
             let n = ev.len();
-            ev[0] = min_at;
-            ev[n - 1] = max_at;
-            for v in &mut ev[1..n.saturating_sub(1)] {
-                *v = v.clamp(min_at, max_at);
+            if n >= 2 {
+                for v in &mut ev[1..n - 1] {
+                    *v = v.clamp(min_at, max_at);
+                }
+            }
+            if n >= 1 {
+                ev[0] = min_at;
+                ev[n - 1] = max_at;
             }
         }
         out
@@ -305,6 +311,16 @@ pub fn exponential_bound(p_min: f64, p_max: f64, q_min: f64, v0: f64) -> (f64, f
 mod tests {
     use super::*;
     use crate::generators;
+
+    #[test]
+    fn one_follower_spectra_move_to_their_interval_ends() {
+        // A single follower (a 1-node path) once panicked here.
+        let g = generators::path(1, 1.0, vec![0.5]).unwrap();
+        let s = SpectralData::of(&g).unwrap();
+        let moved = s.with_extremes_at(0.5 - 1e-12, 0.5 + 1e-12);
+        assert_eq!(moved.eigenvalues.as_deref(), Some(&[0.5 + 1e-12][..]));
+        assert_eq!(moved.extremes.lambda_min, 0.5 - 1e-12);
+    }
 
     #[test]
     fn p_form_equals_dense_quadratic_form() {

@@ -227,11 +227,32 @@ impl DepthAutopilot {
     /// velocity `w` and pitch rate `q`, towards `setpoint`; then one step
     /// `dt` of the filter and the integrators.
     pub fn step(&mut self, z: f64, theta: f64, w: f64, q: f64, setpoint: f64, dt: f64) -> f64 {
+        self.step_with(z, theta, w, q, setpoint, 0.0, dt)
+    }
+
+    /// [`DepthAutopilot::step`] with a pitch feed-forward `theta_ff` (rad)
+    /// added to the depth loop's pitch reference: a setpoint that moves at
+    /// `w_d` needs the flight-path angle `−asin(w_d/U)` (NED: descending is
+    /// bow down), which the depth loop alone would reach only through its
+    /// error, a lag of about `1/(U K_pz)` (≈ 7 s at 1.5 m/s) that a
+    /// formation closing its loop around it does not tolerate (measured: a
+    /// ring of REMUS 100s oscillates in depth without it).
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_with(
+        &mut self,
+        z: f64,
+        theta: f64,
+        w: f64,
+        q: f64,
+        setpoint: f64,
+        theta_ff: f64,
+        dt: f64,
+    ) -> f64 {
         let g = &self.gains;
         let keep = (-dt * g.wn_z).exp();
         self.z_d = keep * self.z_d + (1.0 - keep) * setpoint;
         let e_z = z - self.z_d;
-        let theta_raw = g.kp_z * (e_z + self.z_integral / g.t_z);
+        let theta_raw = theta_ff + g.kp_z * (e_z + self.z_integral / g.t_z);
         let theta_d = theta_raw.clamp(-g.theta_max, g.theta_max);
         let e_theta = ssa(theta - theta_d);
         let planes =

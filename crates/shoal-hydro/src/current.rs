@@ -374,6 +374,17 @@ impl<'a> Water<'a> {
         }
     }
 
+    /// The current at `(x, y)` and the vehicle's own depth `z` (m; 3-D
+    /// vehicles, which do not fly at the fleet's depth), `offset` seconds
+    /// into the step.
+    #[inline]
+    pub fn at_depth(&self, x: f64, y: f64, z: f64, offset: f64) -> [f64; 2] {
+        match self.field {
+            None => self.uniform,
+            Some(f) => f.velocity(x, y, z, self.t + offset),
+        }
+    }
+
     /// The current a vehicle per lane at `(x, y)` sees `offset` seconds
     /// into the step, or `None` in still water (the models' cheaper path).
     /// A uniform current gives every lane the same value.

@@ -37,12 +37,21 @@ pub struct GuidanceLimits {
     pub a_max: f64,
     /// Half-period of the weave below `u_min` (s).
     pub weave_period: f64,
+    /// Largest lead of the reference model's velocity over the vehicle's
+    /// (m/s, each axis): its anti-windup.
+    pub lead_max: f64,
+    /// Largest lead of the depth setpoint over the vehicle's depth (m): the
+    /// same anti-windup for the integrated vertical velocity.
+    pub depth_lead: f64,
 }
 
 impl Default for GuidanceLimits {
     /// REMUS 100: 0.5 m/s for fin authority, 2.5 m/s at full rpm, 0.5 m/s
     /// vertically (about 12° of flight-path angle at 2.5 m/s), 0.1 m/s² (a
-    /// tenth of g in surge is far beyond its thrust), 20 s weaves.
+    /// tenth of g in surge is far beyond its thrust), 20 s weaves, a lead
+    /// of 0.3 m/s (what the speed loop closes in a few seconds), a depth
+    /// lead of 3 m (at 1.5 m/s the depth loop's 0.1 rad/m asks for the
+    /// full 0.5 m/s vertical speed about 3 m off).
     fn default() -> Self {
         Self {
             u_min: 0.5,
@@ -50,6 +59,8 @@ impl Default for GuidanceLimits {
             w_max: 0.5,
             a_max: 0.1,
             weave_period: 20.0,
+            lead_max: 0.3,
+            depth_lead: 3.0,
         }
     }
 }
@@ -68,17 +79,32 @@ impl ReferenceModel {
         Self { velocity }
     }
 
-    /// One step `dt` under the acceleration command `a` (m/s²): the
-    /// acceleration clipped to `a_max` in norm, the horizontal speed to
-    /// `u_max`, the vertical to `w_max`. Returns the desired velocity.
-    pub fn step(&mut self, a: [f64; 3], limits: &GuidanceLimits, dt: f64) -> [f64; 3] {
+    /// One step `dt` under the acceleration command `a` (m/s²) for a
+    /// vehicle moving at `actual` (m/s, over ground): the acceleration
+    /// clipped to `a_max` in norm, the velocity kept within `lead_max` of
+    /// the vehicle's on each axis (anti-windup: a reference that ran ahead
+    /// of a vehicle that cannot follow would keep the vehicle saturated
+    /// long after the command reversed; measured: a REMUS formation under
+    /// law B circles instead of converging without it), the horizontal
+    /// speed clipped to `u_max`, the vertical to `w_max`. Returns the
+    /// desired velocity.
+    pub fn step(
+        &mut self,
+        a: [f64; 3],
+        actual: [f64; 3],
+        limits: &GuidanceLimits,
+        dt: f64,
+    ) -> [f64; 3] {
         let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
         let k = if norm > limits.a_max {
             limits.a_max / norm
         } else {
             1.0
         };
-        let mut v = std::array::from_fn(|i| self.velocity[i] + dt * k * a[i]);
+        let mut v: [f64; 3] = std::array::from_fn(|i| {
+            let lead = limits.lead_max;
+            (self.velocity[i] + dt * k * a[i]).clamp(actual[i] - lead, actual[i] + lead)
+        });
         clip_velocity(&mut v, limits);
         self.velocity = v;
         v
@@ -105,6 +131,8 @@ pub struct Setpoints {
     pub heading: f64,
     /// Depth setpoint (m).
     pub depth: f64,
+    /// The vertical velocity the setpoint moves at (m/s, positive down).
+    pub climb: f64,
 }
 
 /// The guidance state carried between steps: the depth setpoint, the last
@@ -135,16 +163,18 @@ impl Guidance {
         }
     }
 
-    /// The setpoints for desired velocity over ground `v_d` over the next
-    /// step `dt`.
-    pub fn setpoints(&mut self, v_d: [f64; 3], dt: f64) -> Setpoints {
+    /// The setpoints for desired velocity `v_d` over the next step `dt`,
+    /// for a vehicle at depth `z` (the depth setpoint moves at `w_d` but
+    /// stays within `depth_lead` of `z`).
+    pub fn setpoints(&mut self, v_d: [f64; 3], z: f64, dt: f64) -> Setpoints {
         let mut v = v_d;
         clip_velocity(&mut v, &self.limits);
         let u = v[0].hypot(v[1]);
         if u > 0.0 {
             self.course = v[1].atan2(v[0]);
         }
-        self.depth += dt * v[2];
+        let lead = self.limits.depth_lead;
+        self.depth = (self.depth + dt * v[2]).clamp(z - lead, z + lead);
         let l = &self.limits;
         let (speed, heading) = if u >= l.u_min {
             self.weave_clock = 0.0;
@@ -162,6 +192,7 @@ impl Guidance {
             speed,
             heading,
             depth: self.depth,
+            climb: v[2],
         }
     }
 }
@@ -176,27 +207,42 @@ mod tests {
         let mut r = ReferenceModel::new([1.0, 0.0, 0.0]);
         // A huge forward-and-down command: 0.1 m/s² at most, 2.5 m/s and
         // 0.5 m/s at most.
-        let v1 = r.step([10.0, 0.0, 10.0], &l, 1.0);
+        let l = GuidanceLimits {
+            lead_max: f64::INFINITY,
+            ..l
+        };
+        let v1 = r.step([10.0, 0.0, 10.0], [1.0, 0.0, 0.0], &l, 1.0);
         let dv = ((v1[0] - 1.0).powi(2) + v1[2].powi(2)).sqrt();
         assert!((dv - 0.1).abs() < 1e-12, "{v1:?}");
         for _ in 0..1000 {
-            r.step([10.0, 0.0, 10.0], &l, 1.0);
+            r.step([10.0, 0.0, 10.0], [1.0, 0.0, 0.0], &l, 1.0);
         }
         assert!((r.velocity[0] - 2.5).abs() < 1e-12 && (r.velocity[2] - 0.5).abs() < 1e-12);
         // A small command passes unchanged.
         let mut s = ReferenceModel::new([1.0, 0.5, 0.0]);
-        assert_eq!(s.step([0.01, -0.02, 0.0], &l, 0.5), [1.005, 0.49, 0.0]);
+        assert_eq!(
+            s.step([0.01, -0.02, 0.0], [1.0, 0.5, 0.0], &l, 0.5),
+            [1.005, 0.49, 0.0]
+        );
+        // A vehicle that does not follow: the reference leads it by at most
+        // lead_max, however long the command pushes.
+        let l = GuidanceLimits::default();
+        let mut w = ReferenceModel::new([1.0, 0.0, 0.0]);
+        for _ in 0..1000 {
+            w.step([0.1, 0.0, 0.0], [1.0, 0.0, 0.0], &l, 0.5);
+        }
+        assert_eq!(w.velocity, [1.0 + l.lead_max, 0.0, 0.0]);
     }
 
     #[test]
     fn a_velocity_becomes_speed_course_and_a_moving_depth_setpoint() {
         let mut g = Guidance::new(GuidanceLimits::default(), 20.0, 0.0);
-        let s = g.setpoints([1.0, 1.0, 0.2], 0.5);
+        let s = g.setpoints([1.0, 1.0, 0.2], 20.0, 0.5);
         assert!((s.speed - 2f64.sqrt()).abs() < 1e-15);
         assert!((s.heading - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
         assert!((s.depth - 20.1).abs() < 1e-12);
         // Beyond the limits: clipped first.
-        let t = g.setpoints([3.0, -4.0, 2.0], 1.0);
+        let t = g.setpoints([3.0, -4.0, 2.0], 20.0, 1.0);
         assert!((t.speed - 2.5).abs() < 1e-12 && (t.depth - 20.6).abs() < 1e-12);
     }
 
@@ -208,7 +254,7 @@ mod tests {
         let want = 0.2;
         let (mut along, mut across, mut steps) = (0.0, 0.0, 0);
         for _ in 0..(4.0 * l.weave_period / dt) as usize {
-            let s = g.setpoints([want, 0.0, 0.0], dt);
+            let s = g.setpoints([want, 0.0, 0.0], 20.0, dt);
             assert_eq!(s.speed, l.u_min);
             along += s.speed * s.heading.cos();
             across += s.speed * s.heading.sin();
@@ -218,7 +264,7 @@ mod tests {
         assert!((along - want).abs() < 1e-9, "{along}");
         assert!(across.abs() < 0.01, "{across}");
         // Asked for nothing: it keeps its last course and weaves by 90°.
-        let s = g.setpoints([0.0, 0.0, 0.0], dt);
+        let s = g.setpoints([0.0, 0.0, 0.0], 20.0, dt);
         assert!((ssa(s.heading).abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     }
 
@@ -226,25 +272,33 @@ mod tests {
     fn guidance_and_autopilots_fly_remus_at_a_commanded_velocity_over_ground() {
         // A desired velocity of 1.8 m/s towards 40° while descending at
         // 0.1 m/s for 100 s then level: after the transients the vehicle's
-        // velocity over ground matches it to centimetres per second.
+        // velocity over ground matches it to centimetres per second. With
+        // the reference's waypoint-mission gains (the depth setpoint
+        // filtered at 0.02 rad/s) and no pitch feed-forward.
         use crate::autopilot::{
             DepthAutopilot, DepthGains, HeadingAutopilot, HeadingGains, SpeedLoop,
         };
         use crate::remus::{euler_kinematics, Remus100, Remus100Params};
+        let limits = GuidanceLimits {
+            // That depth loop lags the 0.1 m/s glide by several metres:
+            // the anti-windup lead must not cut the descent short.
+            depth_lead: 10.0,
+            ..GuidanceLimits::default()
+        };
         let m = Remus100::new(Remus100Params::default()).unwrap();
         let dt = 0.05;
         let mut x = [0.0; 15];
         x[2] = 20.0;
         x[6] = 1.5;
         x[14] = 900.0;
-        let mut g = Guidance::new(GuidanceLimits::default(), 20.0, 0.0);
+        let mut g = Guidance::new(limits, 20.0, 0.0);
         let mut heading = HeadingAutopilot::new(HeadingGains::default(), 0.0);
         let mut depth = DepthAutopilot::new(DepthGains::default(), 20.0);
         let mut speed = SpeedLoop::new(2.55, 1525.0);
         let dir = 40f64.to_radians();
         for k in 0..(400.0 / dt) as usize {
             let w = if (k as f64) * dt < 100.0 { 0.1 } else { 0.0 };
-            let s = g.setpoints([1.8 * dir.cos(), 1.8 * dir.sin(), w], dt);
+            let s = g.setpoints([1.8 * dir.cos(), 1.8 * dir.sin(), w], x[2], dt);
             let u = [
                 heading.step(x[5], x[11], s.heading, dt),
                 depth.step(x[2], x[4], x[8], x[10], s.depth, dt),

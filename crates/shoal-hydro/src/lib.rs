@@ -3,8 +3,8 @@
 //! Vehicle models for formation control (docs/theory.md §4), as a library that knows
 //! nothing about graphs, control laws or the simulation engine:
 //!
-//! * [`point`]: single and double integrator point masses (planar), the
-//!   models the consensus theorems are stated for;
+//! * [`point`]: single and double integrator point masses, the models the
+//!   consensus theorems are stated for;
 //! * [`kinematics`]: the rotation `R(ψ)` of eq. 8 and `S(r)`;
 //! * [`fossen`]: the generic Fossen 3-DOF model `Mν̇ + C(ν)ν + D(ν)ν = τ`
 //!   (eqs. 1–8) and its earth-frame form (eqs. 4–6);
@@ -16,6 +16,8 @@
 //! * [`guidance`]: from a consensus command to those loops' setpoints (a
 //!   bounded reference model for accelerations, speed–course–depth, the
 //!   minimum-speed weave);
+//! * [`pilot`]: guidance and the three loops together, from a desired
+//!   velocity through the water to fin and rpm commands;
 //! * [`current`]: ocean current fields (constant, depth shear, tidal, the
 //!   double gyre; composable) and the [`Water`] each integration step sees;
 //! * [`estimator`]: the on-board current estimator (DVL: velocity over
@@ -42,6 +44,7 @@ pub mod guidance;
 pub mod infante;
 pub mod kinematics;
 pub mod lanes;
+pub mod pilot;
 pub mod point;
 pub mod remus;
 
@@ -51,6 +54,7 @@ pub use estimator::DvlEstimator;
 pub use fossen::{FossenParams, Hydrodynamics, Vessel};
 pub use infante::InfanteParams;
 pub use lanes::Lanes;
+pub use pilot::{Pilot, PilotGains};
 pub use point::{DoubleIntegrator, SingleIntegrator};
 pub use remus::{Remus100, Remus100Params};
 

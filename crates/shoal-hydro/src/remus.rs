@@ -67,8 +67,11 @@ const RHO: f64 = 1026.0;
 const G: f64 = 9.81;
 
 /// REMUS 100 parameters (Fossen 2021 §8.4 and `remus100.py`); the
-/// defaults are the reference's.
+/// defaults are the reference's (any not given in a scenario's
+/// `[vehicle.params]` keep them).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct Remus100Params {
     /// Hull length `L` (m).
     pub length: f64,
@@ -344,8 +347,9 @@ impl Remus100 {
         Vec6::from([0.0, 0.0, 0.0, zw * cth * sphi, zw * sth, 0.0])
     }
 
-    /// Propeller thrust and roll torque (N, N·m) at `n` rpm and speed `U`.
-    fn propeller(n: f64, speed: f64) -> (f64, f64) {
+    /// Propeller thrust and roll torque (N, N·m) at `n` rpm and speed `U`
+    /// (m/s).
+    pub fn propeller(n: f64, speed: f64) -> (f64, f64) {
         let n_rps = n / 60.0;
         let d4 = RHO * D_PROP.powi(4);
         let d5 = d4 * D_PROP;

@@ -32,7 +32,10 @@ pub use engine::{
     AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
 };
 pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary, Tracking};
-pub use plant::{Actuation, Marine, Plant, PlantState, PointMass1, PointMass2, VesselState};
+pub use plant::{
+    Actuation, Marine, Plant, PlantState, PointMass1, PointMass2, Torpedo, TorpedoState,
+    VesselState,
+};
 
 /// Why a simulation cannot be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -65,7 +65,7 @@ fn allocations_in_steps<L: Law<2>>(
         law,
         PointMass2::default(),
         Box::new(leader),
-        Formation::Earth(offsets),
+        Formation::new(shoal_consensus::OffsetFrame::Earth, offsets),
         topo,
         cfg,
     )

@@ -540,7 +540,7 @@ fn zoh_instability_is_reproduced_by_simulation() {
 
 #[test]
 fn dt_must_divide_h() {
-    let r = Engine::new(
+    let r = Engine::<2, _, _>::new(
         LawB {
             alpha: 1.0,
             beta: 1.0,

@@ -86,7 +86,7 @@ impl<const P: usize> Law<P> for LawC {
         let mut u = [0.0; P];
         inbox.for_each_heard(i, |h| {
             let w = self.weight(own, h);
-            let dp = rel(&xi, &h.pos);
+            let dp = rel(&xi, &h.pos, inbox.third());
             for k in 0..P {
                 u[k] -= w * (self.alpha * dp[k] + self.beta * (si[k] - h.sign[k]));
             }

@@ -127,7 +127,7 @@ pub fn relative_sums<const P: usize, I: Inbox<P>>(
     let mut ev = [0.0; P];
     inbox.for_each_heard(i, |h| {
         let w = weight(h);
-        axpy(&mut ep, w, &rel(&xi, &h.pos));
+        axpy(&mut ep, w, &rel(&xi, &h.pos, inbox.third()));
         axpy(&mut ev, w, &diff(&vi, &h.vel));
     });
     (ep, ev)
@@ -136,6 +136,7 @@ pub fn relative_sums<const P: usize, I: Inbox<P>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::inbox::Third;
 
     #[test]
     fn headings_wrap_but_yaw_rates_do_not() {
@@ -160,6 +161,7 @@ mod tests {
             topology: &g,
             msgs: &msgs,
             leader,
+            third: Third::Heading,
         };
         let law = LawB {
             alpha: 1.0,
@@ -170,5 +172,13 @@ mod tests {
         let u = Law::<3>::command(&law, 0, &inbox);
         // u = −Eξ − αEv with Eξ = 0.2, Ev = 4.
         assert!((u[2] - (-0.2 - 4.0)).abs() < 1e-12, "{u:?}");
+        // The same numbers as depths (m): 2π − 0.2 m apart, not wrapped.
+        let depth = SnapshotInbox {
+            third: Third::Depth,
+            ..inbox
+        };
+        let u = Law::<3>::command(&law, 0, &depth);
+        let want = -(0.1 - (std::f64::consts::TAU - 0.1)) - 4.0;
+        assert!((u[2] - want).abs() < 1e-12, "{u:?}");
     }
 }

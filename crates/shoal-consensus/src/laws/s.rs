@@ -64,7 +64,7 @@ impl<const P: usize> Law<P> for LawS {
         let si = inbox.own_sign(i);
         let mut u = [0.0; P];
         inbox.for_each_heard(i, |h| {
-            let dp = rel(&xi, &h.pos);
+            let dp = rel(&xi, &h.pos, inbox.third());
             let dv = diff(&vi, &h.vel);
             for k in 0..P {
                 u[k] -= h.weight * (dp[k] + self.alpha * dv[k] + self.beta * (si[k] - h.sign[k]));

@@ -29,7 +29,7 @@
 pub mod stages;
 
 use rand_pcg::Pcg64;
-use shoal_consensus::{Heard, Inbox, Link, Message, Topology, LEADER};
+use shoal_consensus::{Heard, Inbox, Link, Message, Third, Topology, LEADER};
 use stages::{
     Latency, Loss, Packet, PositionNoise, Propagation, Reading, Route, Stage, VelocityNoise,
 };
@@ -377,9 +377,14 @@ impl<const P: usize> ChannelState<P> {
 pub(crate) struct ChannelInbox<'a, const P: usize> {
     pub(crate) receivers: &'a [Receiver<P>],
     pub(crate) msgs: &'a [Message<P>],
+    pub(crate) third: Third,
 }
 
 impl<const P: usize> Inbox<P> for ChannelInbox<'_, P> {
+    #[inline]
+    fn third(&self) -> Third {
+        self.third
+    }
     #[inline]
     fn own_msgs(&self) -> &[Message<P>] {
         self.msgs

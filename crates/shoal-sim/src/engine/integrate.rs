@@ -13,7 +13,7 @@ use super::world::Slot;
 use super::Engine;
 use crate::parallel::each_group_mut2;
 use crate::plant::{Actuation, Plant, PlantState};
-use shoal_consensus::{planar_error, tracking_error, FormationAt, Law, Message};
+use shoal_consensus::{position_error, tracking_error, FormationAt, Law, Message};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Whether a follower may go on: a finite state and a planar error `e`
@@ -176,7 +176,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         slot.state = s;
         let (pos, _) = self.plant.pose(&s);
         let (d, _, _) = self.offset(i, &k.form);
-        let e = planar_error(&tracking_error(&pos, &k.lp, &d));
+        let e = position_error(&tracking_error(&pos, &k.lp, &d, Pl::THIRD), Pl::THIRD);
         let a = &mut slot.acc;
         a.sum_sq += e * e * k.dt;
         a.max = a.max.max(e);

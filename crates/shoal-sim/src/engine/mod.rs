@@ -57,7 +57,7 @@ pub use world::{TopologyState, World};
 use crate::plant::Plant;
 use crate::SimError;
 use config::Steps;
-use shoal_consensus::{Formation, FormationAt, Law, LeaderState, Message, Trajectory};
+use shoal_consensus::{Formation, FormationAt, Law, LeaderState, Message, Third, Trajectory};
 
 /// The fixed ingredients of a run.
 pub struct Engine<const P: usize, L: Law<P>, Pl: Plant<P>> {
@@ -132,14 +132,19 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         self.config.parallel && n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1
     }
 
-    /// The formation offset of follower `i`, padded to `P` coordinates.
+    /// The formation offset of follower `i`, padded to `P` coordinates (a
+    /// heading has no offset; a depth its constant `d_z`).
     #[inline(always)]
     fn offset(&self, i: usize, form: &FormationAt<'_>) -> ([f64; P], [f64; P], [f64; P]) {
         match self.formation {
             Formation::None => ([0.0; P], [0.0; P], [0.0; P]),
             _ => {
                 let o = form.offset(i);
-                (pad(o.d), pad(o.d_dot), pad(o.d_ddot))
+                let mut d = pad(o.d);
+                if P == 3 && Pl::THIRD == Third::Depth {
+                    d[2] = o.dz;
+                }
+                (d, pad(o.d_dot), pad(o.d_ddot))
             }
         }
     }

@@ -88,7 +88,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         rec.last_record_step = Some(w.clock.steps);
         let started = Instant::now();
         let leader = self.trajectory.state(w.clock.t);
-        let (lp, lv, _) = leader.coords::<P>();
+        let (lp, lv, _) = leader.coords::<P>(Pl::THIRD);
         let form = self.formation.at(&leader);
         let water = shoal_hydro::Water::of(&self.config.current, w.clock.t, self.config.depth);
         let mut sq = 0.0;
@@ -96,7 +96,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         for (i, (slot, r)) in w.fleet.iter().zip(rec.records.iter_mut()).enumerate() {
             let (pos, vel) = self.plant.pose(&slot.state);
             let (d, dd, _) = self.offset(i, &form);
-            let err = tracking_error(&pos, &lp, &d);
+            let err = tracking_error(&pos, &lp, &d, Pl::THIRD);
             let verr: [f64; P] = std::array::from_fn(|c| vel[c] - lv[c] - dd[c]);
             sq += err.iter().chain(&verr).map(|x| x * x).sum::<f64>();
             *r = AgentRecord {

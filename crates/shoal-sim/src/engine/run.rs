@@ -43,7 +43,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         let dt = self.config.dt;
         let t1 = (steps + 1) as f64 * dt;
         let leader = self.trajectory.state(t1);
-        let (lp, _, _) = leader.coords::<P>();
+        let (lp, _, _) = leader.coords::<P>(Pl::THIRD);
         let any_bad = AtomicBool::new(false);
         let consts = StepConsts {
             dt,

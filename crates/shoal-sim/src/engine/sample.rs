@@ -113,7 +113,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         let par = self.parallel(w.fleet.len());
         let k = w.clock.samples;
         let leader = self.trajectory.state(w.clock.t);
-        let (lp, lv, _) = leader.coords::<P>();
+        let (lp, lv, _) = leader.coords::<P>(Pl::THIRD);
         let leader_msg = Message {
             pos: lp,
             vel: lv,
@@ -212,6 +212,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                     let inbox = ChannelInbox {
                         receivers: &ch.receivers,
                         msgs,
+                        third: Pl::THIRD,
                     };
                     each_mut(signs, par, |i, s| *s = self.law.sign(i, &inbox));
                 }
@@ -221,6 +222,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             let inbox = ChannelInbox {
                 receivers: &ch.receivers,
                 msgs,
+                third: Pl::THIRD,
             };
             self.commands(&inbox, fleet, msgs_next, fused, leader, first_sample, par);
         } else {
@@ -230,6 +232,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                         topology: topo,
                         msgs,
                         leader: leader_msg,
+                        third: Pl::THIRD,
                     };
                     each_mut(signs, par, |i, s| *s = self.law.sign(i, &inbox));
                 }
@@ -239,6 +242,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 topology: topo,
                 msgs,
                 leader: leader_msg,
+                third: Pl::THIRD,
             };
             self.commands(&inbox, fleet, msgs_next, fused, leader, first_sample, par);
         }

@@ -8,7 +8,7 @@ use crate::metrics::{AgentAcc, Connectivity, Outcome};
 use crate::plant::Plant;
 use crate::{SimError, TopologySpec};
 use shoal_consensus::{
-    planar_error, tracking_error, Law, Link, MaintainedEdges, Message, RadiusNeighbours, Reach,
+    position_error, tracking_error, Law, Link, MaintainedEdges, Message, RadiusNeighbours, Reach,
     Topology, LEADER,
 };
 use shoal_graph::{Graph, SpatialGrid};
@@ -202,7 +202,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         // The metrics start from the error at t = 0, so that `max_error`
         // includes the initial error (docs/theory.md §7).
         let leader0 = self.trajectory.state(0.0);
-        let (lp0, _, _) = leader0.coords::<P>();
+        let (lp0, _, _) = leader0.coords::<P>(Pl::THIRD);
         let form0 = self.formation.at(&leader0);
         let fleet = initial
             .iter()
@@ -211,7 +211,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 let state = self.plant.state_at(*p, *v);
                 let (pos, _) = self.plant.pose(&state);
                 let (d, _, _) = self.offset(i, &form0);
-                let e0 = planar_error(&tracking_error(&pos, &lp0, &d));
+                let e0 = position_error(&tracking_error(&pos, &lp0, &d, Pl::THIRD), Pl::THIRD);
                 Slot {
                     state,
                     held: [0.0; P],

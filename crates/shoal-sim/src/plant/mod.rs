@@ -20,11 +20,16 @@
 //! [`Plant::step_quad`] steps four of them side by side in SIMD lanes.
 
 use crate::SimError;
-use shoal_consensus::Order;
+
+mod spatial;
+mod torpedo;
+
+use shoal_consensus::{Order, Third};
 use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand};
 use shoal_hydro::kinematics::Trig;
 use shoal_hydro::lanes::{f64x4, pack, unpack, Lanes};
 use shoal_hydro::{DvlEstimator, Hydrodynamics, SingleIntegrator, Vehicle, Vessel, Water};
+pub use torpedo::{Torpedo, TorpedoState};
 
 /// Arithmetic RK4 needs on a state.
 pub trait StateVec: Copy + Send + Sync + std::fmt::Debug {
@@ -196,6 +201,9 @@ pub struct Actuation {
 pub trait Plant<const P: usize>: Sync {
     /// Plant state.
     type State: PlantState;
+    /// What the third coordinate is when `P = 3`: the heading for 3-DOF
+    /// vessels (the default), the depth for vehicles in 3-D.
+    const THIRD: Third = Third::Heading;
     /// Checks that the plant can take commands of this order (every plant
     /// unless it says otherwise).
     fn accepts(&self, _order: Order) -> Result<(), SimError> {
@@ -696,8 +704,8 @@ mod tests {
 
     #[test]
     fn single_integrator_refuses_second_order_laws() {
-        assert!(PointMass1.accepts(Order::Second).is_err());
-        assert!(PointMass1.accepts(Order::First).is_ok());
+        assert!(Plant::<2>::accepts(&PointMass1, Order::Second).is_err());
+        assert!(Plant::<2>::accepts(&PointMass1, Order::First).is_ok());
     }
 
     #[test]

@@ -1,0 +1,197 @@
+//! The REMUS 100 torpedo AUV as the engine sees it (`x, y, z`; SPEC §12,
+//! docs/theory.md §12): a consensus command becomes a desired velocity over
+//! ground — a first-order law's command is one; a second-order law's
+//! acceleration is integrated by the bounded
+//! [`ReferenceModel`](shoal_hydro::guidance::ReferenceModel) — minus what
+//! the vehicle knows of the current (its DVL estimate, or a fixed one),
+//! then guidance and autopilots ([`Pilot`]) give fin and rpm commands held
+//! over the step, and RK4 integrates the 6-DOF model with its actuator
+//! dynamics, each stage in the current where and when (and at the depth)
+//! the stage puts the vehicle.
+//!
+//! The autopilots run at the engine's `dt` (their control rate); the
+//! consensus command changes every `h`. The theorems hold for the
+//! commanded motion, not for the vehicle: how closely it follows is the
+//! autopilots' business, and what the metrics measure.
+//!
+//! Not modelled: waves, the free surface (a vehicle asked above z = 0 goes
+//! there), sensor noise (the autopilots read the true state), DVL bottom
+//! lock.
+
+use super::{Actuation, Plant, PlantState, StateVec};
+use shoal_consensus::{Order, Third};
+use shoal_hydro::guidance::ReferenceModel;
+use shoal_hydro::remus::euler_kinematics;
+use shoal_hydro::{DvlEstimator, Pilot, PilotGains, Remus100, Water};
+
+use crate::SimError;
+
+/// A REMUS 100 driven through guidance and autopilots.
+#[derive(Debug, Clone)]
+pub struct Torpedo {
+    /// The 6-DOF model (Fossen's REMUS 100).
+    pub model: Remus100,
+    /// Guidance and autopilot gains and limits.
+    pub gains: PilotGains,
+    /// The on-board current estimator (`None`: the fixed `known_current`).
+    pub estimator: Option<DvlEstimator>,
+    /// The current the guidance compensates when there is no estimator
+    /// (m/s, earth frame; zero when unknown).
+    pub known_current: [f64; 2],
+}
+
+/// A torpedo's state: the model's 15 states, its pilot, its reference
+/// model (second-order laws) and its current estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorpedoState {
+    /// `[x, y, z, φ, θ, ψ, u, v, w, p, q, r, δ_r, δ_s, n]`.
+    pub x: [f64; 15],
+    /// Guidance and autopilot states.
+    pub pilot: Pilot,
+    /// The desired velocity over ground a second-order law's commands have
+    /// integrated to.
+    pub reference: ReferenceModel,
+    /// The on-board current estimate (m/s, earth frame).
+    pub estimate: [f64; 2],
+    /// The commands `[δ_r, δ_s, n]` held over the step that led here.
+    pub commands: [f64; 3],
+}
+
+impl Default for TorpedoState {
+    fn default() -> Self {
+        let x = [0.0; 15];
+        Self {
+            x,
+            pilot: Pilot::new(&PilotGains::default(), &x),
+            reference: ReferenceModel::new([0.0; 3]),
+            estimate: [0.0; 2],
+            commands: [0.0; 3],
+        }
+    }
+}
+
+impl PlantState for TorpedoState {
+    #[inline]
+    fn is_finite(&self) -> bool {
+        StateVec::is_finite(&self.x)
+    }
+}
+
+impl Torpedo {
+    /// `η̇` of the first three coordinates: the velocity over ground (NED).
+    #[inline]
+    fn ground_velocity(x: &[f64; 15]) -> [f64; 3] {
+        let nu = nalgebra::SVector::<f64, 6>::from_column_slice(&x[6..12]);
+        let e = euler_kinematics(x[3], x[4], x[5], &nu);
+        [e[0], e[1], e[2]]
+    }
+}
+
+impl Plant<3> for Torpedo {
+    type State = TorpedoState;
+    const THIRD: Third = Third::Depth;
+
+    fn accepts(&self, _order: Order) -> Result<(), SimError> {
+        Ok(())
+    }
+
+    /// At `pos`, moving with `vel` (over ground): heading along the
+    /// horizontal velocity (north when it is zero), level, surge at its
+    /// horizontal speed, heave at its vertical one, the propeller at the
+    /// speed loop's feed-forward rpm for that speed, fins centred.
+    fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> TorpedoState {
+        let speed = vel[0].hypot(vel[1]);
+        let psi = if speed > 0.0 {
+            vel[1].atan2(vel[0])
+        } else {
+            0.0
+        };
+        let g = &self.gains;
+        let mut x = [0.0; 15];
+        x[..3].copy_from_slice(&pos);
+        x[5] = psi;
+        x[6] = speed;
+        x[8] = vel[2];
+        x[14] = (g.n_max / g.u_max * speed).min(g.n_max);
+        TorpedoState {
+            x,
+            pilot: Pilot::new(g, &x),
+            reference: ReferenceModel::new(vel),
+            estimate: [0.0; 2],
+            commands: [0.0, 0.0, x[14]],
+        }
+    }
+
+    #[inline]
+    fn pose(&self, s: &TorpedoState) -> ([f64; 3], [f64; 3]) {
+        ([s.x[0], s.x[1], s.x[2]], Self::ground_velocity(&s.x))
+    }
+
+    /// `[δ_r, δ_s, n]` commanded over the step that led to `s` (rad, rad,
+    /// rpm): the actuator columns of a REMUS time series.
+    fn force(&self, s: &TorpedoState) -> [f64; 3] {
+        s.commands
+    }
+
+    fn current_estimate(&self, s: &TorpedoState) -> Option<[f64; 2]> {
+        self.estimator.map(|_| s.estimate)
+    }
+
+    #[inline]
+    fn step(
+        &self,
+        s: &TorpedoState,
+        cmd: &[f64; 3],
+        first_order: bool,
+        dt: f64,
+        water: Water<'_>,
+    ) -> (TorpedoState, Actuation) {
+        let mut next = *s;
+        let g = &self.gains;
+        let over_ground = if first_order {
+            *cmd
+        } else {
+            next.reference
+                .step(*cmd, Self::ground_velocity(&s.x), &g.limits, dt)
+        };
+        let c = match self.estimator {
+            Some(_) => s.estimate,
+            None => self.known_current,
+        };
+        let through_water = [over_ground[0] - c[0], over_ground[1] - c[1], over_ground[2]];
+        let u = next.pilot.command(&s.x, through_water, dt);
+        let m = &self.model;
+        let at = |x: &[f64; 15], o: f64| water.at_depth(x[0], x[1], x[2], o);
+        let x = &s.x;
+        let k1 = m.derivative(x, &u, at(x, 0.0));
+        let x2 = x.axpy(0.5 * dt, &k1);
+        let k2 = m.derivative(&x2, &u, at(&x2, 0.5 * dt));
+        let x3 = x.axpy(0.5 * dt, &k2);
+        let k3 = m.derivative(&x3, &u, at(&x3, 0.5 * dt));
+        let x4 = x.axpy(dt, &k3);
+        let k4 = m.derivative(&x4, &u, at(&x4, dt));
+        next.x = x.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+        next.commands = u;
+        if let Some(est) = &self.estimator {
+            // The DVL: velocity over ground minus velocity through the
+            // water, at the step's end.
+            let ground = Self::ground_velocity(&next.x);
+            let cur = at(&next.x, dt);
+            let water_rel = [ground[0] - cur[0], ground[1] - cur[1]];
+            let measured = DvlEstimator::measure([ground[0], ground[1]], water_rel);
+            next.estimate = est.update(s.estimate, measured, dt);
+        }
+        let p = self.model.params();
+        let y = &next.x;
+        let speed = (y[6] * y[6] + y[7] * y[7] + y[8] * y[8]).sqrt();
+        let thrust = Remus100::propeller(next.x[14].clamp(-p.n_max, p.n_max), speed).0;
+        let saturated = u[0].abs() >= p.delta_max || u[1].abs() >= p.delta_max || u[2] >= p.n_max;
+        (
+            next,
+            Actuation {
+                effort: thrust.abs(),
+                saturated,
+            },
+        )
+    }
+}
