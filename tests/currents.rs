@@ -291,3 +291,33 @@ fn mistakes_in_currents_and_estimators_name_the_field_and_line() {
         stderr(&o)
     );
 }
+
+#[test]
+fn the_remus_survey_holds_in_an_unknown_tide_with_its_dvl_estimate_and_breaks_without() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("remus-tide");
+    run("remus/survey-tidal-dvl", &out, &["--no-plots"]);
+    // The first leg of remus/survey: 600 m at 1.5 m/s.
+    let late = max_error_after(&out, 400.0);
+    assert!(late <= 5.0, "{late} m after the first leg");
+    let lag = estimate_lag_after(&out, 120.0);
+    assert!(lag < 0.01, "estimate off by {lag} m/s after two minutes");
+    let o = shoal(&["check", "remus/survey-tidal-dvl", "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["all_hold"], true);
+    assert!(j["current"]
+        .as_str()
+        .unwrap()
+        .contains("estimated on board"));
+    assert!(j["current_warning"].is_null());
+    // Without the estimate: the formation breaks, and check warns.
+    let out = tmp.path().join("remus-unknown");
+    run("remus/survey-tidal-unknown", &out, &["--no-plots"]);
+    let late = max_error_after(&out, 400.0);
+    assert!(late > 50.0, "{late} m: the unknown tide should break it");
+    let t = text(&shoal(&["check", "remus/survey-tidal-unknown"]));
+    assert!(
+        t.contains("warning   the guidance does not know the current"),
+        "{t}"
+    );
+}

@@ -9,6 +9,7 @@ use shoal_sim::feasibility::{Feasibility, AXES};
 mod practical;
 use practical::{
     current_condition, current_report, feasibility, feasibility_condition, settle_warnings,
+    torpedo_current_report, torpedo_note,
 };
 
 /// The theorem report of a scenario, with the leader bounds used.
@@ -29,6 +30,9 @@ pub struct Check {
     /// The current's speed and what the controllers know of it (vessels in
     /// a current), and the warning when some of it is unknown.
     pub current: (Option<String>, Option<String>),
+    /// Vehicles flown through guidance and autopilots (REMUS 100): what the
+    /// conditions are about.
+    pub vehicle_note: Option<String>,
 }
 
 /// Runs the theorem check of the scenario's law.
@@ -85,11 +89,13 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         }
     }
     let settle_warnings = settle_warnings(sc, &report, &eta, &vel);
-    let current = feasibility
-        .as_ref()
-        .map_or((None, None), |f| current_report(sc, f));
+    let current = match &feasibility {
+        Some(f) => current_report(sc, f),
+        None => torpedo_current_report(sc),
+    };
     Ok(Check {
         current,
+        vehicle_note: torpedo_note(sc),
         report,
         phi_v: b.phi_v,
         phi_a: b.phi_a,
@@ -177,6 +183,9 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
             "timeseries_bytes": out.bytes,
         },
     });
+    if let Some(n) = &c.vehicle_note {
+        v["vehicle_note"] = json!(n);
+    }
     // Only where a current is set (the keys would be null everywhere else).
     if let (Some(line), warning) = &c.current {
         v["current"] = json!(line);
@@ -307,6 +316,9 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     }
     for w in &c.settle_warnings {
         let _ = writeln!(s, "estimate  NOT EXPECTED TO SETTLE: {w}");
+    }
+    if let Some(n) = &c.vehicle_note {
+        let _ = writeln!(s, "vehicle   {n}");
     }
     if let Some(line) = &c.current.0 {
         let _ = writeln!(s, "current   {line}");

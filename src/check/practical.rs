@@ -187,6 +187,67 @@ pub(super) fn current_report(sc: &Scenario, f: &Feasibility) -> (Option<String>,
     (Some(line), warning)
 }
 
+/// A torpedo's current report (no thrust feasibility: its guidance asks
+/// for speed, course and depth, never for forces): the current's largest
+/// speed, what the guidance knows of it, and the warning when some of it is
+/// unknown.
+pub(super) fn torpedo_current_report(sc: &Scenario) -> (Option<String>, Option<String>) {
+    let Vehicle::Remus100 {
+        current_estimate,
+        estimator,
+        ..
+    } = &sc.vehicle
+    else {
+        return (None, None);
+    };
+    if sc.config.current.is_still() {
+        return (None, None);
+    }
+    use shoal_hydro::CurrentField;
+    let speed = sc.config.current.max_speed();
+    // The leader's largest speed, sampled every second.
+    let traj = sc.leader.boxed();
+    let lead = (0..=sc.config.duration.ceil() as usize)
+        .map(|k| {
+            let v = traj.state(k as f64).vel;
+            v[0].hypot(v[1])
+        })
+        .fold(0.0, f64::max);
+    let known = match estimator {
+        Some(e) => format!(
+            "estimated on board (DVL, time constant {} s) and subtracted by the guidance",
+            num(e.time_constant())
+        ),
+        None if *current_estimate != [0.0, 0.0] => format!(
+            "a fixed estimate [{}, {}] m/s subtracted by the guidance",
+            num(current_estimate[0]),
+            num(current_estimate[1])
+        ),
+        None => "unknown to the guidance".to_string(),
+    };
+    let line = format!("up to {speed} m/s; {known}");
+    let warning = estimator.is_none().then(|| {
+        format!(
+            "the guidance does not know the current (up to {speed} m/s, {:.0} % of the leader's {lead:.2} m/s): only the formation's position feedback rejects it, through autopilots slower than the drift; run it, or estimate it on board ([vehicle.estimator] kind = \"dvl\")",
+            100.0 * speed / lead.max(f64::MIN_POSITIVE),
+        )
+    });
+    (Some(line), warning)
+}
+
+/// What `check` says of a torpedo: what the theorems are about.
+pub(super) fn torpedo_note(sc: &Scenario) -> Option<String> {
+    let Vehicle::Remus100 { gains, .. } = &sc.vehicle else {
+        return None;
+    };
+    Some(format!(
+        "remus100 (6-DOF, underactuated: one propeller, rudder, stern planes) through guidance and autopilots: the conditions above hold for each follower's guidance reference (the commanded double integrator), not for the vehicle; how closely the vehicles follow it (autopilot bandwidth, fins within +-{:.0} deg, rpm within 0..{:.0}, at least {} m/s through the water) is what the run measures",
+        gains.heading.delta_max.to_degrees(),
+        gains.n_max,
+        gains.limits.u_min
+    ))
+}
+
 pub(super) fn feasibility_condition(f: &Feasibility) -> Condition {
     let over = f.exceeded();
     let detail = match over.first() {

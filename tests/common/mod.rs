@@ -35,14 +35,15 @@ pub fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// The largest planar follower error (m) at or after `from` (s) in a run's
+/// The largest follower position error (m; planar, or 3-D where the time
+/// series has a `z` column) at or after `from` (s) in a run's
 /// `timeseries.csv`; `from` as a fraction of the run's end with
 /// [`late_band`].
 pub fn max_error_after(dir: &Path, from: f64) -> f64 {
     errors(dir, |_| from)
 }
 
-/// Largest planar tracking error over the last fifth of a run.
+/// Largest position error over the last fifth of a run.
 pub fn late_band(dir: &Path) -> f64 {
     errors(dir, |t_end| 0.8 * t_end)
 }
@@ -52,11 +53,16 @@ fn errors(dir: &Path, from: impl Fn(f64) -> f64) -> f64 {
     let h = r.headers().unwrap().clone();
     let col = |name: &str| h.iter().position(|c| c == name).unwrap();
     let (t, agent, ex, ey) = (col("t"), col("agent"), col("ex"), col("ey"));
+    let ez = h.iter().position(|c| c == "ez");
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     let t_end: f64 = rows.last().unwrap()[t].parse().unwrap();
     let from = from(t_end);
     rows.iter()
         .filter(|x| &x[agent] != "0" && x[t].parse::<f64>().unwrap() >= from)
-        .map(|x| x[ex].parse::<f64>().unwrap().hypot(x[ey].parse().unwrap()))
+        .map(|x| {
+            let f = |k: usize| x[k].parse::<f64>().unwrap();
+            let z = ez.map_or(0.0, f);
+            (f(ex).powi(2) + f(ey).powi(2) + z * z).sqrt()
+        })
         .fold(0.0, f64::max)
 }

@@ -1,0 +1,391 @@
+//! End-to-end: REMUS 100 torpedo AUVs in 3-D (SPEC §12, docs/theory.md
+//! §12): the bundled surveys, the depth change and the law-S fleet, what
+//! `check` says of them, determinism over threads, point masses in 3-D, and
+//! the messages for mistakes in the 3-D and REMUS tables.
+
+mod common;
+use common::{json, max_error_after, shoal, stderr, text};
+use std::path::Path;
+
+/// The end of the surveys' first leg (600 m at 1.5 m/s) (s).
+const FIRST_LEG: f64 = 400.0;
+
+fn run(scenario: &str, out: &Path) {
+    let o = shoal(&[
+        "run",
+        scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+/// The named columns of every follower row, as numbers.
+fn columns(dir: &Path, names: &[&str]) -> Vec<(f64, Vec<f64>)> {
+    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).expect(name);
+    let (t, agent) = (col("t"), col("agent"));
+    let idx: Vec<usize> = names.iter().map(|n| col(n)).collect();
+    r.records()
+        .map(|x| x.unwrap())
+        .filter(|x| &x[agent] != "0")
+        .map(|x| {
+            let f = |k: usize| x[k].parse::<f64>().unwrap();
+            (f(t), idx.iter().map(|&k| f(k)).collect())
+        })
+        .collect()
+}
+
+/// Fins within ±15° and the propeller within 0..1525 rpm in every row.
+fn assert_actuators_within_limits(dir: &Path) {
+    let lim = 15f64.to_radians() + 1e-12;
+    for (t, v) in columns(dir, &["delta_r", "delta_s", "rpm"]) {
+        assert!(v[0].abs() <= lim && v[1].abs() <= lim, "fins {v:?} at {t}");
+        assert!((0.0..=1525.0).contains(&v[2]), "rpm {} at {t}", v[2]);
+    }
+}
+
+fn check_json(scenario: &str) -> serde_json::Value {
+    let o = shoal(&["check", scenario, "--json"]);
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|_| panic!("{}", text(&o)))
+}
+
+#[test]
+fn the_remus_survey_keeps_every_follower_within_five_metres_after_the_first_leg() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("survey");
+    run("remus/survey", &out);
+    let late = max_error_after(&out, FIRST_LEG);
+    assert!(late <= 5.0, "{late} m after the first leg");
+    // Measured 2.5 m: a regression would show long before the 5 m band.
+    assert!(late <= 3.5, "{late} m after the first leg (2.5 m measured)");
+    assert_actuators_within_limits(&out);
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["diverged"], false);
+    assert_eq!(s["vehicle"], "remus100");
+    // The formation is stacked in depth: the time series has z columns and
+    // the followers fly 22-30 m deep.
+    for (t, v) in columns(&out, &["z"]) {
+        assert!((21.0..=31.0).contains(&v[0]), "z = {} at {t}", v[0]);
+    }
+    // check: what applies, and what the theorems are about.
+    let j = check_json("remus/survey");
+    assert_eq!(j["all_hold"], true, "{j}");
+    let note = j["vehicle_note"].as_str().unwrap();
+    assert!(
+        note.contains("guidance reference") && note.contains("not for the vehicle"),
+        "{note}"
+    );
+    let names: Vec<&str> = j["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"ZOH stable at h"), "{names:?}");
+    assert!(!names.contains(&"feed-forward within thrust limits"));
+}
+
+#[test]
+fn the_fleet_goes_through_a_ten_metre_depth_change_without_overshoot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("dc");
+    run("remus/depth-change", &out);
+    // The change ends at t = 180 s; after it the leader is at 30 m, so
+    // e_z > 0 is depth beyond each follower's new depth.
+    let rows = columns(&out, &["z", "ez"]);
+    let over = rows
+        .iter()
+        .filter(|(t, _)| *t >= 180.0)
+        .map(|(_, v)| v[1])
+        .fold(f64::MIN, f64::max);
+    assert!(over < 1.0, "overshoot {over} m");
+    assert!(over < 0.5, "overshoot {over} m (0.22 m measured)");
+    // Every follower descended the full 10 m.
+    let t_end = rows.last().unwrap().0;
+    for (_, v) in rows.iter().filter(|(t, _)| *t == t_end) {
+        assert!(v[1].abs() < 0.05, "ends {} m off its depth", v[1]);
+    }
+    let first: Vec<f64> = rows.iter().take(5).map(|(_, v)| v[0]).collect();
+    let last: Vec<f64> = rows.iter().rev().take(5).map(|(_, v)| v[0]).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    assert!((mean(&last) - mean(&first) - 10.0).abs() < 0.1);
+    assert!(max_error_after(&out, 60.0) <= 5.0);
+    assert_actuators_within_limits(&out);
+    assert_eq!(check_json("remus/depth-change")["all_hold"], true);
+}
+
+#[test]
+fn twenty_remus_under_law_s_and_packet_loss_hold_the_block() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("fleet");
+    run("remus/fleet-law-s", &out);
+    let late = max_error_after(&out, FIRST_LEG);
+    assert!(late <= 5.0, "{late} m after the first leg");
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["n_followers"], 20);
+    assert!(s["metrics"]["min_distance"].as_f64().unwrap() > 10.0);
+    let c = &s["connectivity"];
+    assert!(c["min_lambda_min"].as_f64().unwrap() > 0.0, "{c}");
+    let lost = s["packets"]["lost"].as_f64().unwrap();
+    let sent = s["packets"]["sent"].as_f64().unwrap();
+    assert!((lost / sent - 0.2).abs() < 0.01, "loss {}", lost / sent);
+    assert_actuators_within_limits(&out);
+    // check fails exactly the rigorous sign-term bound (documented in the
+    // scenario: sufficient, not necessary).
+    let j = check_json("remus/fleet-law-s");
+    let failing: Vec<&str> = j["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["verdict"] == "fails")
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(failing, ["beta > phi_a * max_i (M^-1 1)_i"], "{j}");
+}
+
+#[test]
+fn a_remus_swarm_is_bit_identical_on_one_and_two_threads() {
+    // 5000 vehicles: above the engine's parallel threshold.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("swarm.toml");
+    std::fs::write(
+        &file,
+        r#"
+seed = 3
+[time]
+duration = 10.0
+dt = 0.05
+h = 1.0
+record_interval = 5.0
+[vehicle]
+model = "remus100"
+[vehicle.estimator]
+kind = "dvl"
+[environment.current]
+kind = "double_gyre"
+speed = 0.2
+scale = 2000.0
+epsilon = 0.1
+period = 600.0
+[followers]
+layout = "grid"
+n = 5000
+spacing = 20.0
+origin = [-1400.0, -700.0]
+[graph]
+kind = "knn"
+k = 4
+leader_nearest = 20
+leader_weight = 0.04
+weight = 0.005
+[law]
+kind = "B"
+alpha = 10.0
+beta = 0.05
+gamma = 0.01
+[leader]
+kind = "constant_velocity"
+velocity = [1.5, 0.0]
+[leader.depth]
+kind = "constant"
+z = 25.0
+"#,
+    )
+    .unwrap();
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = tmp.path().join(format!("t{threads}"));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .args([
+                "run",
+                file.to_str().unwrap(),
+                "--no-plots",
+                "--quiet",
+                "--out",
+            ])
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        outputs.push(std::fs::read(out.join("timeseries.csv")).unwrap());
+    }
+    assert!(
+        outputs[0] == outputs[1],
+        "time series differ between 1 and 2 threads"
+    );
+    let csv = String::from_utf8(outputs.remove(0)).unwrap();
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",ux,uy,uz,delta_r,delta_s,rpm,cx,cy,cx_est,cy_est"));
+}
+
+#[test]
+fn point_masses_in_3d_track_a_depth_change_exactly() {
+    // Double integrators under law B: the theorems hold for the vehicle
+    // itself, so the error decays to nothing in all three coordinates.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("pm3.toml");
+    std::fs::write(
+        &file,
+        r#"
+[time]
+duration = 300.0
+dt = 0.05
+h = 0.2
+[vehicle]
+model = "double_integrator"
+dims = 3
+[followers]
+positions = [[-5.0, 3.0, 12.0], [-8.0, -2.0], [-12.0, 0.0, 9.0]]
+[formation]
+offsets = [[-5.0, 5.0, -2.0], [-5.0, -5.0, 2.0], [-10.0, 0.0, 0.0]]
+[graph]
+kind = "ring"
+weight = 0.2
+leader_all = 0.5
+[law]
+kind = "B"
+alpha = 2.0
+beta = 0.1
+gamma = 0.1
+sign = "boundary_layer"
+epsilon = 0.01
+[leader]
+kind = "constant_velocity"
+velocity = [1.0, 0.5]
+[leader.depth]
+kind = "change"
+start = 50.0
+z0 = 10.0
+z1 = 20.0
+duration = 40.0
+"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("pm3");
+    let o = shoal(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    // The follower given [x, y] started at the leader's depth (10 m).
+    let first = columns(&out, &["z"]);
+    assert_eq!(first[1].1[0], 10.0);
+    let late = max_error_after(&out, 250.0);
+    assert!(late < 1e-3, "{late} m");
+    let header = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert!(header.starts_with("t,agent,x,y,z,vx,vy,vz,ex,ey,ez,evx,evy,evz,ux,uy,uz\n"));
+    assert!(out.join("depth.png").exists());
+    assert!(
+        !out.join("forces.png").exists(),
+        "point masses have no forces"
+    );
+}
+
+/// Writes `body` to a scenario file and runs `check` on it: the message.
+fn mistake(body: &str) -> (i32, String) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("bad.toml");
+    std::fs::write(&file, body).unwrap();
+    let o = shoal(&["check", file.to_str().unwrap()]);
+    (o.status.code().unwrap_or(-1), stderr(&o))
+}
+
+const GOOD: &str = r#"[time]
+duration = 100.0
+dt = 0.05
+h = 1.0
+[followers]
+positions = [[-10.0, 0.0, 20.0]]
+[graph]
+kind = "path"
+leader_all = 0.04
+[law]
+kind = "B"
+alpha = 10.0
+beta = 0.05
+gamma = 0.01
+[leader]
+kind = "constant_velocity"
+velocity = [1.5, 0.0]
+"#;
+
+#[test]
+fn mistakes_in_the_3d_and_remus_tables_name_their_file_line_and_field() {
+    let remus = "[vehicle]\nmodel = \"remus100\"\n";
+    let depth = "[leader.depth]\nkind = \"constant\"\nz = 20.0\n";
+    for (extra, field, says) in [
+        (
+            format!("{remus}[vehicle.guidance]\nu_mn = 0.5\n{depth}"),
+            "u_mn",
+            "unknown field",
+        ),
+        (
+            format!("{remus}[vehicle.guidance]\nu_min = 3.0\n{depth}"),
+            "vehicle.guidance.u_min",
+            "below vehicle.guidance.u_max",
+        ),
+        (
+            format!("{remus}[vehicle.autopilot]\nheading_wn = -1.0\n{depth}"),
+            "vehicle.autopilot.heading_wn",
+            "> 0",
+        ),
+        (
+            format!("{remus}[vehicle.params]\nlenght = 1.6\n{depth}"),
+            "vehicle.params",
+            "lenght",
+        ),
+        (
+            format!("{remus}[leader.depth]\nkind = \"dive\"\nz = 20.0\n"),
+            "leader.depth.kind",
+            "not one of: constant, ramp, change",
+        ),
+        (
+            format!("{remus}[leader.depth]\nkind = \"change\"\nz0 = 20.0\nz1 = 30.0\n"),
+            "leader.depth.duration",
+            "required by depth kind `change`",
+        ),
+        (
+            format!("{remus}[leader.depth]\nkind = \"constant\"\nz = 20.0\nrate = 0.1\n"),
+            "leader.depth.rate",
+            "not a field of depth kind `constant`",
+        ),
+        (
+            format!(
+                "{remus}[leader.depth]\nkind = \"change\"\nz0 = 20.0\nz1 = 30.0\nduration = 0.0\n"
+            ),
+            "leader.depth.duration",
+            "must be > 0",
+        ),
+        (
+            "[vehicle]\nmodel = \"double_integrator\"\ndims = 4\n".to_string(),
+            "vehicle.dims",
+            "must be 2 (x, y) or 3 (x, y, z)",
+        ),
+    ] {
+        let (code, msg) = mistake(&format!("{GOOD}{extra}"));
+        assert_eq!(code, 2, "{extra}: {msg}");
+        assert!(msg.contains("bad.toml:"), "{extra}: {msg}");
+        assert!(msg.contains(field) && msg.contains(says), "{extra}: {msg}");
+    }
+    // A z offset for a planar vehicle.
+    let (code, msg) = mistake(&format!(
+        "{}[formation]\noffsets = [[-5.0, 0.0, 2.0]]\n",
+        GOOD.replace("[[-10.0, 0.0, 20.0]]", "[[-10.0, 0.0]]")
+    ));
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("formation.offsets.0") && msg.contains("needs a vehicle in 3-D"),
+        "{msg}"
+    );
+}
