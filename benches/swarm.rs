@@ -44,6 +44,17 @@ fn bench_engine<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
     sizes: &[usize],
     make: impl Fn(usize) -> (L, Pl, TopologySpec, Formation, f64),
 ) {
+    bench_engine_from(c, group, sizes, make, grid::<P>);
+}
+
+/// [`bench_engine`] from the initial states `init(n, spacing)`.
+fn bench_engine_from<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
+    c: &mut Criterion,
+    group: &str,
+    sizes: &[usize],
+    make: impl Fn(usize) -> (L, Pl, TopologySpec, Formation, f64),
+    init: impl Fn(usize, f64) -> Vec<([f64; P], [f64; P])>,
+) {
     let mut g = c.benchmark_group(group);
     g.sample_size(10)
         .measurement_time(Duration::from_secs(3))
@@ -68,7 +79,7 @@ fn bench_engine<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
                         config(h_steps),
                     )
                     .unwrap();
-                    let init = grid::<P>(n, spacing);
+                    let init = init(n, spacing);
                     let fresh = || {
                         let mut w = engine.world(&init).unwrap();
                         engine.step(&mut w, &mut ()); // first sample: t = 0 record
@@ -225,11 +236,82 @@ fn infante_plant_step(c: &mut Criterion) {
     g.finish();
 }
 
+fn remus_fleet() -> shoal_sim::Torpedo {
+    shoal_sim::Torpedo {
+        model: shoal_hydro::Remus100::new(shoal_hydro::Remus100Params::default()).unwrap(),
+        gains: shoal_hydro::PilotGains::default(),
+        estimator: None,
+        known_current: [0.0, 0.0],
+    }
+}
+
+/// Law B with REMUS 100 (guidance, autopilots and the 6-DOF model in 3-D):
+/// the target is 2×10⁶ agent-steps/s on one thread at N = 10⁴.
+fn law_b_remus(c: &mut Criterion) {
+    // Already moving with the leader (a torpedo at rest weaves), at its
+    // depth (the bench leader has none: z = 0).
+    let moving = |n: usize, spacing: f64| {
+        grid::<3>(n, spacing)
+            .into_iter()
+            .map(|(p, _)| ([p[0], p[1], 0.0], [1.0, 0.5, 0.0]))
+            .collect()
+    };
+    bench_engine_from::<3, _, _>(
+        c,
+        "law_b_ring_remus",
+        &[100, 10_000],
+        |n| {
+            let g = generators::ring(n, 0.005, vec![0.04; n]).unwrap();
+            let law = LawB {
+                alpha: 10.0,
+                beta: 0.05,
+                gamma: 0.01,
+                sign: SignFn::BoundaryLayer { eps: 1.0 },
+            };
+            (
+                law,
+                remus_fleet(),
+                TopologySpec::Fixed(g),
+                Formation::None,
+                20.0,
+            )
+        },
+        moving,
+    );
+}
+
+/// The REMUS plant step alone (reference model, guidance, autopilots, RK4
+/// of the 15-state model), to separate the vehicle's cost from the
+/// engine's.
+fn remus_plant_step(c: &mut Criterion) {
+    let plant = remus_fleet();
+    let n = 10_000;
+    let states: Vec<_> = (0..n)
+        .map(|k| Plant::<3>::state_at(&plant, [k as f64, 0.0, 20.0], [1.5, 0.1, 0.0]))
+        .collect();
+    let cmd = [0.01, 0.02, 0.001];
+    let mut g = c.benchmark_group("remus_plant_step");
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("single", |b| {
+        let mut s = states.clone();
+        b.iter(|| {
+            for x in s.iter_mut() {
+                *x = plant
+                    .step(x, &cmd, false, 0.01, shoal_hydro::Water::STILL)
+                    .0;
+            }
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     law_b_ring,
     law_s_radius,
     law_b_infante,
-    infante_plant_step
+    infante_plant_step,
+    law_b_remus,
+    remus_plant_step
 );
 criterion_main!(benches);

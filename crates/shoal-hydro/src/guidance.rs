@@ -114,7 +114,7 @@ impl ReferenceModel {
 /// `v` with its horizontal speed at most `u_max` (direction kept) and its
 /// vertical speed at most `w_max`.
 fn clip_velocity(v: &mut [f64; 3], limits: &GuidanceLimits) {
-    let h = v[0].hypot(v[1]);
+    let h = (v[0] * v[0] + v[1] * v[1]).sqrt();
     if h > limits.u_max {
         v[0] *= limits.u_max / h;
         v[1] *= limits.u_max / h;
@@ -169,7 +169,7 @@ impl Guidance {
     pub fn setpoints(&mut self, v_d: [f64; 3], z: f64, dt: f64) -> Setpoints {
         let mut v = v_d;
         clip_velocity(&mut v, &self.limits);
-        let u = v[0].hypot(v[1]);
+        let u = (v[0] * v[0] + v[1] * v[1]).sqrt();
         if u > 0.0 {
             self.course = v[1].atan2(v[0]);
         }

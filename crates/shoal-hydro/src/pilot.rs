@@ -17,7 +17,9 @@
 //! follows depends on the autopilots' bandwidth (heading: a 5°/s rate
 //! limit; depth: 0.5 m/s vertical, ±30° pitch) against the commands'.
 
-use crate::autopilot::{DepthAutopilot, DepthGains, HeadingAutopilot, HeadingGains, SpeedLoop};
+use crate::autopilot::{
+    DepthAutopilot, DepthGains, HeadingAutopilot, HeadingGains, Reference3, SpeedLoop,
+};
 use crate::guidance::{Guidance, GuidanceLimits};
 
 /// The gains and limits of a [`Pilot`] (REMUS 100's by default).
@@ -67,47 +69,92 @@ impl Default for PilotGains {
     }
 }
 
-/// Guidance and the three loops of one vehicle (their states).
+/// The state of guidance and the three loops of one vehicle: their
+/// setpoints, reference models and integrators only — the gains stay in
+/// the fleet's one [`PilotGains`] (a swarm carries about 100 bytes per
+/// vehicle here instead of 350).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pilot {
-    /// Speed, course and depth setpoints.
-    pub guidance: Guidance,
-    /// Rudder.
-    pub heading: HeadingAutopilot,
-    /// Stern planes.
-    pub depth: DepthAutopilot,
-    /// Propeller.
-    pub speed: SpeedLoop,
+    /// The depth setpoint, last course and weave clock and side
+    /// ([`Guidance`]'s state).
+    pub guidance: [f64; 4],
+    /// The heading reference model and `∫ψ̃ dt`.
+    pub heading: (Reference3, f64),
+    /// The filtered depth setpoint, `∫z̃ dt`, `∫θ̃ dt`.
+    pub depth: [f64; 3],
+    /// The speed loop's `∫ũ dt`.
+    pub speed: f64,
 }
 
 impl Pilot {
     /// A pilot for a vehicle in the 15-state `x` of [`crate::Remus100`]
     /// (setpoints start where the vehicle is).
     pub fn new(g: &PilotGains, x: &[f64; 15]) -> Self {
-        Self {
-            guidance: Guidance::new(g.limits, x[2], x[5]),
-            heading: HeadingAutopilot::new(g.heading, x[5]),
-            depth: DepthAutopilot::new(g.depth, x[2]),
-            speed: SpeedLoop::new(g.u_max, g.n_max),
-        }
+        let mut p = Self {
+            guidance: [0.0; 4],
+            heading: (Reference3::default(), 0.0),
+            depth: [0.0; 3],
+            speed: 0.0,
+        };
+        p.store(
+            &Guidance::new(g.limits, x[2], x[5]),
+            &HeadingAutopilot::new(g.heading, x[5]),
+            &DepthAutopilot::new(g.depth, x[2]),
+            &SpeedLoop::new(g.u_max, g.n_max),
+        );
+        p
+    }
+
+    fn store(&mut self, g: &Guidance, h: &HeadingAutopilot, d: &DepthAutopilot, s: &SpeedLoop) {
+        self.guidance = [g.depth, g.course, g.weave_clock, g.weave_side];
+        self.heading = (h.reference, h.integral);
+        self.depth = [d.z_d, d.z_integral, d.theta_integral];
+        self.speed = s.integral;
     }
 
     /// The commands `[δ_r, δ_s, n]` (rad, rad, rpm; each within its limit)
     /// for desired velocity through the water `v_d` (earth frame, NED,
-    /// m/s), held over the next step `dt`; advances every loop's state.
+    /// m/s), held over the next step `dt`, with gains `g`; advances every
+    /// loop's state. Each component runs as itself ([`Guidance`],
+    /// [`HeadingAutopilot`], [`DepthAutopilot`], [`SpeedLoop`]) on this
+    /// state and those gains.
     #[inline]
-    pub fn command(&mut self, x: &[f64; 15], v_d: [f64; 3], dt: f64) -> [f64; 3] {
-        let s = self.guidance.setpoints(v_d, x[2], dt);
+    pub fn command(&mut self, g: &PilotGains, x: &[f64; 15], v_d: [f64; 3], dt: f64) -> [f64; 3] {
+        let [depth, course, weave_clock, weave_side] = self.guidance;
+        let mut guidance = Guidance {
+            limits: g.limits,
+            depth,
+            course,
+            weave_clock,
+            weave_side,
+        };
+        let mut heading = HeadingAutopilot {
+            gains: g.heading,
+            reference: self.heading.0,
+            integral: self.heading.1,
+        };
+        let mut depth_loop = DepthAutopilot {
+            gains: g.depth,
+            z_d: self.depth[0],
+            z_integral: self.depth[1],
+            theta_integral: self.depth[2],
+        };
+        let mut speed = SpeedLoop {
+            integral: self.speed,
+            ..SpeedLoop::new(g.u_max, g.n_max)
+        };
+        let s = guidance.setpoints(v_d, x[2], dt);
         // The flight-path angle the climb needs, at the surge speed (no
         // less than the guidance's minimum, where the fins still act).
-        let u = x[6].max(self.guidance.limits.u_min);
+        let u = x[6].max(g.limits.u_min);
         let theta_ff = -(s.climb / u).clamp(-0.5, 0.5).asin();
-        [
-            self.heading.step(x[5], x[11], s.heading, dt),
-            self.depth
-                .step_with(x[2], x[4], x[8], x[10], s.depth, theta_ff, dt),
-            self.speed.step(x[6], s.speed, dt),
-        ]
+        let out = [
+            heading.step(x[5], x[11], s.heading, dt),
+            depth_loop.step_with(x[2], x[4], x[8], x[10], s.depth, theta_ff, dt),
+            speed.step(x[6], s.speed, dt),
+        ];
+        self.store(&guidance, &heading, &depth_loop, &speed);
+        out
     }
 }
 
@@ -125,10 +172,11 @@ mod tests {
         x[2] = 20.0;
         x[6] = 1.5;
         x[14] = 900.0;
-        let mut pilot = Pilot::new(&PilotGains::default(), &x);
+        let g = PilotGains::default();
+        let mut pilot = Pilot::new(&g, &x);
         let mut out = Vec::new();
         for k in 0..(seconds / dt) as usize {
-            let u = pilot.command(&x, v_d(k as f64 * dt), dt);
+            let u = pilot.command(&g, &x, v_d(k as f64 * dt), dt);
             x = crate::plain_rk4(&m, x, u, dt, [0.0, 0.0]);
             out.push(x);
         }

@@ -21,7 +21,7 @@
 use super::{Actuation, Plant, PlantState, StateVec};
 use shoal_consensus::{Order, Third};
 use shoal_hydro::guidance::ReferenceModel;
-use shoal_hydro::remus::euler_kinematics;
+use shoal_hydro::remus::{ground_velocity, Attitude};
 use shoal_hydro::{DvlEstimator, Pilot, PilotGains, Remus100, Water};
 
 use crate::SimError;
@@ -55,6 +55,22 @@ pub struct TorpedoState {
     pub estimate: [f64; 2],
     /// The commands `[δ_r, δ_s, n]` held over the step that led here.
     pub commands: [f64; 3],
+    /// The velocity over ground of `x` (m/s, NED), computed once per step
+    /// (the broadcast, the metrics and the next step's reference model all
+    /// read it).
+    pub ground: [f64; 3],
+    /// The sines and cosines of `x`'s Euler angles, advanced step by step
+    /// by angle addition and recomputed by libm every
+    /// [`TorpedoState::RESYNC_STEPS`] steps (as [`crate::VesselState`]
+    /// does for a heading): the RK4 stages need no libm call.
+    pub attitude: Attitude,
+    /// Steps since `attitude` was last computed by libm.
+    pub age: u32,
+}
+
+impl TorpedoState {
+    /// Steps between exact recomputations of the attitude's trig.
+    pub const RESYNC_STEPS: u32 = 32;
 }
 
 impl Default for TorpedoState {
@@ -66,6 +82,9 @@ impl Default for TorpedoState {
             reference: ReferenceModel::new([0.0; 3]),
             estimate: [0.0; 2],
             commands: [0.0; 3],
+            ground: [0.0; 3],
+            attitude: Attitude::of_state(&x),
+            age: 0,
         }
     }
 }
@@ -74,16 +93,6 @@ impl PlantState for TorpedoState {
     #[inline]
     fn is_finite(&self) -> bool {
         StateVec::is_finite(&self.x)
-    }
-}
-
-impl Torpedo {
-    /// `η̇` of the first three coordinates: the velocity over ground (NED).
-    #[inline]
-    fn ground_velocity(x: &[f64; 15]) -> [f64; 3] {
-        let nu = nalgebra::SVector::<f64, 6>::from_column_slice(&x[6..12]);
-        let e = euler_kinematics(x[3], x[4], x[5], &nu);
-        [e[0], e[1], e[2]]
     }
 }
 
@@ -119,12 +128,15 @@ impl Plant<3> for Torpedo {
             reference: ReferenceModel::new(vel),
             estimate: [0.0; 2],
             commands: [0.0, 0.0, x[14]],
+            ground: ground_velocity(&x, &Attitude::of_state(&x)),
+            attitude: Attitude::of_state(&x),
+            age: 0,
         }
     }
 
     #[inline]
     fn pose(&self, s: &TorpedoState) -> ([f64; 3], [f64; 3]) {
-        ([s.x[0], s.x[1], s.x[2]], Self::ground_velocity(&s.x))
+        ([s.x[0], s.x[1], s.x[2]], s.ground)
     }
 
     /// `[δ_r, δ_s, n]` commanded over the step that led to `s` (rad, rad,
@@ -151,31 +163,41 @@ impl Plant<3> for Torpedo {
         let over_ground = if first_order {
             *cmd
         } else {
-            next.reference
-                .step(*cmd, Self::ground_velocity(&s.x), &g.limits, dt)
+            next.reference.step(*cmd, s.ground, &g.limits, dt)
         };
         let c = match self.estimator {
             Some(_) => s.estimate,
             None => self.known_current,
         };
         let through_water = [over_ground[0] - c[0], over_ground[1] - c[1], over_ground[2]];
-        let u = next.pilot.command(&s.x, through_water, dt);
+        let u = next.pilot.command(g, &s.x, through_water, dt);
         let m = &self.model;
         let at = |x: &[f64; 15], o: f64| water.at_depth(x[0], x[1], x[2], o);
         let x = &s.x;
-        let k1 = m.derivative(x, &u, at(x, 0.0));
+        // Each stage's attitude from the step's start by angle addition.
+        let a0 = &s.attitude;
+        let rel = |y: &[f64; 15]| a0.advanced([y[3] - x[3], y[4] - x[4], y[5] - x[5]]);
+        let k1 = m.derivative_at(x, &u, at(x, 0.0), a0);
         let x2 = x.axpy(0.5 * dt, &k1);
-        let k2 = m.derivative(&x2, &u, at(&x2, 0.5 * dt));
+        let k2 = m.derivative_at(&x2, &u, at(&x2, 0.5 * dt), &rel(&x2));
         let x3 = x.axpy(0.5 * dt, &k2);
-        let k3 = m.derivative(&x3, &u, at(&x3, 0.5 * dt));
+        let k3 = m.derivative_at(&x3, &u, at(&x3, 0.5 * dt), &rel(&x3));
         let x4 = x.axpy(dt, &k3);
-        let k4 = m.derivative(&x4, &u, at(&x4, dt));
+        let k4 = m.derivative_at(&x4, &u, at(&x4, dt), &rel(&x4));
         next.x = x.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
         next.commands = u;
+        if s.age + 1 >= TorpedoState::RESYNC_STEPS {
+            next.attitude = Attitude::of_state(&next.x);
+            next.age = 0;
+        } else {
+            next.attitude = rel(&next.x);
+            next.age = s.age + 1;
+        }
+        next.ground = ground_velocity(&next.x, &next.attitude);
         if let Some(est) = &self.estimator {
             // The DVL: velocity over ground minus velocity through the
             // water, at the step's end.
-            let ground = Self::ground_velocity(&next.x);
+            let ground = next.ground;
             let cur = at(&next.x, dt);
             let water_rel = [ground[0] - cur[0], ground[1] - cur[1]];
             let measured = DvlEstimator::measure([ground[0], ground[1]], water_rel);
