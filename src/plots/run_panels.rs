@@ -446,6 +446,12 @@ where
     if d.n <= LEGEND_MAX {
         entries
             .extend((0..d.n).map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line)));
+    } else {
+        entries.push(Entry::new(
+            format!("{} followers", d.n),
+            color(0),
+            Mark::Line,
+        ));
     }
     legend(&side, &entries)?;
     Ok(())

@@ -30,6 +30,10 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: the tests take turns (another test's set-up would
+/// count as this one's allocations).
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn allocations_in_steps<L: Law<2>>(
     law: L,
     topo: TopologySpec,
@@ -86,6 +90,7 @@ fn allocations_in_steps<L: Law<2>>(
 
 #[test]
 fn the_step_loop_does_not_allocate() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let law_b = LawB {
         alpha: 1.0,
         beta: 0.5,
@@ -131,4 +136,78 @@ fn the_step_loop_does_not_allocate() {
         0,
         "law S on radius neighbourhoods"
     );
+}
+
+#[test]
+fn the_remus_step_loop_does_not_allocate() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // REMUS 100 in 3-D under law B with a DVL estimator in a tide: the
+    // reference model, guidance, autopilots and RK4 carry everything in
+    // fixed-size state.
+    let n = 500;
+    let plant = shoal_sim::Torpedo {
+        model: shoal_hydro::Remus100::new(shoal_hydro::Remus100Params::default()).unwrap(),
+        gains: shoal_hydro::PilotGains::default(),
+        estimator: Some(shoal_hydro::DvlEstimator::new(10.0).unwrap()),
+        known_current: [0.0, 0.0],
+    };
+    let tide = shoal_hydro::Current::new(vec![shoal_hydro::current::Part::Tidal(
+        shoal_hydro::current::Tidal {
+            amplitude: 0.3,
+            direction: 0.5,
+            period: 44_712.0,
+            phase: 0.0,
+        },
+    )])
+    .unwrap();
+    let cfg = SimConfig {
+        duration: 100.0,
+        dt: 0.05,
+        h: 1.0,
+        record_interval: 50.0,
+        min_distance: false,
+        connectivity_every: u64::MAX,
+        current: tide,
+        ..SimConfig::default()
+    };
+    let law = LawB {
+        alpha: 10.0,
+        beta: 0.05,
+        gamma: 0.01,
+        sign: SignFn::BoundaryLayer { eps: 1.0 },
+    };
+    let leader = shoal_consensus::AtDepth {
+        plan: Box::new(ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [1.5, 0.0],
+        }),
+        profile: shoal_consensus::DepthProfile::Constant { z: 20.0 },
+    };
+    let g = generators::ring(n, 0.005, vec![0.04; n]).unwrap();
+    let e = Engine::<3, _, _>::new(
+        law,
+        plant,
+        Box::new(leader),
+        Formation::None,
+        TopologySpec::Fixed(g),
+        cfg,
+    )
+    .unwrap();
+    let init: Vec<([f64; 3], [f64; 3])> = (0..n)
+        .map(|k| {
+            (
+                [-10.0 * (k % 25) as f64, 10.0 * (k / 25) as f64, 20.0],
+                [1.5, 0.0, 0.0],
+            )
+        })
+        .collect();
+    let mut w = e.world(&init).unwrap();
+    for _ in 0..100 {
+        e.step(&mut w, &mut ());
+    }
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for _ in 0..200 {
+        assert!(e.step(&mut w, &mut ()));
+    }
+    assert_eq!(ALLOCS.load(Ordering::Relaxed) - before, 0);
 }
