@@ -187,6 +187,26 @@ fn law_b_infante(c: &mut Criterion) {
     );
 }
 
+/// `single`: one [`Plant::step`] of every state in turn (a second-order
+/// command, still water, dt = 0.01 s).
+fn bench_single<const P: usize, Pl: Plant<P>>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    plant: &Pl,
+    states: &[Pl::State],
+    cmd: [f64; P],
+) {
+    g.bench_function("single", |b| {
+        let mut s = states.to_vec();
+        b.iter(|| {
+            for x in s.iter_mut() {
+                *x = plant
+                    .step(x, &cmd, false, 0.01, shoal_hydro::Water::STILL)
+                    .0;
+            }
+        })
+    });
+}
+
 /// The INFANTE plant step alone (computed torque + RK4), one vehicle at a
 /// time and four side by side, to separate the vehicle's cost from the
 /// engine's.
@@ -205,16 +225,7 @@ fn infante_plant_step(c: &mut Criterion) {
     let cmd = [0.01, 0.02, 0.001];
     let mut g = c.benchmark_group("infante_plant_step");
     g.throughput(Throughput::Elements(n as u64));
-    g.bench_function("single", |b| {
-        let mut s = states.clone();
-        b.iter(|| {
-            for x in s.iter_mut() {
-                *x = plant
-                    .step(x, &cmd, false, 0.01, shoal_hydro::Water::STILL)
-                    .0;
-            }
-        })
-    });
+    bench_single(&mut g, &plant, &states, cmd);
     g.bench_function("quad", |b| {
         let mut s = states.clone();
         let cmds = [&cmd; 4];
@@ -292,16 +303,7 @@ fn remus_plant_step(c: &mut Criterion) {
     let cmd = [0.01, 0.02, 0.001];
     let mut g = c.benchmark_group("remus_plant_step");
     g.throughput(Throughput::Elements(n as u64));
-    g.bench_function("single", |b| {
-        let mut s = states.clone();
-        b.iter(|| {
-            for x in s.iter_mut() {
-                *x = plant
-                    .step(x, &cmd, false, 0.01, shoal_hydro::Water::STILL)
-                    .0;
-            }
-        })
-    });
+    bench_single(&mut g, &plant, &states, cmd);
     g.finish();
 }
 

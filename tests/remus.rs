@@ -4,7 +4,7 @@
 //! the messages for mistakes in the 3-D and REMUS tables.
 
 mod common;
-use common::{json, max_error_after, shoal, stderr, text};
+use common::{json, max_error_after, series_on_one_and_two_threads, shoal, stderr, text};
 use std::path::Path;
 
 /// The end of the surveys' first leg (600 m at 1.5 m/s) (s).
@@ -196,29 +196,9 @@ z = 25.0
 "#,
     )
     .unwrap();
-    let mut outputs = Vec::new();
-    for threads in ["1", "2"] {
-        let out = tmp.path().join(format!("t{threads}"));
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shoal"))
-            .args([
-                "run",
-                file.to_str().unwrap(),
-                "--no-plots",
-                "--quiet",
-                "--out",
-            ])
-            .arg(&out)
-            .env("RAYON_NUM_THREADS", threads)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", text(&o));
-        outputs.push(std::fs::read(out.join("timeseries.csv")).unwrap());
-    }
-    assert!(
-        outputs[0] == outputs[1],
-        "time series differ between 1 and 2 threads"
-    );
-    let csv = String::from_utf8(outputs.remove(0)).unwrap();
+    let [one, two] = series_on_one_and_two_threads(&file, tmp.path());
+    assert!(one == two, "time series differ between 1 and 2 threads");
+    let csv = String::from_utf8(one).unwrap();
     assert!(csv
         .lines()
         .next()

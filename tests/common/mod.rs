@@ -66,3 +66,25 @@ fn errors(dir: &Path, from: impl Fn(f64) -> f64) -> f64 {
         })
         .fold(0.0, f64::max)
 }
+
+/// The time series of `file` run on one thread and on two (no plots), to
+/// compare byte for byte: `[one, two]`.
+pub fn series_on_one_and_two_threads(file: &Path, dir: &Path) -> [Vec<u8>; 2] {
+    ["1", "2"].map(|threads| {
+        let out = dir.join(format!("t{threads}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .args([
+                "run",
+                file.to_str().unwrap(),
+                "--no-plots",
+                "--quiet",
+                "--out",
+            ])
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        std::fs::read(out.join("timeseries.csv")).unwrap()
+    })
+}

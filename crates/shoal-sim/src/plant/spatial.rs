@@ -22,6 +22,18 @@ impl PlantState for [f64; 6] {
     }
 }
 
+/// `[x, y, z, ẋ, ẏ, ż]` from a pose and a velocity.
+#[inline]
+fn state6(pos: [f64; 3], vel: [f64; 3]) -> [f64; 6] {
+    [pos[0], pos[1], pos[2], vel[0], vel[1], vel[2]]
+}
+
+/// The pose and velocity of `[x, y, z, ẋ, ẏ, ż]`.
+#[inline]
+fn pose6(s: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
+    ([s[0], s[1], s[2]], [s[3], s[4], s[5]])
+}
+
 impl Plant<3> for PointMass1 {
     /// `[x, y, z, ẋ, ẏ, ż]`: the velocity applied over the last step.
     type State = [f64; 6];
@@ -30,11 +42,11 @@ impl Plant<3> for PointMass1 {
         <Self as Plant<2>>::accepts(self, order)
     }
     fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> [f64; 6] {
-        [pos[0], pos[1], pos[2], vel[0], vel[1], vel[2]]
+        state6(pos, vel)
     }
     #[inline]
     fn pose(&self, s: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
-        ([s[0], s[1], s[2]], [s[3], s[4], s[5]])
+        pose6(s)
     }
     #[inline]
     fn step(
@@ -61,7 +73,7 @@ impl Plant<3> for PointMass1 {
             None => std::array::from_fn(|k| (p[k] - x[k]) / dt),
         };
         (
-            [p[0], p[1], p[2], vel[0], vel[1], vel[2]],
+            state6(p, vel),
             Actuation {
                 effort: norm(cmd),
                 ..Actuation::default()
@@ -75,11 +87,11 @@ impl Plant<3> for PointMass2 {
     type State = [f64; 6];
     const THIRD: Third = Third::Depth;
     fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> [f64; 6] {
-        [pos[0], pos[1], pos[2], vel[0], vel[1], vel[2]]
+        state6(pos, vel)
     }
     #[inline]
     fn pose(&self, s: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
-        ([s[0], s[1], s[2]], [s[3], s[4], s[5]])
+        pose6(s)
     }
     #[inline]
     fn step(
@@ -114,7 +126,7 @@ impl Plant<3> for PointMass2 {
             )
         };
         (
-            [p[0], p[1], p[2], v[0], v[1], v[2]],
+            state6(p, v),
             Actuation {
                 effort,
                 ..Actuation::default()

@@ -19,12 +19,10 @@
 //! lock.
 
 use super::{Actuation, Plant, PlantState, StateVec};
-use shoal_consensus::{Order, Third};
+use shoal_consensus::Third;
 use shoal_hydro::guidance::ReferenceModel;
 use shoal_hydro::remus::{ground_velocity, Attitude};
 use shoal_hydro::{DvlEstimator, Pilot, PilotGains, Remus100, Water};
-
-use crate::SimError;
 
 /// A REMUS 100 driven through guidance and autopilots.
 #[derive(Debug, Clone)]
@@ -45,32 +43,48 @@ pub struct Torpedo {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorpedoState {
     /// `[x, y, z, φ, θ, ψ, u, v, w, p, q, r, δ_r, δ_s, n]`.
-    pub x: [f64; 15],
+    x: [f64; 15],
     /// Guidance and autopilot states.
-    pub pilot: Pilot,
+    pilot: Pilot,
     /// The desired velocity over ground a second-order law's commands have
     /// integrated to.
-    pub reference: ReferenceModel,
+    reference: ReferenceModel,
     /// The on-board current estimate (m/s, earth frame).
-    pub estimate: [f64; 2],
+    estimate: [f64; 2],
     /// The commands `[δ_r, δ_s, n]` held over the step that led here.
-    pub commands: [f64; 3],
+    commands: [f64; 3],
     /// The velocity over ground of `x` (m/s, NED), computed once per step
     /// (the broadcast, the metrics and the next step's reference model all
     /// read it).
-    pub ground: [f64; 3],
+    ground: [f64; 3],
     /// The sines and cosines of `x`'s Euler angles, advanced step by step
     /// by angle addition and recomputed by libm every
     /// [`TorpedoState::RESYNC_STEPS`] steps (as [`crate::VesselState`]
     /// does for a heading): the RK4 stages need no libm call.
-    pub attitude: Attitude,
+    attitude: Attitude,
     /// Steps since `attitude` was last computed by libm.
-    pub age: u32,
+    age: u32,
 }
 
 impl TorpedoState {
     /// Steps between exact recomputations of the attitude's trig.
     pub const RESYNC_STEPS: u32 = 32;
+
+    /// `[x, y, z, φ, θ, ψ, u, v, w, p, q, r, δ_r, δ_s, n]`.
+    pub fn coords(&self) -> &[f64; 15] {
+        &self.x
+    }
+
+    /// The guidance and autopilot states.
+    pub fn pilot(&self) -> &Pilot {
+        &self.pilot
+    }
+
+    /// The on-board current estimate (m/s, earth frame; zero without an
+    /// estimator).
+    pub fn estimate(&self) -> [f64; 2] {
+        self.estimate
+    }
 }
 
 impl Default for TorpedoState {
@@ -99,10 +113,6 @@ impl PlantState for TorpedoState {
 impl Plant<3> for Torpedo {
     type State = TorpedoState;
     const THIRD: Third = Third::Depth;
-
-    fn accepts(&self, _order: Order) -> Result<(), SimError> {
-        Ok(())
-    }
 
     /// At `pos`, moving with `vel` (over ground): heading along the
     /// horizontal velocity (north when it is zero), level, surge at its
