@@ -227,3 +227,51 @@ impl Plant<3> for Torpedo {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn remus() -> Torpedo {
+        Torpedo {
+            model: Remus100::new(shoal_hydro::Remus100Params::default()).unwrap(),
+            gains: PilotGains::default(),
+            estimator: None,
+            known_current: [0.0, 0.0],
+        }
+    }
+
+    #[test]
+    fn the_carried_attitude_trig_matches_libm_in_every_stage() {
+        // 300 steps of a turning, descending vehicle: the plant (trig by
+        // angle addition, resynchronised every 32 steps) against the same
+        // RK4 with libm's trig in every stage, from the same pilot.
+        let t = remus();
+        let dt = 0.05;
+        let mut s = t.state_at([0.0, 0.0, 20.0], [1.5, 0.0, 0.0]);
+        let mut x = *s.coords();
+        let mut pilot = *s.pilot();
+        let cmd = [1.0, 1.0, 0.2];
+        for _ in 0..300 {
+            s = t.step(&s, &cmd, true, dt, Water::STILL).0;
+            let u = pilot.command(&t.gains, &x, cmd, dt);
+            let f = |y: &[f64; 15]| t.model.derivative(y, &u, [0.0, 0.0]);
+            let k1 = f(&x);
+            let k2 = f(&x.axpy(0.5 * dt, &k1));
+            let k3 = f(&x.axpy(0.5 * dt, &k2));
+            let k4 = f(&x.axpy(dt, &k3));
+            x = x.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+        }
+        for (a, b) in s.coords().iter().zip(&x) {
+            assert!(
+                (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+                "{:?} vs {x:?}",
+                s.coords()
+            );
+        }
+        // It turned and descended: the comparison covered real motion.
+        assert!(x[5].abs() > 0.3 && x[2] > 21.0, "{x:?}");
+        let a = Attitude::of_state(s.coords());
+        assert!((s.attitude.psi.sin - a.psi.sin).abs() < 1e-13);
+    }
+}
