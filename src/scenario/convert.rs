@@ -713,8 +713,7 @@ fn depth(
     for (name, v) in given {
         let field = format!("leader.depth.{name}");
         match v {
-            Some(x) if !takes.contains(&name) => {
-                let _ = x;
+            Some(_) if !takes.contains(&name) => {
                 return Err(l.err(
                     &field,
                     format!(
