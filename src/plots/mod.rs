@@ -207,6 +207,11 @@ pub fn write_all(
     }
     if d.spatial {
         save(dir, "depth", (1100, 900), &DepthPanel { d, _life: NO })?;
+        if sc.vehicle.point_mass() {
+            // Point masses have no actuators of their own.
+        } else {
+            save(dir, "actuators", (1100, 950), &Forces { d, _life: NO })?;
+        }
     } else if d.p == 3 {
         save(dir, "forces", (1100, 950), &Forces { d, _life: NO })?;
     }

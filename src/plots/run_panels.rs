@@ -360,14 +360,29 @@ pub fn forces<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -
 where
     DB::ErrorType: 'static,
 {
+    // Vessels: body forces; REMUS 100 (3-D): its fin and propeller commands.
+    let (title, names) = if d.spatial {
+        (
+            "actuator commands",
+            [
+                ("rudder command delta_r", "delta_r (rad)"),
+                ("stern-plane command delta_s", "delta_s (rad)"),
+                ("propeller command n", "n (rpm)"),
+            ],
+        )
+    } else {
+        (
+            "body forces",
+            [
+                ("surge force tau_u", "tau_u (N)"),
+                ("sway force tau_v", "tau_v (N)"),
+                ("yaw moment tau_r", "tau_r (N m)"),
+            ],
+        )
+    };
     let Some(tr) = d.t_range else { return Ok(()) };
-    let (main, side) = with_side(root, &format!("body forces{}", drawn_note(d)))?;
+    let (main, side) = with_side(root, &format!("{title}{}", drawn_note(d)))?;
     let panels = main.split_evenly((3, 1));
-    let names = [
-        ("surge force tau_u", "tau_u (N)"),
-        ("sway force tau_v", "tau_v (N)"),
-        ("yaw moment tau_r", "tau_r (N m)"),
-    ];
     for (k, area) in panels.iter().enumerate() {
         let pts: Vec<Vec<(f64, f64)>> = d.force.iter().map(|f| f[k].points()).collect();
         let zero = pts.iter().flatten().all(|p| p.1 == 0.0);
