@@ -58,49 +58,46 @@ pub enum DepthProfile {
 impl DepthProfile {
     /// Checks that every parameter is finite and every duration positive.
     pub fn validate(&self) -> Result<(), TrajectoryError> {
-        let finite = |name: &'static str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err(TrajectoryError::NotFinite(name))
-            }
-        };
-        match *self {
-            DepthProfile::Constant { z } => finite("depth.z", z),
+        let values: &[(&'static str, f64)] = match *self {
+            DepthProfile::Constant { z } => &[("depth.z", z)],
             DepthProfile::Ramp {
                 start,
                 z0,
                 rate,
                 until,
-            } => {
-                finite("depth.start", start)?;
-                finite("depth.z0", z0)?;
-                finite("depth.rate", rate)?;
-                finite("depth.until", until)?;
-                if until < start {
-                    return Err(TrajectoryError::Depth(format!(
-                        "the ramp ends (until = {until} s) before it starts (start = {start} s)"
-                    )));
-                }
-                Ok(())
-            }
+            } => &[
+                ("depth.start", start),
+                ("depth.z0", z0),
+                ("depth.rate", rate),
+                ("depth.until", until),
+            ],
             DepthProfile::Change {
                 start,
                 z0,
                 z1,
                 duration,
-            } => {
-                finite("depth.start", start)?;
-                finite("depth.z0", z0)?;
-                finite("depth.z1", z1)?;
-                finite("depth.duration", duration)?;
-                if duration <= 0.0 {
-                    return Err(TrajectoryError::Depth(format!(
-                        "the change's duration must be > 0 s, not {duration}"
-                    )));
-                }
-                Ok(())
+            } => &[
+                ("depth.start", start),
+                ("depth.z0", z0),
+                ("depth.z1", z1),
+                ("depth.duration", duration),
+            ],
+        };
+        if let Some(&(name, _)) = values.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(TrajectoryError::NotFinite(name));
+        }
+        match *self {
+            DepthProfile::Ramp { start, until, .. } if until < start => {
+                Err(TrajectoryError::Depth(format!(
+                    "the ramp ends (until = {until} s) before it starts (start = {start} s)"
+                )))
             }
+            DepthProfile::Change { duration, .. } if duration <= 0.0 => {
+                Err(TrajectoryError::Depth(format!(
+                    "the change's duration must be > 0 s, not {duration}"
+                )))
+            }
+            _ => Ok(()),
         }
     }
 
