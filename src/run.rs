@@ -499,18 +499,49 @@ struct AgentEntry<'a>(usize, &'a shoal_sim::ErrorStats);
 impl serde::Serialize for AgentEntry<'_> {
     fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
-        let a = self.1;
-        let num = |v: f64| v.is_finite().then_some(v);
         let mut m = ser.serialize_map(Some(8))?;
         m.serialize_entry("agent", &self.0)?;
-        m.serialize_entry("chattering", &num(a.chattering))?;
-        m.serialize_entry("effort", &num(a.effort))?;
-        m.serialize_entry("final_error", &num(a.final_error))?;
-        m.serialize_entry("max_error", &num(a.max_error))?;
-        m.serialize_entry("rms_error", &num(a.rms_error))?;
-        m.serialize_entry("saturation_time", &num(a.saturation_time))?;
-        m.serialize_entry("settling_time", &a.settling_time.and_then(num))?;
+        for (key, value) in self.fields() {
+            m.serialize_entry(key, &value)?;
+        }
         m.end()
+    }
+}
+
+impl AgentEntry<'_> {
+    /// The entry's numbers after `agent`, in key order (`None`, written
+    /// `null`, for an absent or non-finite one).
+    fn fields(&self) -> [(&'static str, Option<f64>); 7] {
+        let a = self.1;
+        let num = |v: f64| v.is_finite().then_some(v);
+        [
+            ("chattering", num(a.chattering)),
+            ("effort", num(a.effort)),
+            ("final_error", num(a.final_error)),
+            ("max_error", num(a.max_error)),
+            ("rms_error", num(a.rms_error)),
+            ("saturation_time", num(a.saturation_time)),
+            ("settling_time", a.settling_time.and_then(num)),
+        ]
+    }
+
+    /// Appends the entry as `serde_json::to_writer_pretty` prints it two
+    /// levels deep (inside `per_agent`, inside the summary), without
+    /// building it as a string first: the keys are fixed and each number
+    /// goes through serde_json's own number formatting, so the bytes are
+    /// the pretty printer's (tested) at a fraction of its cost for 10⁵
+    /// followers.
+    fn write_pretty(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        out.extend_from_slice(b"{\n      \"agent\": ");
+        serde_json::to_writer(&mut *out, &self.0)?;
+        for (key, value) in self.fields() {
+            out.extend_from_slice(b",\n      \"");
+            out.extend_from_slice(key.as_bytes());
+            out.extend_from_slice(b"\": ");
+            serde_json::to_writer(&mut *out, &value)?;
+        }
+        out.extend_from_slice(b"\n    }");
+        Ok(())
     }
 }
 
@@ -542,8 +573,7 @@ fn write_summary(
             for (k, a) in agents.iter().enumerate() {
                 let i = c * ROWS_PER_TASK + k;
                 out.extend_from_slice(if i == 0 { b"\n    " } else { b",\n    " });
-                let text = serde_json::to_string_pretty(&AgentEntry(i + 1, a))?;
-                out.extend_from_slice(text.replace('\n', "\n    ").as_bytes());
+                AgentEntry(i + 1, a).write_pretty(&mut out)?;
             }
             Ok(out)
         })
@@ -774,7 +804,8 @@ mod tests {
     #[test]
     fn summary_json_is_what_serde_json_pretty_prints_for_the_whole_object() {
         // Enough followers for several parallel chunks; values with
-        // fractions, NaN (null) and a missing settling time.
+        // fractions, NaN and infinity (null), -0 and a missing settling
+        // time.
         let per_agent: Vec<shoal_sim::ErrorStats> = (0..2 * ROWS_PER_TASK + 17)
             .map(|i| shoal_sim::ErrorStats {
                 rms_error: i as f64 / 7.0,
@@ -782,7 +813,7 @@ mod tests {
                 final_error: if i % 5 == 0 { f64::NAN } else { 0.25 },
                 settling_time: (i % 3 != 0).then_some(12.5),
                 effort: 1e6 + i as f64,
-                chattering: 0.0,
+                chattering: if i % 7 == 0 { f64::INFINITY } else { 0.0 },
                 saturation_time: -0.0,
             })
             .collect();
