@@ -385,6 +385,22 @@ impl<'a> Water<'a> {
         }
     }
 
+    /// [`Water::at_depth`] for one vehicle per lane (each lane's value is
+    /// `at_depth` of that vehicle, bit for bit).
+    #[inline(always)]
+    pub fn at_depth_lanes<L: Lanes>(&self, x: L, y: L, z: L, offset: f64) -> [L; 2] {
+        match self.field {
+            None => self.uniform.map(L::splat),
+            Some(f) => {
+                let [cx, cy, _] = L::map3([x, y, z], |[x, y, z]| {
+                    let c = f.velocity(x, y, z, self.t + offset);
+                    [c[0], c[1], 0.0]
+                });
+                [cx, cy]
+            }
+        }
+    }
+
     /// The current a vehicle per lane at `(x, y)` sees `offset` seconds
     /// into the step, or `None` in still water (the models' cheaper path).
     /// A uniform current gives every lane the same value.

@@ -17,7 +17,7 @@
 //! generic code computes for its vehicle (tested). On x86-64 without AVX an
 //! `f64x4` is two SSE2 registers; with AVX, one.
 
-use core::ops::{Add, Mul, Neg, Sub};
+use core::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
 pub use wide::f64x4;
 
 /// Numbers that carry one vehicle's value per lane.
@@ -26,9 +26,12 @@ pub trait Lanes:
     + Add<Output = Self>
     + Sub<Output = Self>
     + Mul<Output = Self>
+    + Div<Output = Self>
     + Neg<Output = Self>
     + core::fmt::Debug
 {
+    /// A comparison's outcome per lane (`bool` for one vehicle).
+    type Mask: Copy + BitAnd<Output = Self::Mask>;
     /// Vehicles side by side.
     const WIDTH: usize;
     /// `v` in every lane.
@@ -51,9 +54,22 @@ pub trait Lanes:
     /// `f` applied to each lane's 3-vector: the fallback for models that
     /// only have a one-vehicle implementation.
     fn map3(v: [Self; 3], f: impl Fn([f64; 3]) -> [f64; 3]) -> [Self; 3];
+    /// `f` applied to each lane (a libm function, say).
+    fn map(self, f: impl Fn(f64) -> f64) -> Self;
+    /// `self < o` per lane (`false` where either is NaN).
+    fn lt(self, o: Self) -> Self::Mask;
+    /// `self ≤ o` per lane (`false` where either is NaN).
+    fn le(self, o: Self) -> Self::Mask;
+    /// `self == o` per lane (`false` where either is NaN; `−0 == 0`).
+    fn eq(self, o: Self) -> Self::Mask;
+    /// `if m { t } else { f }` per lane: how lane code takes a branch (both
+    /// sides are computed; what the unused side holds, an infinity or a
+    /// NaN, does not matter).
+    fn select(m: Self::Mask, t: Self, f: Self) -> Self;
 }
 
 impl Lanes for f64 {
+    type Mask = bool;
     const WIDTH: usize = 1;
     #[inline(always)]
     fn splat(v: f64) -> Self {
@@ -98,9 +114,34 @@ impl Lanes for f64 {
     fn map3(v: [Self; 3], f: impl Fn([f64; 3]) -> [f64; 3]) -> [Self; 3] {
         f(v)
     }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        f(self)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn select(m: bool, t: Self, f: Self) -> Self {
+        if m {
+            t
+        } else {
+            f
+        }
+    }
 }
 
 impl Lanes for f64x4 {
+    type Mask = f64x4;
     const WIDTH: usize = 4;
     #[inline(always)]
     fn splat(v: f64) -> Self {
@@ -139,6 +180,26 @@ impl Lanes for f64x4 {
     fn map3(v: [Self; 3], f: impl Fn([f64; 3]) -> [f64; 3]) -> [Self; 3] {
         let out: [[f64; 3]; 4] = std::array::from_fn(|k| f(v.map(|x| x.as_array()[k])));
         std::array::from_fn(|i| f64x4::new(out.map(|o| o[i])))
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        f64x4::new(self.to_array().map(f))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> f64x4 {
+        self.simd_lt(o)
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> f64x4 {
+        self.simd_le(o)
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> f64x4 {
+        self.simd_eq(o)
+    }
+    #[inline(always)]
+    fn select(m: f64x4, t: Self, f: Self) -> Self {
+        m.select(t, f)
     }
 }
 
@@ -189,10 +250,18 @@ mod tests {
             limit in prop_oneof![0.1f64..2e3, Just(f64::INFINITY)],
         ) {
             let (va, vb) = (lanes4(a), lanes4(b));
-            let ops: [(f64x4, fn(f64, f64) -> f64); 5] = [
+            let pick = |m: f64x4, x: f64x4, y: f64x4| <f64x4 as Lanes>::select(m, x, y);
+            let ops: [(f64x4, fn(f64, f64) -> f64); 10] = [
                 (va + vb, |x, y| x + y),
                 (va - vb, |x, y| x - y),
                 (va * vb, |x, y| x * y),
+                (va / vb, |x, y| x / y),
+                (va.map(f64::exp), |x, _| x.exp()),
+                (pick(Lanes::lt(va, vb), va, vb), |x, y| <f64 as Lanes>::select(x.lt(y), x, y)),
+                (pick(Lanes::le(va, -vb), va, vb), |x, y| <f64 as Lanes>::select(x.le(-y), x, y)),
+                (pick(Lanes::eq(va, va) & Lanes::lt(vb, va), vb, va), |x, y| {
+                    <f64 as Lanes>::select(Lanes::eq(x, x) & y.lt(x), y, x)
+                }),
                 (Lanes::abs(va) * -vb, |x, y| x.abs() * -y),
                 (Lanes::sqrt(Lanes::abs(va)), |x, _| x.abs().sqrt()),
             ];

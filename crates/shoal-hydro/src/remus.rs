@@ -55,6 +55,7 @@
 //! published REMUS trials; its coefficients are not re-identified here.
 
 use crate::kinematics::Trig;
+use crate::lanes::{f64x4, Lanes};
 use crate::HydroError;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::f64::consts::PI;
@@ -170,49 +171,43 @@ fn m2c(m: &Mat6, nu: &Vec6) -> Mat6 {
 /// `atan2(y, x)` by Cephes' `atan` (Moshier 1984: range reduction to
 /// `|t| ≤ tan(π/8)` and a (4, 5) rational fit, relative error below 1e-16
 /// on that range), for the angle of attack in every RK4 stage: a few times
-/// cheaper than libm's, equal to it within 2 ulps (tested).
-#[inline]
-fn atan2(y: f64, x: f64) -> f64 {
-    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
-    if x == 0.0 && y == 0.0 {
-        return y.atan2(x);
-    }
+/// cheaper than libm's, equal to it within a few ulps (tested), and
+/// branch-free (one vehicle or a lane each). At the origin it gives 0.
+#[inline(always)]
+fn atan2<L: Lanes>(y: L, x: L) -> L {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let c = L::splat;
+    let zero = c(0.0);
     let (ay, ax) = (y.abs(), x.abs());
-    // atan(ay/ax) or π/2 − atan(ax/ay), so the ratio is at most 1.
-    let (t, base) = if ay > ax {
-        (ax / ay, true)
-    } else {
-        (ay / ax, false)
-    };
+    // atan(ay/ax) or π/2 − atan(ax/ay), so the ratio is at most 1 (0 at
+    // the origin, where it is 0/0).
+    let swap = ax.lt(ay);
+    let t = L::select(swap, ax, ay) / L::select(swap, ay, ax);
+    let t = L::select(ax.eq(zero) & ay.eq(zero), zero, t);
     // atan t for 0 ≤ t ≤ 1: reduce by π/4 above tan(π/8).
     const MOREBITS: f64 = 6.123_233_995_736_766e-17;
-    let (z, off, bits) = if t > 0.414_213_562_373_095_03 {
-        ((t - 1.0) / (t + 1.0), FRAC_PI_4, 0.5 * MOREBITS)
-    } else {
-        (t, 0.0, 0.0)
-    };
+    let big = c(0.414_213_562_373_095_03).lt(t);
+    let z = L::select(big, (t - c(1.0)) / (t + c(1.0)), t);
+    let off = L::select(big, c(FRAC_PI_4), zero);
+    let bits = L::select(big, c(0.5 * MOREBITS), zero);
     let z2 = z * z;
-    let p = (((-8.750_608_600_031_904e-1 * z2 - 1.615_753_718_733_365_2e1) * z2
-        - 7.500_855_792_314_705e1)
+    let p = (((c(-8.750_608_600_031_904e-1) * z2 - c(1.615_753_718_733_365_2e1)) * z2
+        - c(7.500_855_792_314_705e1))
         * z2
-        - 1.228_866_684_490_136_1e2)
+        - c(1.228_866_684_490_136_1e2))
         * z2
-        - 6.485_021_904_942_025e1;
-    let q = ((((z2 + 2.485_846_490_142_306_4e1) * z2 + 1.650_270_098_316_988_6e2) * z2
-        + 4.328_810_604_912_903e2)
+        - c(6.485_021_904_942_025e1);
+    let q = ((((z2 + c(2.485_846_490_142_306_4e1)) * z2 + c(1.650_270_098_316_988_6e2)) * z2
+        + c(4.328_810_604_912_903e2))
         * z2
-        + 4.853_903_996_359_137e2)
+        + c(4.853_903_996_359_137e2))
         * z2
-        + 1.945_506_571_482_614e2;
+        + c(1.945_506_571_482_614e2);
     let a = off + (z + z * z2 * (p / q) + bits);
-    let a = if base { FRAC_PI_2 - a } else { a };
+    let a = L::select(swap, c(FRAC_PI_2) - a, a);
     // Quadrants.
-    let a = if x < 0.0 { std::f64::consts::PI - a } else { a };
-    if y < 0.0 {
-        -a
-    } else {
-        a
-    }
+    let a = L::select(x.lt(zero), c(PI) - a, a);
+    L::select(y.lt(zero), -a, a)
 }
 
 /// `m v` for a 6×6 matrix with the pattern of REMUS's mass matrices: the
@@ -220,24 +215,30 @@ fn atan2(y: f64, x: f64) -> f64 {
 /// and sway–roll `(1, 3)`, `(3, 1)` (the CG lies on the z axis, so `M_RB`,
 /// `M = M_RB + M_A` and `M⁻¹` all have it; every other entry is exactly 0,
 /// tested), in ten multiplications instead of 36.
-#[inline]
-fn coupled_mul(m: &Mat6, v: &Vec6) -> [f64; 6] {
+#[inline(always)]
+fn coupled_mul<L: Lanes>(m: &Mat6, v: &[L; 6]) -> [L; 6] {
+    let e = |i: usize, j: usize| L::splat(m[(i, j)]);
     [
-        m[(0, 0)] * v[0] + m[(0, 4)] * v[4],
-        m[(1, 1)] * v[1] + m[(1, 3)] * v[3],
-        m[(2, 2)] * v[2],
-        m[(3, 1)] * v[1] + m[(3, 3)] * v[3],
-        m[(4, 0)] * v[0] + m[(4, 4)] * v[4],
-        m[(5, 5)] * v[5],
+        e(0, 0) * v[0] + e(0, 4) * v[4],
+        e(1, 1) * v[1] + e(1, 3) * v[3],
+        e(2, 2) * v[2],
+        e(3, 1) * v[1] + e(3, 3) * v[3],
+        e(4, 0) * v[0] + e(4, 4) * v[4],
+        e(5, 5) * v[5],
     ]
 }
 
-/// `[Σ k⁰, Σ k¹, Σ k², Σ k³]` over `k = 0 … m − 1`.
-#[inline]
-fn power_sums(m: usize) -> [f64; 4] {
-    let m = m as f64;
-    let s1 = m * (m - 1.0) / 2.0;
-    [m, s1, (m - 1.0) * m * (2.0 * m - 1.0) / 6.0, s1 * s1]
+/// `[Σ k⁰, Σ k¹, Σ k², Σ k³]` over `k = 0 … m − 1` (`m` a whole number).
+#[inline(always)]
+fn power_sums<L: Lanes>(m: L) -> [L; 4] {
+    let c = L::splat;
+    let s1 = m * (m - c(1.0)) / c(2.0);
+    [
+        m,
+        s1,
+        (m - c(1.0)) * m * (c(2.0) * m - c(1.0)) / c(6.0),
+        s1 * s1,
+    ]
 }
 
 /// Hoerner's 2-D cross-flow drag coefficient against `B/(2T)` (digitised
@@ -385,11 +386,11 @@ impl Remus100 {
     /// mass's closed form for a diagonal `M_A = diag(a₁…a₆)` with the
     /// reference's zeroed Munk entries: `[0, −a₃wp, a₂vp, (a₃ − a₂)vw +
     /// (a₆ − a₅)qr, (a₄ − a₆)pr, (a₅ − a₄)pq]`.
-    #[inline]
-    fn coriolis_force(&self, nu: &Vec6) -> Vec6 {
+    #[inline(always)]
+    fn coriolis_force<L: Lanes>(&self, nu: &[L; 6]) -> [L; 6] {
         let d = coupled_mul(&self.m_rb, nu);
         let (v1, v2) = ([nu[0], nu[1], nu[2]], [nu[3], nu[4], nu[5]]);
-        let cross = |a: [f64; 3], b: [f64; 3]| {
+        let cross = |a: [L; 3], b: [L; 3]| {
             [
                 a[1] * b[2] - a[2] * b[1],
                 a[2] * b[0] - a[0] * b[2],
@@ -400,15 +401,16 @@ impl Remus100 {
         let top = cross(v2, d1);
         let (b1, b2) = (cross(v1, d1), cross(v2, d2));
         let a = &self.a_diag;
-        let [_, v, w, p, q, r] = [nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]];
-        Vec6::from([
+        let c = L::splat;
+        let [_, v, w, p, q, r] = *nu;
+        [
             top[0],
-            top[1] - a[2] * w * p,
-            top[2] + a[1] * v * p,
-            b1[0] + b2[0] + (a[2] - a[1]) * v * w + (a[5] - a[4]) * q * r,
-            b1[1] + b2[1] + (a[3] - a[5]) * p * r,
-            b1[2] + b2[2] + (a[4] - a[3]) * p * q,
-        ])
+            top[1] - c(a[2]) * w * p,
+            top[2] + c(a[1]) * v * p,
+            b1[0] + b2[0] + c(a[2] - a[1]) * v * w + c(a[5] - a[4]) * q * r,
+            b1[1] + b2[1] + c(a[3] - a[5]) * p * r,
+            b1[2] + b2[2] + c(a[4] - a[3]) * p * q,
+        ]
     }
 
     /// The linear damping matrix at relative speed `U_r` (m/s).
@@ -421,33 +423,35 @@ impl Remus100 {
     }
 
     /// Hull lift and drag as a wing at angle of attack `α` (rad) and
-    /// relative speed `U_r` (Beard & McLain 2012, as the reference).
-    fn lift_drag(&self, alpha: f64, u_r: f64, (ur, wr): (f64, f64)) -> Vec6 {
-        let s = self.s_hull;
-        let cl = self.cl_alpha * alpha;
-        let cd = self.cd_0 + cl * cl * self.induced;
-        let q = 0.5 * RHO * u_r * u_r * s;
+    /// relative speed `U_r` (Beard & McLain 2012, as the reference): the
+    /// surge and heave forces `(X, Z)`, from the relative `(u_r, w_r)`.
+    #[inline(always)]
+    fn lift_drag<L: Lanes>(&self, alpha: L, u_r: L, (ur, wr): (L, L)) -> (L, L) {
+        let c = L::splat;
+        let cl = c(self.cl_alpha) * alpha;
+        let cd = c(self.cd_0) + cl * cl * c(self.induced);
+        let q = c(0.5 * RHO) * u_r * u_r * c(self.s_hull);
         let (f_drag, f_lift) = (q * cd, q * cl);
         // sin α and cos α from the velocity α is the angle of (no libm).
         let h = (ur * ur + wr * wr).sqrt();
-        let (sa, ca) = if h > 0.0 {
-            (wr / h, ur / h)
-        } else {
-            (0.0, 1.0)
-        };
-        Vec6::from([
+        let moving = c(0.0).lt(h);
+        let (sa, ca) = (
+            L::select(moving, wr / h, c(0.0)),
+            L::select(moving, ur / h, c(1.0)),
+        );
+        (
             ca * (-f_drag) - sa * (-f_lift),
-            0.0,
             sa * (-f_drag) + ca * (-f_lift),
-            0.0,
-            0.0,
-            0.0,
-        ])
+        )
     }
 
     /// Strip-theory cross-flow drag in sway and yaw (21 strips of `L/20`
-    /// from bow to stern, as the reference sums them).
-    fn cross_flow(&self, nu_r: &Vec6) -> Vec6 {
+    /// from bow to stern, as the reference sums them): `(Y, N)` from the
+    /// relative sway and yaw rates `(v_r, r)`.
+    #[inline(always)]
+    fn cross_flow<L: Lanes>(&self, v_r: L, r: L) -> (L, L) {
+        let c = L::splat;
+        let zero = c(0.0);
         let (l, t) = (self.p.length, self.p.diameter);
         let dx = l / 20.0;
         // Σ_k |a_k| a_k and Σ_k x_k |a_k| a_k over the strips x_k = x₀ +
@@ -455,71 +459,60 @@ impl Remus100 {
         // each side of the strip where a_k changes sign (power sums of k),
         // not strip by strip (tested against the strip sum).
         let x0 = -l / 2.0;
-        let (a, b) = (nu_r[1] + x0 * nu_r[5], dx * nu_r[5]);
-        // First strip at or past the sign change (0 or 21 when none).
-        // (⌈−A/B⌉ clamped to 0…21, without libm's ceil.)
-        let split = if b == 0.0 {
-            0
-        } else {
-            let c = -a / b;
-            if !(c > 0.0) {
-                0
-            } else if c >= 21.0 {
-                21
-            } else {
-                let t = c as usize;
-                t + usize::from((t as f64) < c)
-            }
-        };
-        let (mut sy, mut sn) = (0.0, 0.0);
-        for (lo, hi) in [(0, split), (split, 21)] {
-            if lo >= hi {
-                continue;
-            }
-            // The sign of a_k on [lo, hi): that of its midpoint.
-            let sign = if a + b * 0.5 * (lo + hi - 1) as f64 >= 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
-            let p = |m: usize| power_sums(m);
-            let (p_hi, p_lo) = (p(hi), p(lo));
-            let s: [f64; 4] = std::array::from_fn(|j| p_hi[j] - p_lo[j]);
-            let q = a * a * s[0] + 2.0 * a * b * s[1] + b * b * s[2];
-            let q1 = a * a * s[1] + 2.0 * a * b * s[2] + b * b * s[3];
-            sy += sign * q;
-            sn += sign * (x0 * q + dx * q1);
+        let (a, b) = (v_r + c(x0) * r, c(dx) * r);
+        // The first strip at or past the sign change, ⌈−A/B⌉ clamped to
+        // 0…21 (0 when B = 0: no change). The ceiling of a ratio in (0, 21)
+        // by rounding to a whole number (adding 2⁵²) and stepping up if it
+        // rounded down: no libm, no branch.
+        let ratio = -a / b;
+        const WHOLE: f64 = 4_503_599_627_370_496.0;
+        let near = (ratio + c(WHOLE)) - c(WHOLE);
+        let ceil = near + L::select(near.lt(ratio), c(1.0), zero);
+        let inner = L::select(c(21.0).le(ratio), c(21.0), ceil);
+        let split = L::select(b.eq(zero), zero, L::select(zero.lt(ratio), inner, zero));
+        let (mut sy, mut sn) = (zero, zero);
+        for (lo, hi) in [(zero, split), (split, c(21.0))] {
+            // The sign of a_k on [lo, hi): that of its midpoint. An empty
+            // side adds zero.
+            let mid = a + b * c(0.5) * (lo + hi - c(1.0));
+            let sign = L::select(zero.le(mid), c(1.0), c(-1.0));
+            let (p_hi, p_lo) = (power_sums(hi), power_sums(lo));
+            let s: [L; 4] = std::array::from_fn(|j| p_hi[j] - p_lo[j]);
+            let two_ab = c(2.0) * a * b;
+            let q = a * a * s[0] + two_ab * s[1] + b * b * s[2];
+            let q1 = a * a * s[1] + two_ab * s[2] + b * b * s[3];
+            sy = sy + sign * q;
+            sn = sn + sign * (c(x0) * q + c(dx) * q1);
         }
-        let k = -0.5 * RHO * t * self.cd_2d * dx;
-        Vec6::from([0.0, k * sy, 0.0, 0.0, 0.0, k * sn])
-    }
-
-    /// Restoring forces about the CO (`W = B`, CB at the CO).
-    fn restoring_trig(&self, t: &Attitude) -> Vec6 {
-        let (sth, cth, sphi) = (t.theta.sin, t.theta.cos, t.phi.sin);
-        let zw = self.p.z_g * self.weight;
-        Vec6::from([0.0, 0.0, 0.0, zw * cth * sphi, zw * sth, 0.0])
+        let k = c(-0.5 * RHO * t * self.cd_2d * dx);
+        (k * sy, k * sn)
     }
 
     /// Propeller thrust and roll torque (N, N·m) at `n` rpm and speed `U`
     /// (m/s).
     pub fn propeller(n: f64, speed: f64) -> (f64, f64) {
-        let n_rps = n / 60.0;
+        Self::propeller_lanes(n, speed)
+    }
+
+    /// [`Remus100::propeller`] for one vehicle per lane.
+    #[inline(always)]
+    fn propeller_lanes<L: Lanes>(n: L, speed: L) -> (L, L) {
+        let c = L::splat;
+        let n_rps = n / c(60.0);
         let d4 = RHO * D_PROP.powi(4);
         let d5 = d4 * D_PROP;
-        if n_rps > 0.0 {
-            let va = WAKE * speed;
-            let j = va / D_PROP * n_rps.abs();
-            (
-                d4 * (KT_0 * n_rps.abs() * n_rps + (KT_MAX - KT_0) / JA_MAX * j),
-                d5 * (KQ_0 * n_rps.abs() * n_rps + (KQ_MAX - KQ_0) / JA_MAX * j),
-            )
-        } else {
-            (
-                d4 * KT_0 * n_rps.abs() * n_rps,
-                d5 * KQ_0 * n_rps.abs() * n_rps,
-            )
-        }
+        let an = n_rps.abs();
+        let j = c(WAKE) * speed / c(D_PROP) * an;
+        let ahead = (
+            c(d4) * (c(KT_0) * an * n_rps + c((KT_MAX - KT_0) / JA_MAX) * j),
+            c(d5) * (c(KQ_0) * an * n_rps + c((KQ_MAX - KQ_0) / JA_MAX) * j),
+        );
+        let astern = (c(d4 * KT_0) * an * n_rps, c(d5 * KQ_0) * an * n_rps);
+        let fwd = c(0.0).lt(n_rps);
+        (
+            L::select(fwd, ahead.0, astern.0),
+            L::select(fwd, ahead.1, astern.1),
+        )
     }
 
     /// `ẋ` for the 15-state `x = (η, ν, δ_r, δ_s, n)`, commands
@@ -540,63 +533,97 @@ impl Remus100 {
         current: [f64; 2],
         trig: &Attitude,
     ) -> [f64; 15] {
-        let trig = *trig;
+        self.derivative_lanes(x, u, current, trig)
+    }
+
+    /// [`Remus100::derivative_at`] for one vehicle per lane (the same
+    /// operations in the same order, so each lane is bit-identical to the
+    /// one-vehicle derivative; tested). The model's branches — actuator
+    /// limits, propeller ahead or astern, the quadrant of the angle of
+    /// attack, the cross-flow's sign change — are selects.
+    #[inline(always)]
+    pub fn derivative_lanes<L: Lanes>(
+        &self,
+        x: &[L; 15],
+        u: &[L; 3],
+        current: [L; 2],
+        trig: &Attitude<L>,
+    ) -> [L; 15] {
+        let c = L::splat;
+        let zero = c(0.0);
         let (spsi, cpsi) = (trig.psi.sin, trig.psi.cos);
-        let nu = Vec6::from_column_slice(&x[6..12]);
+        let nu: [L; 6] = std::array::from_fn(|i| x[6 + i]);
         let (u_c, v_c) = (
             current[0] * cpsi + current[1] * spsi,
             -current[0] * spsi + current[1] * cpsi,
         );
-        let nu_r = nu - Vec6::from([u_c, v_c, 0.0, 0.0, 0.0, 0.0]);
+        let nu_r: [L; 6] = [nu[0] - u_c, nu[1] - v_c, nu[2], nu[3], nu[4], nu[5]];
         let alpha = atan2(nu_r[2], nu_r[0]);
         let speed = (nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]).sqrt();
         let u_rel = (nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1] + nu_r[2] * nu_r[2]).sqrt();
         // The actuators act within their limits.
-        let clip = |v: f64, m: f64| if v.abs() >= m { m.copysign(v) } else { v };
+        let clip = |v: L, m: f64| L::select(c(m).le(v), c(m), L::select(v.le(c(-m)), c(-m), v));
         let delta_r = clip(x[12], self.p.delta_max);
         let delta_s = clip(x[13], self.p.delta_max);
         let n = clip(x[14], self.p.n_max);
-        let (x_prop, k_prop) = Self::propeller(n, speed);
+        let (x_prop, k_prop) = Self::propeller_lanes(n, speed);
         let u_rh2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1];
         let u_rv2 = nu_r[0] * nu_r[0] + nu_r[2] * nu_r[2];
-        let x_r = -0.5 * RHO * u_rh2 * FIN_AREA * CL_DELTA_R * delta_r * delta_r;
-        let x_s = -0.5 * RHO * u_rv2 * FIN_AREA * CL_DELTA_S * delta_s * delta_s;
-        let y_r = -0.5 * RHO * u_rh2 * FIN_AREA * CL_DELTA_R * delta_r;
-        let z_s = -0.5 * RHO * u_rv2 * FIN_AREA * CL_DELTA_S * delta_s;
+        let (fin_r, fin_s) = (
+            c(-0.5 * RHO) * u_rh2 * c(FIN_AREA) * c(CL_DELTA_R),
+            c(-0.5 * RHO) * u_rv2 * c(FIN_AREA) * c(CL_DELTA_S),
+        );
+        let x_r = fin_r * delta_r * delta_r;
+        let x_s = fin_s * delta_s * delta_s;
+        let y_r = fin_r * delta_r;
+        let z_s = fin_s * delta_s;
         let x_fin = -self.p.length / 2.0;
-        let tau = Vec6::from([
-            (1.0 - T_PROP) * x_prop + x_r + x_s,
+        let tau = [
+            c(1.0 - T_PROP) * x_prop + x_r + x_s,
             y_r,
             z_s,
-            k_prop / 10.0,
-            -x_fin * z_s,
-            x_fin * y_r,
-        ]);
+            k_prop / c(10.0),
+            c(-x_fin) * z_s,
+            c(x_fin) * y_r,
+        ];
         // The linear damping is diagonal: `D ν_r` element by element.
-        let fade = (-3.0 * u_rel).exp();
+        let fade = (c(-3.0) * u_rel).map(f64::exp);
         let d = &self.d_lin;
-        let damp = Vec6::from([
-            d[0] * fade * nu_r[0],
-            d[1] * fade * nu_r[1],
-            d[2] * nu_r[2],
-            d[3] * nu_r[3],
-            d[4] * nu_r[4],
-            d[5] * nu_r[5],
-        ]);
-        let sum = tau + self.lift_drag(alpha, u_rel, (nu_r[0], nu_r[2])) + self.cross_flow(&nu_r)
-            - self.coriolis_force(&nu_r)
-            - damp
-            - self.restoring_trig(&trig);
+        let damp = [
+            c(d[0]) * fade * nu_r[0],
+            c(d[1]) * fade * nu_r[1],
+            c(d[2]) * nu_r[2],
+            c(d[3]) * nu_r[3],
+            c(d[4]) * nu_r[4],
+            c(d[5]) * nu_r[5],
+        ];
+        let (x_ld, z_ld) = self.lift_drag(alpha, u_rel, (nu_r[0], nu_r[2]));
+        let (y_cf, n_cf) = self.cross_flow(nu_r[1], nu_r[5]);
+        let zw = self.p.z_g * self.weight;
+        let restoring = [
+            zero,
+            zero,
+            zero,
+            c(zw) * trig.theta.cos * trig.phi.sin,
+            c(zw) * trig.theta.sin,
+            zero,
+        ];
+        let lift = [x_ld, zero, z_ld, zero, zero, zero];
+        let cross = [zero, y_cf, zero, zero, zero, n_cf];
+        let cor = self.coriolis_force(&nu_r);
+        let sum: [L; 6] =
+            std::array::from_fn(|i| tau[i] + lift[i] + cross[i] - cor[i] - damp[i] - restoring[i]);
         let m_sum = coupled_mul(&self.m_inv, &sum);
-        let nu_dot =
-            Vec6::from(m_sum) + Vec6::from([nu[5] * v_c, -nu[5] * u_c, 0.0, 0.0, 0.0, 0.0]);
-        let eta_dot = kinematics(&trig, &nu);
-        let mut out = [0.0; 15];
+        let turn = [nu[5] * v_c, -nu[5] * u_c, zero, zero, zero, zero];
+        let eta_dot = kinematics(trig, &nu);
+        let mut out = [zero; 15];
         out[..6].copy_from_slice(&eta_dot);
-        out[6..12].copy_from_slice(nu_dot.as_slice());
-        out[12] = (u[0] - delta_r) / self.p.t_delta;
-        out[13] = (u[1] - delta_s) / self.p.t_delta;
-        out[14] = (u[2] - n) / self.p.t_n;
+        for i in 0..6 {
+            out[6 + i] = m_sum[i] + turn[i];
+        }
+        out[12] = (u[0] - delta_r) / c(self.p.t_delta);
+        out[13] = (u[1] - delta_s) / c(self.p.t_delta);
+        out[14] = (u[2] - n) / c(self.p.t_n);
         out
     }
 }
@@ -605,14 +632,15 @@ impl Remus100 {
 /// kinematics, the current's rotation and the restoring forces share, so
 /// that a caller stepping many vehicles can carry them from step to step
 /// ([`Attitude::advanced`]) instead of calling libm in every RK4 stage.
+/// `L` is `f64` for one vehicle or a [`Lanes`] vector for several.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Attitude {
+pub struct Attitude<L = f64> {
     /// Roll.
-    pub phi: Trig,
+    pub phi: Trig<L>,
     /// Pitch.
-    pub theta: Trig,
+    pub theta: Trig<L>,
     /// Yaw.
-    pub psi: Trig,
+    pub psi: Trig<L>,
 }
 
 impl Attitude {
@@ -643,11 +671,54 @@ impl Attitude {
             psi: self.psi.advanced(d[2]),
         }
     }
+
+    /// Four vehicles' attitudes, one per lane.
+    #[inline(always)]
+    pub fn pack(a: [&Attitude; 4]) -> Attitude<f64x4> {
+        let t = |f: fn(&Attitude) -> f64| f64x4::new(a.map(f));
+        Attitude {
+            phi: Trig {
+                sin: t(|a| a.phi.sin),
+                cos: t(|a| a.phi.cos),
+            },
+            theta: Trig {
+                sin: t(|a| a.theta.sin),
+                cos: t(|a| a.theta.cos),
+            },
+            psi: Trig {
+                sin: t(|a| a.psi.sin),
+                cos: t(|a| a.psi.cos),
+            },
+        }
+    }
+}
+
+impl<L: Lanes> Attitude<L> {
+    /// The Taylor path of [`Attitude::advanced`] alone
+    /// ([`Trig::advanced_small`]), with whether every increment of every
+    /// lane was in its range (`false`: the result is meaningless).
+    #[inline(always)]
+    pub fn advanced_small(&self, d: [L; 3]) -> (Self, bool) {
+        let (phi, a) = self.phi.advanced_small(d[0]);
+        let (theta, b) = self.theta.advanced_small(d[1]);
+        let (psi, c) = self.psi.advanced_small(d[2]);
+        (Self { phi, theta, psi }, a & b & c)
+    }
+
+    /// Lane `k` (one vehicle's attitude).
+    #[inline(always)]
+    pub fn lane(&self, k: usize) -> Attitude {
+        Attitude {
+            phi: self.phi.lane(k),
+            theta: self.theta.lane(k),
+            psi: self.psi.lane(k),
+        }
+    }
 }
 
 /// `η̇ = [R_zyx(φ, θ, ψ) ν₁; T_zyx(φ, θ) ν₂]` (singular at `θ = ±90°`).
 pub fn euler_kinematics(phi: f64, theta: f64, psi: f64, nu: &Vec6) -> [f64; 6] {
-    kinematics(&Attitude::of(phi, theta, psi), nu)
+    kinematics(&Attitude::of(phi, theta, psi), &(*nu).into())
 }
 
 /// The velocity over ground `R_zyx(φ, θ, ψ) ν₁` alone (m/s, NED) of the
@@ -655,12 +726,17 @@ pub fn euler_kinematics(phi: f64, theta: f64, psi: f64, nu: &Vec6) -> [f64; 6] {
 /// [`euler_kinematics`].
 #[inline]
 pub fn ground_velocity(x: &[f64; 15], a: &Attitude) -> [f64; 3] {
+    to_earth(a, [x[6], x[7], x[8]])
+}
+
+/// `R_zyx(φ, θ, ψ) v`: a body-frame vector in the earth frame (NED).
+#[inline(always)]
+fn to_earth<L: Lanes>(a: &Attitude<L>, [u, v, w]: [L; 3]) -> [L; 3] {
     let ((sphi, cphi), (sth, cth), (spsi, cpsi)) = (
         (a.phi.sin, a.phi.cos),
         (a.theta.sin, a.theta.cos),
         (a.psi.sin, a.psi.cos),
     );
-    let (u, v, w) = (x[6], x[7], x[8]);
     [
         cpsi * cth * u
             + (-spsi * cphi + cpsi * sth * sphi) * v
@@ -672,39 +748,21 @@ pub fn ground_velocity(x: &[f64; 15], a: &Attitude) -> [f64; 3] {
     ]
 }
 
-#[inline]
-fn kinematics(t: &Attitude, nu: &Vec6) -> [f64; 6] {
-    let ((sphi, cphi), (sth, cth), (spsi, cpsi)) = (
-        (t.phi.sin, t.phi.cos),
-        (t.theta.sin, t.theta.cos),
-        (t.psi.sin, t.psi.cos),
-    );
-    let r = Matrix3::new(
-        cpsi * cth,
-        -spsi * cphi + cpsi * sth * sphi,
-        spsi * sphi + cpsi * cphi * sth,
-        spsi * cth,
-        cpsi * cphi + sphi * sth * spsi,
-        -cpsi * sphi + sth * spsi * cphi,
-        -sth,
-        cth * sphi,
-        cth * cphi,
-    );
-    let ic = 1.0 / cth;
-    let t = Matrix3::new(
-        1.0,
-        sphi * sth * ic,
-        cphi * sth * ic,
-        0.0,
-        cphi,
-        -sphi,
-        0.0,
-        sphi * ic,
-        cphi * ic,
-    );
-    let v1 = r * Vector3::new(nu[0], nu[1], nu[2]);
-    let v2 = t * Vector3::new(nu[3], nu[4], nu[5]);
-    [v1[0], v1[1], v1[2], v2[0], v2[1], v2[2]]
+#[inline(always)]
+fn kinematics<L: Lanes>(t: &Attitude<L>, nu: &[L; 6]) -> [L; 6] {
+    let [x, y, z] = to_earth(t, [nu[0], nu[1], nu[2]]);
+    let (sphi, cphi, sth, cth) = (t.phi.sin, t.phi.cos, t.theta.sin, t.theta.cos);
+    let c = L::splat;
+    let ic = c(1.0) / cth;
+    let [p, q, r] = [nu[3], nu[4], nu[5]];
+    [
+        x,
+        y,
+        z,
+        c(1.0) * p + sphi * sth * ic * q + cphi * sth * ic * r,
+        c(0.0) * p + cphi * q + -sphi * r,
+        c(0.0) * p + sphi * ic * q + cphi * ic * r,
+    ]
 }
 
 impl crate::Vehicle for Remus100 {
@@ -1150,10 +1208,10 @@ mod tests {
                 nh -= 0.5 * RHO * t * m.cd_2d * x * a.abs() * a * dx;
                 x += dx;
             }
-            let f = m.cross_flow(&nu);
+            let f = m.cross_flow(nu[1], nu[5]);
             let scale = 1.0 + yh.abs() + nh.abs();
-            prop_assert!((f[1] - yh).abs() < 1e-12 * scale, "{} vs {yh}", f[1]);
-            prop_assert!((f[5] - nh).abs() < 1e-12 * scale, "{} vs {nh}", f[5]);
+            prop_assert!((f.0 - yh).abs() < 1e-12 * scale, "{} vs {yh}", f.0);
+            prop_assert!((f.1 - nh).abs() < 1e-12 * scale, "{} vs {nh}", f.1);
         }
 
         /// `C(ν)` is skew-symmetric, so it does no work; the damping and the
@@ -1168,13 +1226,15 @@ mod tests {
             prop_assert!((c + c.transpose()).abs().max() < 1e-12);
             prop_assert!(nu.dot(&(c * nu)).abs() < 1e-9 * (1.0 + nu.norm_squared()));
             // The derivative's matrix-free C(ν)ν is the matrix's.
-            let fast = m.coriolis_force(&nu);
+            let fast = Vec6::from(m.coriolis_force(&nu.into()));
             prop_assert!((fast - c * nu).abs().max() < 1e-12 * (1.0 + (c * nu).abs().max()), "{fast} vs {}", c * nu);
             let u_r = nu.fixed_rows::<3>(0).norm();
             prop_assert!(nu.dot(&(m.damping(u_r) * nu)) >= 0.0);
-            prop_assert!(nu.dot(&m.cross_flow(&nu)) <= 0.0);
+            let (y, n) = m.cross_flow(nu[1], nu[5]);
+            prop_assert!(nu[1] * y + nu[5] * n <= 0.0);
             let alpha = nu[2].atan2(nu[0]);
-            prop_assert!(nu.dot(&m.lift_drag(alpha, u_r, (nu[0], nu[2]))) <= 1e-9 * (1.0 + nu.norm_squared()));
+            let (x, z) = m.lift_drag(alpha, u_r, (nu[0], nu[2]));
+            prop_assert!(nu[0] * x + nu[2] * z <= 1e-9 * (1.0 + nu.norm_squared()));
         }
     }
 
