@@ -477,7 +477,12 @@ impl Remus100 {
             let mid = a + b * c(0.5) * (lo + hi - c(1.0));
             let sign = L::select(zero.le(mid), c(1.0), c(-1.0));
             let (p_hi, p_lo) = (power_sums(hi), power_sums(lo));
-            let s: [L; 4] = std::array::from_fn(|j| p_hi[j] - p_lo[j]);
+            let s = [
+                p_hi[0] - p_lo[0],
+                p_hi[1] - p_lo[1],
+                p_hi[2] - p_lo[2],
+                p_hi[3] - p_lo[3],
+            ];
             let two_ab = c(2.0) * a * b;
             let q = a * a * s[0] + two_ab * s[1] + b * b * s[2];
             let q1 = a * a * s[1] + two_ab * s[2] + b * b * s[3];
@@ -552,7 +557,7 @@ impl Remus100 {
         let c = L::splat;
         let zero = c(0.0);
         let (spsi, cpsi) = (trig.psi.sin, trig.psi.cos);
-        let nu: [L; 6] = std::array::from_fn(|i| x[6 + i]);
+        let nu: [L; 6] = [x[6], x[7], x[8], x[9], x[10], x[11]];
         let (u_c, v_c) = (
             current[0] * cpsi + current[1] * spsi,
             -current[0] * spsi + current[1] * cpsi,
@@ -611,8 +616,10 @@ impl Remus100 {
         let lift = [x_ld, zero, z_ld, zero, zero, zero];
         let cross = [zero, y_cf, zero, zero, zero, n_cf];
         let cor = self.coriolis_force(&nu_r);
-        let sum: [L; 6] =
-            std::array::from_fn(|i| tau[i] + lift[i] + cross[i] - cor[i] - damp[i] - restoring[i]);
+        let mut sum = tau;
+        for i in 0..6 {
+            sum[i] = tau[i] + lift[i] + cross[i] - cor[i] - damp[i] - restoring[i];
+        }
         let m_sum = coupled_mul(&self.m_inv, &sum);
         let turn = [nu[5] * v_c, -nu[5] * u_c, zero, zero, zero, zero];
         let eta_dot = kinematics(trig, &nu);
