@@ -31,10 +31,19 @@
 
 use std::f64::consts::PI;
 
-/// The smallest signed angle equal to `a` modulo 2π, in `[−π, π)`.
+/// The smallest signed angle equal to `a` modulo 2π, in `[−π, π)`:
+/// `(a + π) mod 2π − π`.
 #[inline]
 pub fn ssa(a: f64) -> f64 {
-    (a + PI).rem_euclid(2.0 * PI) - PI
+    let t = a + PI;
+    // Already in range (nearly always: errors and turns within a step):
+    // `rem_euclid` would return `t` itself; skip its `fmod`.
+    let r = if (0.0..2.0 * PI).contains(&t) {
+        t
+    } else {
+        t.rem_euclid(2.0 * PI)
+    };
+    r - PI
 }
 
 /// Whether an integrator may integrate `error`: the loop's unsaturated
@@ -318,6 +327,19 @@ impl SpeedLoop {
 mod tests {
     use super::*;
     use crate::remus::{Remus100, Remus100Params};
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The in-range shortcut gives `(a + π) mod 2π − π` bit for bit.
+        #[test]
+        fn ssa_is_the_euclidean_remainder(
+            a in prop_oneof![-20.0f64..20.0, -PI - 1e-9..-PI + 1e-9, PI - 1e-9..PI + 1e-9, Just(-PI), Just(PI), Just(-0.0)],
+        ) {
+            let want = (a + PI).rem_euclid(2.0 * PI) - PI;
+            prop_assert_eq!(ssa(a).to_bits(), want.to_bits());
+            prop_assert!((-PI..PI).contains(&ssa(a)) || a.abs() > 1e3);
+        }
+    }
 
     /// REMUS at 20 m depth and 1.5 m/s, the three loops closing around it
     /// at 20 Hz for `seconds`; `setpoints(t) = (ψ_ref, z_ref, u_ref)`.

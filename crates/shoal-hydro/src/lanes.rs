@@ -206,24 +206,13 @@ impl Lanes for f64x4 {
 /// Four vehicles' `N`-vectors, one vehicle per lane.
 #[inline(always)]
 pub fn pack<const N: usize>(rows: [&[f64; N]; 4]) -> [f64x4; N] {
-    let mut out = [f64x4::ZERO; N];
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = f64x4::new([rows[0][i], rows[1][i], rows[2][i], rows[3][i]]);
-    }
-    out
+    std::array::from_fn(|i| f64x4::new([rows[0][i], rows[1][i], rows[2][i], rows[3][i]]))
 }
 
 /// The inverse of [`pack`].
 #[inline(always)]
 pub fn unpack<const N: usize>(v: &[f64x4; N]) -> [[f64; N]; 4] {
-    let mut out = [[0.0; N]; 4];
-    for (i, v) in v.iter().enumerate() {
-        let lanes = v.to_array();
-        for k in 0..4 {
-            out[k][i] = lanes[k];
-        }
-    }
-    out
+    std::array::from_fn(|k| std::array::from_fn(|i| v[i].as_array()[k]))
 }
 
 #[cfg(test)]
