@@ -546,7 +546,11 @@ impl Remus100 {
     /// one-vehicle derivative; tested). The model's branches — actuator
     /// limits, propeller ahead or astern, the quadrant of the angle of
     /// attack, the cross-flow's sign change — are selects.
-    #[inline(always)]
+    ///
+    /// Never inlined: one copy of this long body called four times per RK4
+    /// step measured 3–5 % faster than four inlined copies (instruction
+    /// cache and register pressure), for one vehicle and for four.
+    #[inline(never)]
     pub fn derivative_lanes<L: Lanes>(
         &self,
         x: &[L; 15],
