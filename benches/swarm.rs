@@ -187,9 +187,11 @@ fn law_b_infante(c: &mut Criterion) {
     );
 }
 
-/// `single`: one [`Plant::step`] of every state in turn (a second-order
-/// command, still water, dt = 0.01 s).
-fn bench_single<const P: usize, Pl: Plant<P>>(
+/// `single`: one [`Plant::step`] of every state in turn; `quad`: the same
+/// states four at a time through [`Plant::step_quad`] (SIMD lanes for the
+/// plants that have them). A second-order command, still water,
+/// dt = 0.01 s.
+fn bench_plant_step<const P: usize, Pl: Plant<P>>(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     plant: &Pl,
     states: &[Pl::State],
@@ -202,6 +204,24 @@ fn bench_single<const P: usize, Pl: Plant<P>>(
                 *x = plant
                     .step(x, &cmd, false, 0.01, shoal_hydro::Water::STILL)
                     .0;
+            }
+        })
+    });
+    g.bench_function("quad", |b| {
+        let mut s = states.to_vec();
+        let cmds = [&cmd; 4];
+        b.iter(|| {
+            for x in s.chunks_exact_mut(4) {
+                let out = plant.step_quad(
+                    [&x[0], &x[1], &x[2], &x[3]],
+                    cmds,
+                    false,
+                    0.01,
+                    shoal_hydro::Water::STILL,
+                );
+                for (x, (next, _)) in x.iter_mut().zip(out) {
+                    *x = next;
+                }
             }
         })
     });
@@ -225,25 +245,7 @@ fn infante_plant_step(c: &mut Criterion) {
     let cmd = [0.01, 0.02, 0.001];
     let mut g = c.benchmark_group("infante_plant_step");
     g.throughput(Throughput::Elements(n as u64));
-    bench_single(&mut g, &plant, &states, cmd);
-    g.bench_function("quad", |b| {
-        let mut s = states.clone();
-        let cmds = [&cmd; 4];
-        b.iter(|| {
-            for x in s.chunks_exact_mut(4) {
-                let out = plant.step_quad(
-                    [&x[0], &x[1], &x[2], &x[3]],
-                    cmds,
-                    false,
-                    0.01,
-                    shoal_hydro::Water::STILL,
-                );
-                for (x, (next, _)) in x.iter_mut().zip(out) {
-                    *x = next;
-                }
-            }
-        })
-    });
+    bench_plant_step(&mut g, &plant, &states, cmd);
     g.finish();
 }
 
@@ -292,8 +294,8 @@ fn law_b_remus(c: &mut Criterion) {
 }
 
 /// The REMUS plant step alone (reference model, guidance, autopilots, RK4
-/// of the 15-state model), to separate the vehicle's cost from the
-/// engine's.
+/// of the 15-state model), one vehicle at a time and four side by side, to
+/// separate the vehicle's cost from the engine's.
 fn remus_plant_step(c: &mut Criterion) {
     let plant = remus_fleet();
     let n = 10_000;
@@ -303,7 +305,7 @@ fn remus_plant_step(c: &mut Criterion) {
     let cmd = [0.01, 0.02, 0.001];
     let mut g = c.benchmark_group("remus_plant_step");
     g.throughput(Throughput::Elements(n as u64));
-    bench_single(&mut g, &plant, &states, cmd);
+    bench_plant_step(&mut g, &plant, &states, cmd);
     g.finish();
 }
 
