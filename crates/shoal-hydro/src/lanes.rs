@@ -1,21 +1,24 @@
-//! Lane arithmetic: the vessel model written once and evaluated either for
-//! one vehicle (`f64`) or for four side by side ([`f64x4`], one vehicle per
-//! SIMD lane).
+//! Lane arithmetic: the vessel and REMUS 100 models written once and
+//! evaluated either for one vehicle (`f64`) or for four side by side
+//! ([`f64x4`], one vehicle per SIMD lane).
 //!
 //! A vessel's step (computed torque, four RK4 stages of `M⁻¹(f(ν) + τ)` and
 //! `R(ψ)ν`, the update) is a long chain of dependent floating-point
 //! operations with no loop for a compiler to vectorise. Four independent
 //! vehicles in the lanes of a vector do four chains per instruction; this is
-//! what [`Vessel::rk4_lanes`](crate::Vessel::rk4_lanes) and
-//! [`ComputedTorque::torque_lanes`](crate::ComputedTorque::torque_lanes) are
-//! generic over.
+//! what [`Vessel::rk4_lanes`](crate::Vessel::rk4_lanes),
+//! [`ComputedTorque::torque_lanes`](crate::ComputedTorque::torque_lanes) and
+//! [`Remus100::derivative_lanes`](crate::Remus100::derivative_lanes) are
+//! generic over. A model's branches become [`Lanes::select`]s of both
+//! sides.
 //!
-//! **Bit for bit.** Every operation here (`+`, `−`, `×`, negation, `|·|`,
-//! `√`, comparisons, clamping of finite values) is exact IEEE arithmetic in
-//! each lane, and Rust never contracts `a·b + c` into a fused multiply-add,
-//! so a lane computes exactly what the `f64` instantiation of the same
-//! generic code computes for its vehicle (tested). On x86-64 without AVX an
-//! `f64x4` is two SSE2 registers; with AVX, one.
+//! **Bit for bit.** Every operation here (`+`, `−`, `×`, `÷`, negation,
+//! `|·|`, `√`, comparisons and selects, clamping of finite values) is exact
+//! IEEE arithmetic in each lane, and Rust never contracts `a·b + c` into a
+//! fused multiply-add, so a lane computes exactly what the `f64`
+//! instantiation of the same generic code computes for its vehicle
+//! (tested); [`Lanes::map`] calls the same scalar function per lane. On
+//! x86-64 without AVX an `f64x4` is two SSE2 registers; with AVX, one.
 
 use core::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
 pub use wide::f64x4;

@@ -51,6 +51,12 @@
 //! the water, and its cross-flow integral sums 21 strips of width `L/20`
 //! (both ends included).
 //!
+//! The derivative is written once over [`Lanes`]
+//! ([`Remus100::derivative_lanes`]): one vehicle, or four in SIMD lanes with
+//! the model's branches as selects, each lane bit-identical to the one
+//! vehicle's. One edge differs from libm: the angle of attack at the origin
+//! of the x–z plane (`u_r = w_r = 0`) is taken as 0.
+//!
 //! Not guaranteed: the model is Fossen's, validated by him against
 //! published REMUS trials; its coefficients are not re-identified here.
 

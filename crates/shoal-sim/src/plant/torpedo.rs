@@ -9,6 +9,11 @@
 //! dynamics, each stage in the current where and when (and at the depth)
 //! the stage puts the vehicle.
 //!
+//! Four torpedoes step together ([`Plant::step_quad`]): their guidance and
+//! autopilots one at a time, their RK4 integrations side by side in SIMD
+//! lanes (the model's derivative is written over
+//! [`Lanes`](shoal_hydro::Lanes)), bit-identical to four single steps.
+//!
 //! The autopilots run at the engine's `dt` (their control rate); the
 //! consensus command changes every `h`. The theorems hold for the
 //! commanded motion, not for the vehicle: how closely it follows is the
@@ -302,10 +307,11 @@ impl Torpedo {
         .0
     }
 
-    /// The step's last part: the new 15 states `x` and commands `u` into
-    /// `next`, the attitude's trig carried (or recomputed every
+    /// The step's last part: the state after the step from `s` — the new
+    /// 15 states `x`, the pilot's and reference model's states and commands
+    /// `c`, the attitude's trig carried (or recomputed every
     /// [`TorpedoState::RESYNC_STEPS`]), the velocity over ground, the DVL
-    /// estimate, and the propeller's thrust as the effort.
+    /// estimate — and the propeller's thrust as the effort.
     #[inline(always)]
     fn finish(
         &self,
