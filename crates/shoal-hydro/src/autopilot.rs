@@ -69,6 +69,7 @@ pub struct Reference3 {
 impl Reference3 {
     /// One Euler step towards `setpoint` with natural frequency `wn`,
     /// damping `zeta` and rate limit `v_max`.
+    #[inline]
     pub fn step(&mut self, setpoint: f64, wn: f64, zeta: f64, v_max: f64, dt: f64) {
         let jerk = wn.powi(3) * ssa(setpoint - self.x)
             - (2.0 * zeta + 1.0) * wn * wn * self.v
@@ -148,6 +149,7 @@ impl HeadingAutopilot {
     /// The rudder command (rad, within `±δ_max`) for heading `psi` and yaw
     /// rate `r` towards `setpoint`, then one step `dt` of the reference and
     /// the integrator.
+    #[inline]
     pub fn step(&mut self, psi: f64, r: f64, setpoint: f64, dt: f64) -> f64 {
         let g = &self.gains;
         let d = self.reference;
@@ -246,6 +248,7 @@ impl DepthAutopilot {
     /// error, a lag of about `1/(U K_pz)` (≈ 7 s at 1.5 m/s) that a
     /// formation closing its loop around it does not tolerate (measured: a
     /// ring of REMUS 100s oscillates in depth without it).
+    #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn step_with(
         &mut self,
@@ -311,6 +314,7 @@ impl SpeedLoop {
 
     /// The propeller command (rpm) for surge speed `u` towards `u_d`, then
     /// one step `dt` of the integrator.
+    #[inline]
     pub fn step(&mut self, u: f64, u_d: f64, dt: f64) -> f64 {
         let e = u_d - u;
         let raw = self.n_max / self.u_max * u_d + self.kp * e + self.ki * self.integral;

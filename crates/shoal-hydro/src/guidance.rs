@@ -88,6 +88,7 @@ impl ReferenceModel {
     /// law B circles instead of converging without it), the horizontal
     /// speed clipped to `u_max`, the vertical to `w_max`. Returns the
     /// desired velocity.
+    #[inline]
     pub fn step(
         &mut self,
         a: [f64; 3],
@@ -166,6 +167,7 @@ impl Guidance {
     /// The setpoints for desired velocity `v_d` over the next step `dt`,
     /// for a vehicle at depth `z` (the depth setpoint moves at `w_d` but
     /// stays within `depth_lead` of `z`).
+    #[inline]
     pub fn setpoints(&mut self, v_d: [f64; 3], z: f64, dt: f64) -> Setpoints {
         let mut v = v_d;
         clip_velocity(&mut v, &self.limits);
