@@ -1207,6 +1207,55 @@ mod tests {
             prop_assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(1e-300), "{a} vs {b}");
         }
 
+        /// Four states in SIMD lanes give each state's one-vehicle
+        /// derivative bit for bit: every branch of the model (fins and
+        /// propeller at and past their limits, ahead and astern, every
+        /// quadrant of the angle of attack, the cross-flow sign change
+        /// anywhere along the hull, a vehicle at rest) in one lane or
+        /// another.
+        #[test]
+        fn four_derivatives_in_lanes_are_four_derivatives(
+            nu in proptest::array::uniform4(proptest::array::uniform6(-2.0f64..2.0)),
+            ang in proptest::array::uniform4(proptest::array::uniform3(-1.2f64..1.2)),
+            act in proptest::array::uniform4(proptest::array::uniform3(-1.5f64..1.5)),
+            u in proptest::array::uniform4(proptest::array::uniform3(-1.5f64..1.5)),
+            current in proptest::array::uniform2(-0.5f64..0.5),
+            rest in 0usize..5,
+        ) {
+            let m = Remus100::new(Remus100Params::default()).unwrap();
+            let dmax = m.p.delta_max;
+            let state = |k: usize| {
+                let mut x = [0.0; 15];
+                x[2] = 20.0;
+                x[3..6].copy_from_slice(&ang[k]);
+                if k != rest {
+                    x[6..12].copy_from_slice(&nu[k]);
+                }
+                // Fins to ±1.5 δ_max and the propeller to ±1.5 n_max.
+                x[12] = act[k][0] * dmax;
+                x[13] = act[k][1] * dmax;
+                x[14] = act[k][2] * m.p.n_max;
+                x
+            };
+            let cmd = |k: usize| [u[k][0] * dmax, u[k][1] * dmax, u[k][2] * m.p.n_max];
+            let xs = [state(0), state(1), state(2), state(3)];
+            let us = [cmd(0), cmd(1), cmd(2), cmd(3)];
+            let att = xs.map(|x| Attitude::of_state(&x));
+            let lanes = m.derivative_lanes(
+                &crate::lanes::pack([&xs[0], &xs[1], &xs[2], &xs[3]]),
+                &crate::lanes::pack([&us[0], &us[1], &us[2], &us[3]]),
+                current.map(f64x4::splat),
+                &Attitude::pack([&att[0], &att[1], &att[2], &att[3]]),
+            );
+            let got = crate::lanes::unpack(&lanes);
+            for k in 0..4 {
+                let one = m.derivative_at(&xs[k], &us[k], current, &att[k]);
+                for i in 0..15 {
+                    prop_assert_eq!(got[k][i].to_bits(), one[i].to_bits(), "lane {}, state {}", k, i);
+                }
+            }
+        }
+
         /// The closed-form cross-flow sums equal the reference's strip by
         /// strip sum.
         #[test]
