@@ -20,7 +20,7 @@ use shoal_consensus::trajectory::{
 use shoal_consensus::{Formation, Neighbourhood, Order, SignFn};
 use shoal_graph::{generators, Edge, Graph};
 use shoal_hydro::{ActuatorLimits, FossenParams, InfanteParams};
-use shoal_sim::{ChannelConfig, Plant, PointMass1, SimConfig, SimError, TopologySpec};
+use shoal_sim::{Plant, PointMass1, SimConfig, SimError, TopologySpec};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
@@ -263,15 +263,7 @@ pub(super) fn build(
         vehicle.spatial(),
         &l0_state,
     )?;
-    let c = &f.channel;
-    let channel = ChannelConfig {
-        loss: c.loss.unwrap_or(0.0),
-        latency: c.latency.unwrap_or(0.0),
-        propagation: c.propagation.unwrap_or(false),
-        sound_speed: c.sound_speed.unwrap_or(1500.0),
-        noise_pos: c.noise_pos.unwrap_or(0.0),
-        noise_vel: c.noise_vel.unwrap_or(0.0),
-    };
+    let channel = super::channel::channel(l, &f.channel)?;
     let m = &f.metrics;
     let config = SimConfig {
         duration,
@@ -285,7 +277,7 @@ pub(super) fn build(
             Some(v) => current(l, v)?,
         },
         depth: f.environment.depth.unwrap_or(0.0),
-        channel: channel.into(),
+        channel: channel.channel.clone(),
         seed: f.seed.unwrap_or(0),
         parallel: true,
         connectivity_every: m.connectivity_every.unwrap_or_else(|| {
@@ -298,6 +290,9 @@ pub(super) fn build(
         min_distance: m.min_distance.unwrap_or(true),
     };
     config.validate().map_err(|e| {
+        if let SimError::Channel(c) = &e {
+            return l.err(&channel.field(c), c.error.why.clone());
+        }
         let field = match e.setting() {
             Some("duration") => "time.duration",
             Some("dt") => "time.dt",

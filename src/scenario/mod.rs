@@ -8,9 +8,11 @@
 //! 1-based (the paper's numbering); the libraries are 0-based. The schema
 //! is documented field by field in `docs/scenarios.md`.
 
+mod channel;
 mod convert;
 mod current;
 pub(crate) mod schema;
+mod table;
 
 use crate::input::{InputError, Locator};
 use crate::laws::LawChoice;

@@ -78,6 +78,10 @@ pub(super) struct ChannelSpec {
     pub sound_speed: Option<f64>,
     pub noise_pos: Option<f64>,
     pub noise_vel: Option<f64>,
+    /// `[[channel.stages]]`: stages in order, after the ones the keys
+    /// above turn on (read by `channel::channel`, which names the field of
+    /// any mistake).
+    pub stages: Option<toml::Value>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -3,7 +3,8 @@
 
 #![allow(dead_code)] // each test crate uses its own subset
 
-use std::path::Path;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs the `shoal` binary in the workspace root.
@@ -88,3 +89,68 @@ pub fn series_on_one_and_two_threads(file: &Path, dir: &Path) -> [Vec<u8>; 2] {
         std::fs::read(out.join("timeseries.csv")).unwrap()
     })
 }
+
+// ---- the runs and files the CLI tests share ----------------------------
+
+/// Runs `shoal run scenario --quiet` into `dir/<scenario>` with `extra`
+/// arguments: the process output and the summary, if one was written.
+pub fn run_into(scenario: &str, dir: &Path, extra: &[&str]) -> (Output, Option<Value>) {
+    let out = dir.join(scenario.replace('/', "_"));
+    let mut args = vec!["run", scenario, "--out", out.to_str().unwrap(), "--quiet"];
+    args.extend_from_slice(extra);
+    let o = shoal(&args);
+    let summary = std::fs::read_to_string(out.join("summary.json"))
+        .ok()
+        .map(|s| serde_json::from_str(&s).unwrap());
+    (o, summary)
+}
+
+/// The output directory `run_into` uses for `scenario`.
+pub fn out_dir(dir: &Path, scenario: &str) -> PathBuf {
+    dir.join(scenario.replace('/', "_"))
+}
+
+/// Every bundled scenario (sweeps included) by name, sorted.
+pub fn bundled() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut out = Vec::new();
+    let mut stack = vec![root.clone()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                let rel = p.strip_prefix(&root).unwrap().with_extension("");
+                out.push(rel.to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// A small valid scenario that the input tests take apart.
+pub const GOOD: &str = r#"
+[time]
+duration = 10.0
+dt = 0.01
+h = 0.1
+
+[followers]
+positions = [[0.0, 1.0], [1.0, 0.0], [2.0, 2.0]]
+
+[graph]
+kind = "ring"
+leader = [1.0, 1.0, 1.0]
+
+[law]
+kind = "B"
+alpha = 1.0
+beta = 1.0
+gamma = 0.1
+
+[leader]
+kind = "constant_velocity"
+velocity = [1.0, 0.0]
+"#;

@@ -59,6 +59,9 @@ pub enum SimError {
         /// What is wrong with it.
         why: String,
     },
+    /// A channel stage refused its settings.
+    #[error(transparent)]
+    Channel(#[from] channel::stages::ChannelError),
     /// Something else about the inputs is wrong.
     #[error("{0}")]
     Invalid(String),

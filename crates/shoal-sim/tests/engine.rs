@@ -582,9 +582,11 @@ struct Tdma {
 }
 
 impl shoal_sim::channel::stages::Stage for Tdma {
+    type Link = ();
     fn drops(
         &self,
         p: &shoal_sim::channel::stages::Packet,
+        _link: &mut (),
         _rng: &mut shoal_sim::channel::stages::StageRng,
     ) -> bool {
         p.route.from != shoal_graph::LEADER

@@ -1,7 +1,8 @@
 //! The acoustic channel between agents (docs/theory.md §5): a [`Channel`]
 //! is a list of composable [`Stage`]s ([`stages`]: latency, propagation
-//! delay `d/c`, Bernoulli loss, Gaussian measurement noise today; a TDMA
-//! schedule or range-dependent loss is one more implementation). A perfect
+//! delay `d/c`, Bernoulli loss, Gilbert–Elliott burst loss, Gaussian
+//! measurement noise; a TDMA schedule or range-dependent loss is one more
+//! implementation), each of which may keep state per link. A perfect
 //! channel has no stage, and the engine then bypasses this module and reads
 //! the broadcast snapshot directly. [`ChannelConfig`] is the plain settings
 //! of the built-in stages, as scenario files give them.
@@ -31,14 +32,15 @@ pub mod stages;
 use rand_pcg::Pcg64;
 use shoal_consensus::{Heard, Inbox, Link, Message, Third, Topology, LEADER};
 use stages::{
-    Latency, Loss, Packet, PositionNoise, Propagation, Reading, Route, Stage, VelocityNoise,
+    ChannelError, Erased, Latency, Loss, Memory, Packet, PositionNoise, Propagation, Reading,
+    Route, Stage, VelocityNoise,
 };
 use std::sync::Arc;
 
 /// The channel: its stages, in the order they act.
 #[derive(Debug, Clone, Default)]
 pub struct Channel {
-    stages: Vec<Arc<dyn Stage>>,
+    stages: Vec<Arc<dyn Erased>>,
 }
 
 impl Channel {
@@ -53,22 +55,38 @@ impl Channel {
         self
     }
 
+    /// This channel with `other`'s stages acting after its own.
+    pub fn and(mut self, other: Channel) -> Self {
+        self.stages.extend(other.stages);
+        self
+    }
+
+    /// How many stages act.
+    pub fn len(&self) -> usize {
+        self.stages.len()
+    }
+
+    /// Whether no stage acts (a perfect channel).
+    pub fn is_empty(&self) -> bool {
+        self.stages.is_empty()
+    }
+
     /// Whether no stage acts.
     pub fn is_perfect(&self) -> bool {
         self.stages.is_empty()
     }
 
-    /// Checks every stage's settings.
-    pub fn validate(&self) -> Result<(), crate::SimError> {
-        match self.stages.iter().find_map(|s| s.invalid()) {
-            Some((setting, why)) => Err(crate::SimError::OutOfRange { setting, why }),
-            None => Ok(()),
+    /// Checks every stage's settings; the first stage that refuses its
+    /// settings is named by its position.
+    pub fn validate(&self) -> Result<(), ChannelError> {
+        for (index, s) in self.stages.iter().enumerate() {
+            s.validate().map_err(|error| ChannelError {
+                index,
+                stage: s.name(),
+                error,
+            })?;
         }
-    }
-
-    /// The stages, in order.
-    pub fn stages(&self) -> &[Arc<dyn Stage>] {
-        &self.stages
+        Ok(())
     }
 
     /// The delay of a packet over `route`: the stages' delays summed (s).
@@ -114,7 +132,7 @@ pub struct ChannelConfig {
     pub latency: f64,
     /// Whether the propagation delay `d/c` applies.
     pub propagation: bool,
-    /// Speed of sound `c` (m/s); 1500 m/s in sea water.
+    /// Speed of sound `c` (m/s); [`stages::SOUND_SPEED`] by default.
     pub sound_speed: f64,
     /// Standard deviation of position measurement noise (m).
     pub noise_pos: f64,
@@ -128,7 +146,7 @@ impl Default for ChannelConfig {
             loss: 0.0,
             latency: 0.0,
             propagation: false,
-            sound_speed: 1500.0,
+            sound_speed: stages::SOUND_SPEED,
             noise_pos: 0.0,
             noise_vel: 0.0,
         }
@@ -175,11 +193,13 @@ struct LinkCopy<const P: usize> {
     sign_pending: bool,
 }
 
-/// One receiver's held copies, RNG and counters.
+/// One receiver's held copies, its stages' link states, RNG and counters.
 #[derive(Debug, Clone)]
 pub(crate) struct Receiver<const P: usize> {
     links: Vec<LinkCopy<P>>,
     next: Vec<LinkCopy<P>>,
+    /// Per stage: its link states at this receiver (`None`: stateless).
+    memory: Vec<Option<Box<dyn Memory>>>,
     rng: Pcg64,
     stats: PacketStats,
 }
@@ -218,6 +238,7 @@ impl<const P: usize> ChannelState<P> {
             .map(|i| Receiver {
                 links: Vec::new(),
                 next: Vec::new(),
+                memory: channel.stages.iter().map(|s| s.memory()).collect(),
                 rng: Pcg64::new(state, 2 * i as u128 + 1),
                 stats: PacketStats::default(),
             })
@@ -276,6 +297,7 @@ impl<const P: usize> ChannelState<P> {
             let Receiver {
                 links,
                 next,
+                memory,
                 rng,
                 stats,
             } = rx;
@@ -314,7 +336,11 @@ impl<const P: usize> ChannelState<P> {
                         route,
                         sent: m as u64,
                     };
-                    let lost = channel.stages.iter().any(|s| s.drops(&packet, rng));
+                    let lost = channel
+                        .stages
+                        .iter()
+                        .zip(memory.iter_mut())
+                        .any(|(s, m)| s.drops(&packet, m.as_mut(), rng));
                     if lost {
                         stats.lost += 1;
                     } else {
@@ -332,8 +358,8 @@ impl<const P: usize> ChannelState<P> {
                                 vel,
                                 planar: raw,
                             };
-                            for s in &channel.stages {
-                                s.perturb(&packet, &mut reading, rng);
+                            for (s, m) in channel.stages.iter().zip(memory.iter_mut()) {
+                                s.perturb(&packet, m.as_mut(), &mut reading, rng);
                             }
                             copy = Some(LinkCopy {
                                 from: l.from,

@@ -1,46 +1,11 @@
-//! End-to-end tests of the `shoal` binary on the bundled scenarios and on a
-//! table of malformed ones.
+//! End-to-end tests of `shoal run`, `list` and `sweep` on the bundled
+//! scenarios: outputs, accuracy, exit codes, determinism, limits.
 
 mod common;
 
-use common::{late_band, shoal, stderr, stdout};
+use common::*;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn run_into(scenario: &str, dir: &Path, extra: &[&str]) -> (Output, Option<Value>) {
-    let out = dir.join(scenario.replace('/', "_"));
-    let mut args = vec!["run", scenario, "--out", out.to_str().unwrap(), "--quiet"];
-    args.extend_from_slice(extra);
-    let o = shoal(&args);
-    let summary = std::fs::read_to_string(out.join("summary.json"))
-        .ok()
-        .map(|s| serde_json::from_str(&s).unwrap());
-    (o, summary)
-}
-
-fn out_dir(dir: &Path, scenario: &str) -> PathBuf {
-    dir.join(scenario.replace('/', "_"))
-}
-
-fn bundled() -> Vec<String> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut out = Vec::new();
-    let mut stack = vec![root.clone()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "toml") {
-                let rel = p.strip_prefix(&root).unwrap().with_extension("");
-                out.push(rel.to_string_lossy().replace('\\', "/"));
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 const SUMMARY_KEYS: &[&str] = &[
     "scenario",
@@ -271,40 +236,6 @@ fn the_terminal_report_says_whether_the_errors_settled() {
 }
 
 #[test]
-fn check_exit_codes_and_json_keys() {
-    let o = shoal(&["check", "paper/fig5", "--json"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    for k in [
-        "lambda_min",
-        "lambda_max",
-        "gamma_max",
-        "components_without_leader",
-        "conditions",
-        "k1",
-        "k2",
-        "finite_time_bound",
-        "zoh",
-    ] {
-        assert!(j.get(k).is_some(), "check --json lacks {k}");
-    }
-    assert!((j["lambda_min"].as_f64().unwrap() - 5.447).abs() < 1e-3);
-    assert!(j["zoh"].get("spectral_radius").is_some() && j["zoh"].get("max_stable_h").is_some());
-    for c in j["conditions"].as_array().unwrap() {
-        assert!(c["name"].is_string() && c["holds"].is_boolean() && c["detail"].is_string());
-    }
-    // Fig. 4: law A's theorem does not apply to an accelerating leader.
-    let o = shoal(&["check", "paper/fig4"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stdout(&o).contains("leader acceleration zero"));
-    assert!(stdout(&o).contains("not conclusive"));
-    // Text mode names every condition.
-    let o = shoal(&["check", "paper/fig6"]);
-    assert_eq!(o.status.code(), Some(0));
-    assert!(stdout(&o).contains("beta > phi_a * max_i (M^-1 1)_i"));
-}
-
-#[test]
 fn list_names_the_bundled_scenarios() {
     let o = shoal(&["list"]);
     assert!(o.status.success());
@@ -323,232 +254,6 @@ fn list_names_the_bundled_scenarios() {
             .unwrap_or_else(|| panic!("{name} not listed"));
         assert!(line.len() > name.len() + 10, "{name} has no description");
     }
-}
-
-const GOOD: &str = r#"
-[time]
-duration = 10.0
-dt = 0.01
-h = 0.1
-
-[followers]
-positions = [[0.0, 1.0], [1.0, 0.0], [2.0, 2.0]]
-
-[graph]
-kind = "ring"
-leader = [1.0, 1.0, 1.0]
-
-[law]
-kind = "B"
-alpha = 1.0
-beta = 1.0
-gamma = 0.1
-
-[leader]
-kind = "constant_velocity"
-velocity = [1.0, 0.0]
-"#;
-
-/// (name, scenario text, expected field, text of the line the error must point at)
-fn mistakes() -> Vec<(&'static str, String, &'static str, &'static str)> {
-    let c_text = GOOD
-        .replace(
-            "kind = \"B\"\nalpha = 1.0\nbeta = 1.0\ngamma = 0.1",
-            "kind = \"C\"\nalpha = 1.0\nbeta = 1.0",
-        )
-        .replace("[graph]\nkind = \"ring\"\nleader = [1.0, 1.0, 1.0]\n", "");
-    vec![
-        (
-            "malformed toml",
-            GOOD.replace("dt = 0.01", "dt = = 0.01"),
-            "",
-            "dt = = 0.01",
-        ),
-        (
-            "unknown key",
-            GOOD.replace("dt = 0.01", "dt = 0.01\nstep = 0.1"),
-            "step",
-            "step = 0.1",
-        ),
-        (
-            "wrong type",
-            GOOD.replace("beta = 1.0", "beta = \"big\""),
-            "law.beta",
-            "beta = \"big\"",
-        ),
-        (
-            "duplicate key",
-            GOOD.replace("dt = 0.01", "dt = 0.01\ndt = 0.02"),
-            "dt",
-            "dt = 0.02",
-        ),
-        (
-            "fraction where a count is due",
-            GOOD.replace("[followers]", "[followers]\nn = 2.5"),
-            "followers.n",
-            "n = 2.5",
-        ),
-        (
-            "key of another law",
-            GOOD.replace("gamma = 0.1", "gamma = 0.1\nradius = 5.0"),
-            "law.radius",
-            "radius = 5.0",
-        ),
-        (
-            "dt does not divide h",
-            GOOD.replace("dt = 0.01", "dt = 0.03"),
-            "time.dt",
-            "dt = 0.03",
-        ),
-        (
-            "n inconsistent",
-            GOOD.replace("[followers]", "[followers]\nn = 4"),
-            "followers.n",
-            "n = 4",
-        ),
-        ("law C without R", c_text, "law.radius", "[law]"),
-        (
-            "negative beta",
-            GOOD.replace("beta = 1.0", "beta = -1.0"),
-            "law.beta",
-            "beta = -1.0",
-        ),
-        (
-            "nan",
-            GOOD.replace("duration = 10.0", "duration = nan"),
-            "time.duration",
-            "duration = nan",
-        ),
-        (
-            "graph cannot reach the leader",
-            GOOD.replace("leader = [1.0, 1.0, 1.0]", "leader = [0.0, 0.0, 0.0]"),
-            "graph",
-            "[graph]",
-        ),
-        (
-            "unknown law",
-            GOOD.replace("kind = \"B\"", "kind = \"Q\""),
-            "law.kind",
-            "kind = \"Q\"",
-        ),
-        (
-            "leader links count",
-            GOOD.replace("leader = [1.0, 1.0, 1.0]", "leader = [1.0, 1.0]"),
-            "graph.leader",
-            "leader = [1.0, 1.0]",
-        ),
-        (
-            "edge out of range",
-            GOOD.replace(
-                "kind = \"ring\"",
-                "kind = \"edges\"\nedges = [[1, 2], [2, 7]]",
-            ),
-            "graph.edges.1",
-            "edges = [[1, 2], [2, 7]]",
-        ),
-        (
-            "loss of 1",
-            GOOD.to_string() + "\n[channel]\nloss = 1.0\n",
-            "channel.loss",
-            "loss = 1.0",
-        ),
-        (
-            "a fleet larger than memory",
-            GOOD.replace(
-                "positions = [[0.0, 1.0], [1.0, 0.0], [2.0, 2.0]]",
-                "layout = \"grid\"\nn = 1000000000000\nspacing = 1.0",
-            ),
-            "followers.n",
-            "n = 1000000000000",
-        ),
-        (
-            "second-order law on a single integrator",
-            GOOD.to_string() + "\n[vehicle]\nmodel = \"single_integrator\"\n",
-            "vehicle.model",
-            "model = \"single_integrator\"",
-        ),
-    ]
-}
-
-#[test]
-fn malformed_scenarios_exit_2_with_file_line_and_field() {
-    let tmp = tempfile::tempdir().unwrap();
-    let good = tmp.path().join("good.toml");
-    std::fs::write(&good, GOOD).unwrap();
-    let o = shoal(&["check", good.to_str().unwrap()]);
-    assert!(
-        o.status.code() != Some(2),
-        "the reference file must be valid: {}",
-        stderr(&o)
-    );
-    for (name, text, field, marker) in mistakes() {
-        let line = text
-            .lines()
-            .position(|l| l.contains(marker))
-            .expect("marker present")
-            + 1;
-        let path = tmp.path().join(format!("{}.toml", name.replace(' ', "_")));
-        std::fs::write(&path, &text).unwrap();
-        let out = tmp.path().join(format!("out-{}", name.replace(' ', "_")));
-        for cmd in ["run", "check"] {
-            let mut args = vec![cmd, path.to_str().unwrap()];
-            if cmd == "run" {
-                args.extend(["--out", out.to_str().unwrap(), "--quiet"]);
-            }
-            let o = shoal(&args);
-            let err = stderr(&o);
-            assert_eq!(o.status.code(), Some(2), "{name} ({cmd}): {err}");
-            let loc = format!("{}:{line}:", path.display());
-            assert!(
-                err.contains(&loc),
-                "{name} ({cmd}): expected {loc} in: {err}"
-            );
-            if !field.is_empty() {
-                assert!(
-                    err.contains(field),
-                    "{name} ({cmd}): expected field {field} in: {err}"
-                );
-            }
-            assert!(!err.contains("panicked"), "{name}: {err}");
-            assert!(
-                !out.exists(),
-                "{name}: an output directory was created for bad input"
-            );
-        }
-    }
-}
-
-#[test]
-fn set_overrides_and_seed_apply() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (o, s) = run_into(
-        "paper/fig5",
-        tmp.path(),
-        &[
-            "--set",
-            "law.beta=3.0",
-            "--seed",
-            "9",
-            "--no-plots",
-            "--set",
-            "time.duration=30",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let s = s.unwrap();
-    assert_eq!(s["seed"], 9);
-    assert_eq!(s["duration"], 30.0);
-    let detail = s["conditions"]["conditions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == "beta > phi_a")
-        .unwrap()["detail"]
-        .clone();
-    assert!(detail.as_str().unwrap().contains("beta = 3"), "{detail}");
-    let o = shoal(&["check", "paper/fig5", "--set", "law.nonsense=1"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("nonsense"));
 }
 
 #[test]
@@ -611,55 +316,6 @@ fn a_closed_pipe_ends_quietly_without_a_panic() {
     }
     // The run's outputs were complete before the summary was printed.
     assert!(out.join("summary.json").exists());
-}
-
-#[test]
-fn an_unknown_scenario_name_lists_the_bundled_ones_nearby() {
-    let o = shoal(&["run", "paper/fig9", "--quiet"]);
-    assert_eq!(o.status.code(), Some(2));
-    let err = stderr(&o);
-    assert!(
-        err.contains("paper/fig9") && err.contains("paper/fig5") && err.contains("paper/fig7"),
-        "{err}"
-    );
-}
-
-#[test]
-fn check_reports_only_the_gains_a_law_has_in_aligned_rows() {
-    let o = shoal(&["check", "paper/fig7-paper-gains"]);
-    let text = stdout(&o);
-    let law = text.lines().find(|l| l.starts_with("law ")).unwrap();
-    assert!(
-        law.contains("alpha = 0.1") && law.contains("radius = 800"),
-        "{law}"
-    );
-    assert!(!law.contains("gamma"), "law C has no gamma: {law}");
-    // Verdict columns line up whatever the verdict.
-    let o = shoal(&["check", "paper/fig4"]);
-    let text = stdout(&o);
-    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("  [")).collect();
-    assert!(rows.iter().any(|r| r.contains("[FAIL]")) && rows.iter().any(|r| r.contains("[ok  ]")));
-    let name_col = |r: &str| r.find(']').unwrap();
-    assert!(
-        rows.iter().all(|r| name_col(r) == name_col(rows[0])),
-        "{rows:?}"
-    );
-}
-
-#[test]
-fn graph_errors_number_followers_from_one() {
-    let tmp = tempfile::tempdir().unwrap();
-    let path = tmp.path().join("loop.toml");
-    let text = GOOD.replace(
-        "kind = \"ring\"",
-        "kind = \"edges\"\nedges = [[1, 2], [3, 3]]",
-    );
-    std::fs::write(&path, &text).unwrap();
-    let o = shoal(&["check", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
-    let err = stderr(&o);
-    assert!(err.contains("edge 2: self loop at follower 3"), "{err}");
-    assert!(err.contains("graph.edges.1"), "{err}");
 }
 
 #[test]
@@ -862,148 +518,34 @@ fn a_completed_run_that_does_not_track_says_so() {
 }
 
 #[test]
-fn the_sampled_sign_band_estimate_is_within_a_factor_3_of_the_late_band() {
+fn listed_channel_stages_act_in_order_after_the_keys() {
     let tmp = tempfile::tempdir().unwrap();
-    // Bundled scenarios with exact sgn that settle (laws B, C, S, A).
-    for sc in [
-        "paper/fig5",
-        "paper/fig6",
-        "paper/fig7-paper-gains",
-        "infante/survey-law-b",
-        "infante/straight-law-a",
-    ] {
-        let o = shoal(&["check", sc, "--json"]);
-        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-        let est = j["sign_band_estimate"]["metres"].as_f64().expect(sc);
-        let (_, _) = run_into(sc, tmp.path(), &["--no-plots"]);
-        let band = late_band(&tmp.path().join(sc.replace('/', "_")));
-        let ratio = band / est;
-        assert!(
-            (1.0 / 3.0..=3.0).contains(&ratio),
-            "{sc}: late band {band} m, estimate {est} m"
-        );
-    }
-    // A boundary layer has no such band: no estimate.
-    let o = shoal(&["check", "infante/mild-law-c", "--json"]);
-    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(j["sign_band_estimate"].is_null());
-    assert_eq!(j["zoh_layer"]["verdict"], "stable");
-}
-
-#[test]
-fn a_formation_beyond_the_thrust_limits_fails_check_and_does_not_track() {
-    let tmp = tempfile::tempdir().unwrap();
-    // INFANTE's top speed at 800 N of surge is about 4.8 m/s.
-    let fast = ["--set", "leader.velocity=[5.5, 0.0]"];
-    let mut args = vec!["check", "infante/straight-law-a", "--json"];
-    args.extend_from_slice(&fast);
-    let o = shoal(&args);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let cond = j["conditions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == "feed-forward within thrust limits")
-        .expect("the condition is reported")
-        .clone();
-    assert_eq!(cond["verdict"], "fails", "{cond}");
+    // Gilbert's burst model with π_B = 0.1 / (0.1 + 0.4) = 0.2 on every
+    // link, after a latency of one sample.
+    let text = GOOD.to_string()
+        + "\n[channel]\nlatency = 0.1\n\n[[channel.stages]]\nkind = \"gilbert_elliott\"\np_gb = 0.1\np_bg = 0.4\n";
+    let path = tmp.path().join("bursts.toml");
+    std::fs::write(&path, &text).unwrap();
+    let (o, s) = run_into(path.to_str().unwrap(), tmp.path(), &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let p = &s.unwrap()["packets"];
+    let (sent, lost) = (p["sent"].as_f64().unwrap(), p["lost"].as_f64().unwrap());
+    // 3 followers × 3 links × 100 samples (less the first, still in flight).
+    assert_eq!(sent, 9.0 * 99.0, "{p}");
+    let rate = lost / sent;
+    assert!((rate - 0.2).abs() < 0.08, "loss rate {rate}: {p}");
+    // The latency stage acts: no packet is younger than one sample.
+    assert!(p["max_age_s"].as_f64().unwrap() >= 0.1 - 1e-9, "{p}");
+    // `--set` reaches tables, not array entries: it says so, exit 2.
+    let (o, _) = run_into(
+        path.to_str().unwrap(),
+        &tmp.path().join("set"),
+        &["--no-plots", "--set", "channel.stages.0.p_gb=0.0"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        cond["detail"].as_str().unwrap().starts_with("surge needs"),
-        "{cond}"
-    );
-    let surge = &j["actuators"]["feedforward"][0];
-    assert_eq!(surge["axis"], "surge");
-    assert!(
-        surge["tau_ff_max"].as_f64().unwrap() > 800.0 && surge["margin"].as_f64().unwrap() < 0.0
-    );
-    let mut extra = vec!["--no-plots"];
-    extra.extend_from_slice(&fast);
-    let (_, summary) = run_into("infante/straight-law-a", tmp.path(), &extra);
-    let s = summary.unwrap();
-    assert_eq!(s["outcome"]["settled"], false);
-    assert!(s["metrics"]["final_error"].as_f64().unwrap() > 100.0);
-    // At the scenario's own 1.8 m/s the same check passes with a margin.
-    let o = shoal(&["check", "infante/straight-law-a", "--json"]);
-    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let m = j["actuators"]["feedforward"][0]["margin"].as_f64().unwrap();
-    assert!(m > 0.5 && m < 1.0, "{m}");
-}
-
-#[test]
-fn an_unknown_current_is_weighed_against_beta() {
-    let tmp = tempfile::tempdir().unwrap();
-    let verdict = |current: &str| {
-        let set = format!("environment.current={current}");
-        let o = shoal(&["check", "infante/straight-law-a", "--json", "--set", &set]);
-        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-        let c = j["conditions"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|c| c["name"] == "beta > unknown current's disturbance")
-            .map(|c| c["verdict"].as_str().unwrap().to_string());
-        (c, j["actuators"]["current_disturbance"].as_f64().unwrap())
-    };
-    // Known (none): no condition. Weak: holds, and the run settles.
-    assert_eq!(verdict("[0.0, 0.0]"), (None, 0.0));
-    let (weak, d_weak) = verdict("[0.3, 0.2]");
-    assert_eq!(weak.as_deref(), Some("holds"));
-    let (_, s) = run_into(
-        "infante/straight-law-a",
-        tmp.path(),
-        &["--no-plots", "--set", "environment.current=[0.3, 0.2]"],
-    );
-    assert_eq!(s.unwrap()["outcome"]["settled"], true);
-    // Twice as strong: beyond beta = 0.05 m/s^2, and the run does not settle.
-    let (strong, d_strong) = verdict("[0.6, 0.4]");
-    assert_eq!(strong.as_deref(), Some("fails"));
-    assert!(d_strong > 0.05 && d_strong > d_weak, "{d_weak} {d_strong}");
-    let (_, s) = run_into(
-        "infante/straight-law-a",
-        tmp.path(),
-        &["--no-plots", "--set", "environment.current=[0.6, 0.4]"],
-    );
-    assert_eq!(s.unwrap()["outcome"]["settled"], false);
-}
-
-#[test]
-fn every_bundled_scenario_that_does_not_settle_is_flagged_by_check() {
-    let tmp = tempfile::tempdir().unwrap();
-    let mut seen = 0;
-    for sc in bundled() {
-        // The bench files above 10^4 followers take seconds each: left to
-        // the digest check; the sweep files are not scenarios.
-        let large = sc.ends_with("-100000") || sc.ends_with("-1000000");
-        if sc.starts_with("sweeps/") || large {
-            continue;
-        }
-        let o = shoal(&["check", &sc, "--json"]);
-        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-        let flagged = j["all_hold"] == false
-            || !j["settle_warnings"].as_array().unwrap().is_empty()
-            || j["current_warning"].is_string();
-        let (_, summary) = run_into(&sc, tmp.path(), &["--no-plots"]);
-        let settled = summary.unwrap()["outcome"]["settled"] == true;
-        assert!(
-            settled || flagged,
-            "{sc} does not settle, and check flags nothing"
-        );
-        seen += 1;
-    }
-    assert!(seen >= 15, "{seen}");
-}
-
-#[test]
-fn the_boundary_layer_residual_estimate_is_within_a_factor_3_of_the_late_band() {
-    let tmp = tempfile::tempdir().unwrap();
-    let o = shoal(&["check", "infante/mild-law-c", "--json"]);
-    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let est = j["layer_band_estimate"].as_f64().unwrap();
-    run_into("infante/mild-law-c", tmp.path(), &["--no-plots"]);
-    let band = late_band(&tmp.path().join("infante_mild-law-c"));
-    assert!(
-        (1.0 / 3.0..=3.0).contains(&(band / est)),
-        "late band {band} m, estimate {est} m"
+        stderr(&o).contains("channel.stages.0.p_gb"),
+        "{}",
+        stderr(&o)
     );
 }

@@ -1,0 +1,210 @@
+//! End-to-end tests of `shoal check`: exit codes, JSON keys, and its
+//! estimates against what the runs do.
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+
+#[test]
+fn check_exit_codes_and_json_keys() {
+    let o = shoal(&["check", "paper/fig5", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for k in [
+        "lambda_min",
+        "lambda_max",
+        "gamma_max",
+        "components_without_leader",
+        "conditions",
+        "k1",
+        "k2",
+        "finite_time_bound",
+        "zoh",
+    ] {
+        assert!(j.get(k).is_some(), "check --json lacks {k}");
+    }
+    assert!((j["lambda_min"].as_f64().unwrap() - 5.447).abs() < 1e-3);
+    assert!(j["zoh"].get("spectral_radius").is_some() && j["zoh"].get("max_stable_h").is_some());
+    for c in j["conditions"].as_array().unwrap() {
+        assert!(c["name"].is_string() && c["holds"].is_boolean() && c["detail"].is_string());
+    }
+    // Fig. 4: law A's theorem does not apply to an accelerating leader.
+    let o = shoal(&["check", "paper/fig4"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stdout(&o).contains("leader acceleration zero"));
+    assert!(stdout(&o).contains("not conclusive"));
+    // Text mode names every condition.
+    let o = shoal(&["check", "paper/fig6"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("beta > phi_a * max_i (M^-1 1)_i"));
+}
+
+#[test]
+fn check_reports_only_the_gains_a_law_has_in_aligned_rows() {
+    let o = shoal(&["check", "paper/fig7-paper-gains"]);
+    let text = stdout(&o);
+    let law = text.lines().find(|l| l.starts_with("law ")).unwrap();
+    assert!(
+        law.contains("alpha = 0.1") && law.contains("radius = 800"),
+        "{law}"
+    );
+    assert!(!law.contains("gamma"), "law C has no gamma: {law}");
+    // Verdict columns line up whatever the verdict.
+    let o = shoal(&["check", "paper/fig4"]);
+    let text = stdout(&o);
+    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("  [")).collect();
+    assert!(rows.iter().any(|r| r.contains("[FAIL]")) && rows.iter().any(|r| r.contains("[ok  ]")));
+    let name_col = |r: &str| r.find(']').unwrap();
+    assert!(
+        rows.iter().all(|r| name_col(r) == name_col(rows[0])),
+        "{rows:?}"
+    );
+}
+
+#[test]
+fn the_sampled_sign_band_estimate_is_within_a_factor_3_of_the_late_band() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Bundled scenarios with exact sgn that settle (laws B, C, S, A).
+    for sc in [
+        "paper/fig5",
+        "paper/fig6",
+        "paper/fig7-paper-gains",
+        "infante/survey-law-b",
+        "infante/straight-law-a",
+    ] {
+        let o = shoal(&["check", sc, "--json"]);
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let est = j["sign_band_estimate"]["metres"].as_f64().expect(sc);
+        let (_, _) = run_into(sc, tmp.path(), &["--no-plots"]);
+        let band = late_band(&tmp.path().join(sc.replace('/', "_")));
+        let ratio = band / est;
+        assert!(
+            (1.0 / 3.0..=3.0).contains(&ratio),
+            "{sc}: late band {band} m, estimate {est} m"
+        );
+    }
+    // A boundary layer has no such band: no estimate.
+    let o = shoal(&["check", "infante/mild-law-c", "--json"]);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(j["sign_band_estimate"].is_null());
+    assert_eq!(j["zoh_layer"]["verdict"], "stable");
+}
+
+#[test]
+fn a_formation_beyond_the_thrust_limits_fails_check_and_does_not_track() {
+    let tmp = tempfile::tempdir().unwrap();
+    // INFANTE's top speed at 800 N of surge is about 4.8 m/s.
+    let fast = ["--set", "leader.velocity=[5.5, 0.0]"];
+    let mut args = vec!["check", "infante/straight-law-a", "--json"];
+    args.extend_from_slice(&fast);
+    let o = shoal(&args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cond = j["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "feed-forward within thrust limits")
+        .expect("the condition is reported")
+        .clone();
+    assert_eq!(cond["verdict"], "fails", "{cond}");
+    assert!(
+        cond["detail"].as_str().unwrap().starts_with("surge needs"),
+        "{cond}"
+    );
+    let surge = &j["actuators"]["feedforward"][0];
+    assert_eq!(surge["axis"], "surge");
+    assert!(
+        surge["tau_ff_max"].as_f64().unwrap() > 800.0 && surge["margin"].as_f64().unwrap() < 0.0
+    );
+    let mut extra = vec!["--no-plots"];
+    extra.extend_from_slice(&fast);
+    let (_, summary) = run_into("infante/straight-law-a", tmp.path(), &extra);
+    let s = summary.unwrap();
+    assert_eq!(s["outcome"]["settled"], false);
+    assert!(s["metrics"]["final_error"].as_f64().unwrap() > 100.0);
+    // At the scenario's own 1.8 m/s the same check passes with a margin.
+    let o = shoal(&["check", "infante/straight-law-a", "--json"]);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = j["actuators"]["feedforward"][0]["margin"].as_f64().unwrap();
+    assert!(m > 0.5 && m < 1.0, "{m}");
+}
+
+#[test]
+fn an_unknown_current_is_weighed_against_beta() {
+    let tmp = tempfile::tempdir().unwrap();
+    let verdict = |current: &str| {
+        let set = format!("environment.current={current}");
+        let o = shoal(&["check", "infante/straight-law-a", "--json", "--set", &set]);
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let c = j["conditions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == "beta > unknown current's disturbance")
+            .map(|c| c["verdict"].as_str().unwrap().to_string());
+        (c, j["actuators"]["current_disturbance"].as_f64().unwrap())
+    };
+    // Known (none): no condition. Weak: holds, and the run settles.
+    assert_eq!(verdict("[0.0, 0.0]"), (None, 0.0));
+    let (weak, d_weak) = verdict("[0.3, 0.2]");
+    assert_eq!(weak.as_deref(), Some("holds"));
+    let (_, s) = run_into(
+        "infante/straight-law-a",
+        tmp.path(),
+        &["--no-plots", "--set", "environment.current=[0.3, 0.2]"],
+    );
+    assert_eq!(s.unwrap()["outcome"]["settled"], true);
+    // Twice as strong: beyond beta = 0.05 m/s^2, and the run does not settle.
+    let (strong, d_strong) = verdict("[0.6, 0.4]");
+    assert_eq!(strong.as_deref(), Some("fails"));
+    assert!(d_strong > 0.05 && d_strong > d_weak, "{d_weak} {d_strong}");
+    let (_, s) = run_into(
+        "infante/straight-law-a",
+        tmp.path(),
+        &["--no-plots", "--set", "environment.current=[0.6, 0.4]"],
+    );
+    assert_eq!(s.unwrap()["outcome"]["settled"], false);
+}
+
+#[test]
+fn every_bundled_scenario_that_does_not_settle_is_flagged_by_check() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut seen = 0;
+    for sc in bundled() {
+        // The bench files above 10^4 followers take seconds each: left to
+        // the digest check; the sweep files are not scenarios.
+        let large = sc.ends_with("-100000") || sc.ends_with("-1000000");
+        if sc.starts_with("sweeps/") || large {
+            continue;
+        }
+        let o = shoal(&["check", &sc, "--json"]);
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let flagged = j["all_hold"] == false
+            || !j["settle_warnings"].as_array().unwrap().is_empty()
+            || j["current_warning"].is_string();
+        let (_, summary) = run_into(&sc, tmp.path(), &["--no-plots"]);
+        let settled = summary.unwrap()["outcome"]["settled"] == true;
+        assert!(
+            settled || flagged,
+            "{sc} does not settle, and check flags nothing"
+        );
+        seen += 1;
+    }
+    assert!(seen >= 15, "{seen}");
+}
+
+#[test]
+fn the_boundary_layer_residual_estimate_is_within_a_factor_3_of_the_late_band() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = shoal(&["check", "infante/mild-law-c", "--json"]);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let est = j["layer_band_estimate"].as_f64().unwrap();
+    run_into("infante/mild-law-c", tmp.path(), &["--no-plots"]);
+    let band = late_band(&tmp.path().join("infante_mild-law-c"));
+    assert!(
+        (1.0 / 3.0..=3.0).contains(&(band / est)),
+        "late band {band} m, estimate {est} m"
+    );
+}
