@@ -1,5 +1,5 @@
-//! End-to-end: formations in current fields (SPEC §12 "Currents and their
-//! estimation", docs/theory.md §4): the bundled INFANTE surveys with and
+//! End-to-end: formations in current fields (docs/theory.md
+//! §4, "Currents and their estimation"): the bundled INFANTE surveys with and
 //! without the on-board estimator, the double gyre, how much current the
 //! design holds, determinism over threads, and the messages for mistakes in
 //! `[environment] current` and `[vehicle.estimator]`.

@@ -1,4 +1,4 @@
-//! End-to-end: REMUS 100 torpedo AUVs in 3-D (SPEC §12, docs/theory.md
+//! End-to-end: REMUS 100 torpedo AUVs in 3-D (docs/theory.md
 //! §12): the bundled surveys, the depth change and the law-S fleet, what
 //! `check` says of them, determinism over threads, point masses in 3-D, and
 //! the messages for mistakes in the 3-D and REMUS tables.

@@ -1,4 +1,4 @@
-//! End-to-end tests of `shoal tune` (SPEC §11, docs/tuning.md): the fig7
+//! End-to-end tests of `shoal tune` (docs/theory.md §11, docs/tuning.md): the fig7
 //! retune, determinism over seeds and threads, the outputs, Ctrl-C, and
 //! bad requests.
 

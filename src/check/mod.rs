@@ -22,7 +22,7 @@ pub struct Check {
     /// `φ_a` over the run's horizon.
     pub phi_a: f64,
     /// Vessels: the feed-forward forces of the formation against the
-    /// thrust limits (SPEC §10).
+    /// thrust limits (docs/theory.md §10).
     pub feasibility: Option<Feasibility>,
     /// Estimates that the run will not settle within the band (one
     /// sentence each; empty when none predicts it).

@@ -115,7 +115,7 @@ fn fly<H: shoal_hydro::Hydrodynamics>(
     feedforward_peaks(model, &vessel.limits, traj, &sc.formation, n, t, water)
 }
 
-/// An unknown current against the sign term's authority β (SPEC §10): for
+/// An unknown current against the sign term's authority β (docs/theory.md §10): for
 /// second-order laws the disturbance acceleration it causes along the
 /// references (an estimate), for first-order laws its speed (the command is
 /// a velocity). None when the controller knows the current.
@@ -143,7 +143,7 @@ pub(super) fn current_condition(sc: &Scenario, f: &Feasibility) -> Option<Condit
     ))
 }
 
-/// What `check` says of the current (SPEC §10): its largest speed along the
+/// What `check` says of the current (docs/theory.md §10): its largest speed along the
 /// references against the leader's, and what the controllers know of it;
 /// and, when some of it is unknown, the warning that the disturbance
 /// estimate is not a promise (the sign term rejects the disturbance only

@@ -1,7 +1,7 @@
 //! One candidate of `shoal tune`: its scenario, `check`, then the
 //! simulation over the seeds, and the score the optimiser ranks it by.
 //!
-//! A candidate that fails any `check` condition (SPEC §6 and §10; an
+//! A candidate that fails any `check` condition (docs/theory.md §6 and §10; an
 //! undecided one counts as failed) is rejected before it is simulated. The
 //! optimiser still needs to know *how far* from feasible a rejected
 //! candidate is, or a start outside the feasible set (an exact sign

@@ -1,5 +1,5 @@
 //! `shoal tune`: gains designed by the theorems and tuned by simulation
-//! (SPEC §11, docs/tuning.md).
+//! (docs/theory.md §11, docs/tuning.md).
 //!
 //! * [`space`]: which gains, their bounds, the optimiser's unit box.
 //! * [`evaluate`]: one candidate — `check` (rejected if any condition

@@ -1,4 +1,4 @@
-//! The search space of `shoal tune` (SPEC §11): which gains a scenario's law
+//! The search space of `shoal tune` (docs/theory.md §11): which gains a scenario's law
 //! has, their bounds, and the map between gains and the optimiser's unit box.
 //!
 //! Every gain is searched on `[lo, hi]`, on a log scale (all of them span
@@ -214,7 +214,7 @@ impl Space {
         }
         if wanted("epsilon") {
             let band = sc.config.settle_band;
-            // The band the sampled exact sign term chatters in (SPEC §10).
+            // The band the sampled exact sign term chatters in (docs/theory.md §10).
             let chatter = report.sign_band.as_ref().map_or(0.0, |s| s.metres);
             let (start, file) = match sc.law.sign {
                 SignFn::BoundaryLayer { eps } => (eps, Some(eps)),

@@ -220,7 +220,7 @@ impl Zoh {
         }
     }
 
-    /// Inside a boundary layer (SPEC §10), second-order: the linear law
+    /// Inside a boundary layer (docs/theory.md §10), second-order: the linear law
     /// `u = −k_p(λ)η − k_v(λ)v` per eigenvalue λ of `M` (or `M̂`), stable
     /// iff `h` is below every mode's [`max_stable_h_gains`].
     pub fn second_order_gains(
@@ -340,11 +340,11 @@ pub struct Report {
     /// the linear part alone).
     pub zoh: Zoh,
     /// With a boundary layer `sat(x/ε)`: the sampled-data analysis inside
-    /// it, where the sign term is linear with gain `β/ε` (SPEC §10).
+    /// it, where the sign term is linear with gain `β/ε` (docs/theory.md §10).
     pub zoh_layer: Option<Zoh>,
     /// Estimate (exact `sgn` only): the band the error cannot settle below
     /// at period `h` (m), the distance one held sign command moves a
-    /// follower (SPEC §10; [`SignBand`]).
+    /// follower (docs/theory.md §10; [`SignBand`]).
     pub sign_band: Option<SignBand>,
     /// Estimate (boundary layer only): the residual error of the linear
     /// law inside the layer holding the leader's motion (m): `φ_v/g(λ_min)`
@@ -356,7 +356,7 @@ pub struct Report {
 }
 
 /// A law's linear gains inside a boundary layer `sat(·/ε)`, per eigenvalue
-/// `λ` of `M` (or `M̂`) and layer width `ε` (SPEC §10).
+/// `λ` of `M` (or `M̂`) and layer width `ε` (docs/theory.md §10).
 #[derive(Clone, Copy)]
 pub enum LayerGains<'a> {
     /// Second order: `u = −k_p(λ, ε)η − k_v(λ, ε)v`.
@@ -373,7 +373,7 @@ pub enum LayerGains<'a> {
     },
 }
 
-/// The sampled sign band estimate (SPEC §10): with exact `sgn` held over a
+/// The sampled sign band estimate (docs/theory.md §10): with exact `sgn` held over a
 /// period `h`, a full flip of the sign term moves a follower by about
 /// `2hβw` (first-order laws) or `2h²βw` (second-order laws), `w = 1` where
 /// the sign enters the command directly (laws F, A, B) and the largest
@@ -475,7 +475,7 @@ impl Report {
         self.zoh = zoh;
     }
 
-    /// The sign term's sampled-data figures (SPEC §10), the one rule for
+    /// The sign term's sampled-data figures (docs/theory.md §10), the one rule for
     /// every law: with exact `sgn` the sampled sign band ([`SignBand`],
     /// weight `w`); with a boundary layer the ZOH test inside it (its
     /// condition `ZOH stable at h inside the layer`) and the residual the

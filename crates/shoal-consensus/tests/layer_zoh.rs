@@ -1,4 +1,4 @@
-//! The boundary-layer ZOH analysis (SPEC §10) equals the sampled map itself:
+//! The boundary-layer ZOH analysis (docs/theory.md §10) equals the sampled map itself:
 //! on random graphs, the spectral radius of a finite-difference Jacobian of
 //! one ZOH sample of the laws' own `command` (and `sign`) inside the layer
 //! equals the spectral radius `Theorem::check` reports in `zoh_layer`.

@@ -212,7 +212,7 @@ pub fn zoh_radius_second_order(lambda: f64, alpha: f64, h: f64) -> f64 {
 }
 
 /// Spectral radius of the ZOH-sampled mode `ẍ = −k_p x − k_v ẋ` at period
-/// `h` (docs/theory.md §6 with general gains, SPEC §10: a boundary layer
+/// `h` (docs/theory.md §6 with general gains, §10: a boundary layer
 /// `sat(x/ε)` makes a law linear inside the layer with larger gains):
 /// `Φ = [[1 − h²k_p/2, h − k_v h²/2], [−h k_p, 1 − k_v h]]`.
 pub fn zoh_radius_gains(kp: f64, kv: f64, h: f64) -> f64 {

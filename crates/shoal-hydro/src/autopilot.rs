@@ -1,4 +1,4 @@
-//! Autopilots for an underactuated torpedo AUV (SPEC §12; docs/theory.md
+//! Autopilots for an underactuated torpedo AUV (docs/theory.md
 //! §12): heading through the rudder, depth through the stern planes, speed
 //! through the propeller — each a component of its own, stepped at the
 //! control period, with anti-windup.

@@ -1,5 +1,5 @@
-//! Ocean current fields (SPEC §12 "Currents and their estimation",
-//! docs/theory.md §4): the earth-frame water velocity `V_c(x, y, z, t)`
+//! Ocean current fields (docs/theory.md §4,
+//! "Currents and their estimation"): the earth-frame water velocity `V_c(x, y, z, t)`
 //! (m/s) every vehicle moves through.
 //!
 //! One small trait, [`CurrentField`] (`velocity` at a position, depth and

@@ -1,5 +1,5 @@
-//! On-board current estimation from a Doppler velocity log (SPEC §12
-//! "Currents and their estimation", docs/theory.md §4).
+//! On-board current estimation from a Doppler velocity log (docs/theory.md §4,
+//! "Currents and their estimation").
 //!
 //! A DVL in bottom lock measures the vehicle's velocity over ground; its
 //! water track (or a separate current profiler cell next to the hull)

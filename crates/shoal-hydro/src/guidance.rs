@@ -1,5 +1,5 @@
-//! Guidance for an underactuated torpedo AUV (SPEC §12, "From a consensus
-//! command to fins and rpm"; docs/theory.md §12): between a consensus
+//! Guidance for an underactuated torpedo AUV (docs/theory.md §12,
+//! "From a consensus command to fins and rpm"): between a consensus
 //! command and the [`crate::autopilot`] loops.
 //!
 //! 1. The command becomes a **desired velocity over ground** `v_d` (earth

@@ -1,5 +1,5 @@
 //! The whole chain on board a torpedo AUV from a desired velocity to fin
-//! and propeller commands (SPEC §12; docs/theory.md §12): [`Guidance`]
+//! and propeller commands (docs/theory.md §12): [`Guidance`]
 //! (speed, course, a moving depth setpoint, the minimum-speed weave), then
 //! the [`HeadingAutopilot`], [`DepthAutopilot`] and [`SpeedLoop`], stepped
 //! together at the control rate `1/dt`. What the engine's REMUS plant runs

@@ -1,4 +1,4 @@
-//! Actuator feasibility of a formation for vessels (SPEC §10): the forces
+//! Actuator feasibility of a formation for vessels (docs/theory.md §10): the forces
 //! needed to fly it with no error at all.
 //!
 //! Each follower's reference is `η_d(t) = [η_0(t) + d_i(t); ψ_0(t)]` (the

@@ -9,8 +9,10 @@
 //! * [`engine`]: explicit [`World`] state, [`Engine::step`] and the run loop;
 //!   [`Observer`]s receive decimated frames (the no-op `()` records nothing);
 //! * [`plant`]: how commands reach point masses and 3-DOF vessels; RK4;
-//! * [`channel`]: the acoustic channel as composable stages (loss, delay,
-//!   noise);
+//! * [`channel`]: the acoustic channel as composable stages (loss, bursts,
+//!   delay, noise), each with state per link if it needs it;
+//! * [`filter`]: the command-filter step between a law's output and the
+//!   plant's input (safety filters, actuator models; none by default);
 //! * [`metrics`]: online accumulators and the run [`Summary`].
 //!
 //! Invariant: no files, no TOML, no terminal — the runner owns those.
@@ -23,6 +25,7 @@
 pub mod channel;
 pub mod engine;
 pub mod feasibility;
+pub mod filter;
 pub mod metrics;
 mod parallel;
 pub mod plant;
@@ -31,6 +34,7 @@ pub use channel::{Channel, ChannelConfig, PacketStats};
 pub use engine::{
     AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
 };
+pub use filter::{CommandFilter, FilterInput, FilterStats, Filtered, RateLimit};
 pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary, Tracking};
 pub use plant::{
     Actuation, Marine, Plant, PlantState, PointMass1, PointMass2, Torpedo, TorpedoState,

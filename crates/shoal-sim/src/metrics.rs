@@ -31,6 +31,8 @@ pub(crate) struct AgentAcc {
     pub effort: f64,
     pub chatter: f64,
     pub sat_time: f64,
+    /// What the command filter did to this follower's commands.
+    pub filter: crate::filter::FilterStats,
 }
 
 /// Error statistics of one follower (or overall).
@@ -228,6 +230,8 @@ pub struct Summary {
     pub connectivity: Option<Connectivity>,
     /// With a channel model.
     pub packets: Option<PacketStats>,
+    /// What the command filter did (`None` without one).
+    pub filter: Option<crate::filter::FilterStats>,
 }
 
 impl Summary {

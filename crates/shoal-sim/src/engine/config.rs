@@ -21,7 +21,10 @@ pub struct SimConfig {
     pub h: f64,
     /// Interval between recorded frames (s), rounded to whole steps.
     pub record_interval: f64,
-    /// A planar error above this stops the run as diverged (m).
+    /// A planar error above this stops the run as diverged (m). The
+    /// default, 10⁵ m (100 km), is far beyond any formation's scale and
+    /// the paper's 300 m initial errors, yet stops an unstable run long
+    /// before its numbers overflow.
     pub divergence_bound: f64,
     /// Band for the settling time (m).
     pub settle_band: f64,
@@ -50,7 +53,7 @@ impl Default for SimConfig {
             dt: 0.01,
             h: 0.01,
             record_interval: 0.1,
-            divergence_bound: 1e6,
+            divergence_bound: 1e5,
             settle_band: 1.0,
             current: shoal_hydro::Current::still(),
             depth: 0.0,

@@ -9,12 +9,13 @@
 
 use super::world::{TopologyState, World};
 use super::Engine;
+use crate::filter::CommandFilter;
 use crate::metrics::Break;
 use crate::plant::Plant;
 use shoal_consensus::Law;
 use std::time::Instant;
 
-impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
     /// The connectivity metrics of the sample just taken, given on radius
     /// neighbourhoods whether `M̂ > 0`.
     pub(super) fn connectivity(

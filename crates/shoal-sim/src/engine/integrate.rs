@@ -11,6 +11,7 @@
 
 use super::world::Slot;
 use super::Engine;
+use crate::filter::CommandFilter;
 use crate::parallel::each_group_mut2;
 use crate::plant::{Actuation, Plant, PlantState};
 use shoal_consensus::{position_error, tracking_error, FormationAt, Law, Message};
@@ -49,7 +50,7 @@ impl<S, const P: usize> PreStep<S, P> for () {
     fn apply(&self, _: usize, _: &mut Slot<S, P>) {}
 }
 
-impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
     /// Advances follower `i`'s plant by `dt` and updates its metrics.
     #[inline]
     fn integrate(&self, i: usize, slot: &mut Slot<Pl::State, P>, k: &StepConsts<'_, P>) {

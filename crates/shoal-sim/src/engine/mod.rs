@@ -54,14 +54,18 @@ pub use config::{SimConfig, TopologySpec};
 pub use record::{AgentRecord, Frame, Observer};
 pub use world::{TopologyState, World};
 
+use crate::filter::CommandFilter;
 use crate::plant::Plant;
 use crate::SimError;
 use config::Steps;
 use shoal_consensus::{Formation, FormationAt, Law, LeaderState, Message, Third, Trajectory};
 
-/// The fixed ingredients of a run.
-pub struct Engine<const P: usize, L: Law<P>, Pl: Plant<P>> {
+/// The fixed ingredients of a run: the law, the command filter (none,
+/// `()`, by default; [`Engine::with_filter`]), the plant, the leader, the
+/// formation, the topology rule and the configuration.
+pub struct Engine<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P> = ()> {
     law: L,
+    filter: F,
     plant: Pl,
     trajectory: Box<dyn Trajectory>,
     formation: Formation,
@@ -98,6 +102,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         topology.validate()?;
         Ok(Self {
             law,
+            filter: (),
             plant,
             trajectory,
             formation,
@@ -105,6 +110,28 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             config,
             steps,
         })
+    }
+}
+
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
+    /// This engine with `filter` between the law's output and the plant's
+    /// input ([`crate::filter`]).
+    pub fn with_filter<G: CommandFilter<P>>(self, filter: G) -> Engine<P, L, Pl, G> {
+        Engine {
+            law: self.law,
+            filter,
+            plant: self.plant,
+            trajectory: self.trajectory,
+            formation: self.formation,
+            topology: self.topology,
+            config: self.config,
+            steps: self.steps,
+        }
+    }
+
+    /// The command filter.
+    pub fn filter(&self) -> &F {
+        &self.filter
     }
 
     /// The configuration.

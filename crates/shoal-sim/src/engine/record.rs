@@ -7,6 +7,7 @@
 
 use super::world::World;
 use super::Engine;
+use crate::filter::CommandFilter;
 use crate::plant::Plant;
 use shoal_consensus::{tracking_error, Law};
 use std::time::Instant;
@@ -78,7 +79,7 @@ impl<const P: usize> Observer<P> for () {
     fn record(&mut self, _frame: &Frame<'_, P>) {}
 }
 
-impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
     /// Records the world as it stands (once per step at most).
     pub(super) fn record<O: Observer<P>>(&self, w: &mut World<Pl::State, P>, obs: &mut O) {
         let rec = &mut w.recording;

@@ -8,6 +8,7 @@ use super::record::Observer;
 use super::sample::FusedStep;
 use super::world::World;
 use super::Engine;
+use crate::filter::CommandFilter;
 use crate::metrics::{self, AgentAcc, Outcome, Summary};
 use crate::plant::{Plant, PlantState};
 use crate::TopologyState;
@@ -15,7 +16,7 @@ use shoal_consensus::{Law, Order};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
     /// Advances the world by one plant step `dt` (taking a control sample
     /// first when one is due). Returns `false` once the run has ended
     /// (completed or diverged); the outcome is in [`World::outcome`].
@@ -203,6 +204,13 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             min_distance: w.recording.min_distance,
             connectivity,
             packets: w.mailbox.channel.as_ref().map(|c| c.stats()),
+            filter: F::ACTIVE.then(|| {
+                let mut f = crate::filter::FilterStats::default();
+                for a in &accs {
+                    f.merge(&a.filter);
+                }
+                f
+            }),
         }
     }
 }

@@ -15,6 +15,7 @@ use super::integrate::{PreStep, StepConsts};
 use super::world::{Mailbox, Slot, TopologyState, World};
 use super::Engine;
 use crate::channel::ChannelInbox;
+use crate::filter::{CommandFilter, FilterInput};
 use crate::parallel::each_mut;
 use crate::plant::Plant;
 use shoal_consensus::{
@@ -34,16 +35,17 @@ struct Hold<'a, E, I> {
     engine: &'a E,
     inbox: &'a I,
     form: FormationAt<'a>,
+    t: f64,
     first_sample: bool,
 }
 
-impl<const P: usize, L: Law<P>, Pl: Plant<P>, I: Inbox<P>> PreStep<Pl::State, P>
-    for Hold<'_, Engine<P, L, Pl>, I>
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>, I: Inbox<P>>
+    PreStep<Pl::State, P> for Hold<'_, Engine<P, L, Pl, F>, I>
 {
     #[inline(always)]
     fn apply(&self, i: usize, slot: &mut Slot<Pl::State, P>) {
         self.engine
-            .hold(i, self.inbox, slot, &self.form, self.first_sample)
+            .hold(i, self.inbox, slot, &self.form, self.t, self.first_sample)
     }
 }
 
@@ -56,13 +58,16 @@ struct Decide<'a, 'f, S, const P: usize> {
     leader: &'a LeaderState,
     /// The sample's index.
     k: u64,
+    /// The sample's time (s).
+    t: f64,
     first_sample: bool,
     par: bool,
 }
 
-impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
     /// The held command of follower `i` (law output plus formation
-    /// feed-forward), accumulating the chattering metric.
+    /// feed-forward, through the command filter), accumulating the
+    /// chattering metric and the filter's figures.
     #[inline(always)]
     fn hold<I: Inbox<P>>(
         &self,
@@ -70,16 +75,28 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         inbox: &I,
         slot: &mut Slot<Pl::State, P>,
         form: &FormationAt<'_>,
+        t: f64,
         first_sample: bool,
     ) {
         let u = self.law.command(i, inbox);
         let (_, dd, ddd) = self.offset(i, form);
-        let ff = if self.law.order() == Order::First {
-            dd
-        } else {
-            ddd
-        };
-        let held: [f64; P] = std::array::from_fn(|c| u[c] + ff[c]);
+        let order = self.law.order();
+        let ff = if order == Order::First { dd } else { ddd };
+        let mut held: [f64; P] = std::array::from_fn(|c| u[c] + ff[c]);
+        if F::ACTIVE {
+            let cx = FilterInput {
+                i,
+                t,
+                h: self.config.h,
+                previous: slot.held,
+                first_sample,
+                order,
+                third: Pl::THIRD,
+                inbox,
+            };
+            let f = self.filter.filter(&cx, &mut held);
+            slot.acc.filter.add(&f);
+        }
         if !first_sample {
             slot.acc.chatter += held
                 .iter()
@@ -147,6 +164,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             leader_msg,
             leader: &leader,
             k,
+            t: w.clock.t,
             first_sample: k == 0,
             par,
         };
@@ -193,6 +211,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             leader_msg,
             leader,
             k,
+            t,
             first_sample,
             par,
         } = cx;
@@ -224,7 +243,16 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 msgs,
                 third: Pl::THIRD,
             };
-            self.commands(&inbox, fleet, msgs_next, fused, leader, first_sample, par);
+            self.commands(
+                &inbox,
+                fleet,
+                msgs_next,
+                fused,
+                leader,
+                t,
+                first_sample,
+                par,
+            );
         } else {
             if uses_signs {
                 {
@@ -244,7 +272,16 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
                 leader: leader_msg,
                 third: Pl::THIRD,
             };
-            self.commands(&inbox, fleet, msgs_next, fused, leader, first_sample, par);
+            self.commands(
+                &inbox,
+                fleet,
+                msgs_next,
+                fused,
+                leader,
+                t,
+                first_sample,
+                par,
+            );
         }
     }
 
@@ -257,6 +294,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
         msgs_next: &mut [Message<P>],
         fused: Option<FusedStep<'_, '_, P>>,
         leader: &LeaderState,
+        t: f64,
         first_sample: bool,
         par: bool,
     ) {
@@ -264,6 +302,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
             engine: self,
             inbox,
             form: self.formation.at(leader),
+            t,
             first_sample,
         };
         match fused {

@@ -4,6 +4,7 @@
 
 use super::Engine;
 use crate::channel::ChannelState;
+use crate::filter::CommandFilter;
 use crate::metrics::{AgentAcc, Connectivity, Outcome};
 use crate::plant::Plant;
 use crate::{SimError, TopologySpec};
@@ -132,7 +133,7 @@ pub enum TopologyState {
     Maintained(MaintainedEdges),
 }
 
-impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
+impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
     /// A world at `t = 0` with followers at poses `η_i(0)` and velocities
     /// `η̇_i(0)`.
     pub fn world(&self, initial: &[([f64; P], [f64; P])]) -> Result<World<Pl::State, P>, SimError> {

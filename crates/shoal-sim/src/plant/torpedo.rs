@@ -1,4 +1,4 @@
-//! The REMUS 100 torpedo AUV as the engine sees it (`x, y, z`; SPEC §12,
+//! The REMUS 100 torpedo AUV as the engine sees it (`x, y, z`;
 //! docs/theory.md §12): a consensus command becomes a desired velocity over
 //! ground — a first-order law's command is one; a second-order law's
 //! acceleration is integrated by the bounded

@@ -1,0 +1,181 @@
+//! The time series of a run: [`Recorder`] streams every recorded frame to
+//! `timeseries.csv` (one row per agent and instant, leader = agent 0, the
+//! columns the vehicle has) and keeps the decimated copy the plots draw.
+
+use super::*;
+
+/// Streams frames to `timeseries.csv` and keeps a decimated copy for plots.
+pub(super) struct Recorder {
+    pub(super) csv: Option<BufWriter<File>>,
+    pub(super) water: Columns,
+    pub(super) error: Option<std::io::Error>,
+    pub(super) plot: Option<PlotData>,
+}
+
+/// Followers formatted per parallel task when a frame is written (big
+/// enough to amortise the task, small enough to share 2 cores evenly).
+pub(super) const ROWS_PER_TASK: usize = 4096;
+
+/// Appends one CSV row (`t, agent, fields…`) to `out`. Fields are numbers,
+/// so no quoting is needed; each is the shortest representation that reads
+/// back to the same `f64` (deterministic across platforms), `-0` written
+/// as `0`.
+pub(super) fn push_row(out: &mut Vec<u8>, t: f64, agent: usize, fields: &[f64]) {
+    push_f(out, t);
+    let _ = write!(out, ",{agent}");
+    for &v in fields {
+        out.push(b',');
+        push_f(out, v);
+    }
+    out.push(b'\n');
+}
+
+pub(super) fn push_f(out: &mut Vec<u8>, v: f64) {
+    if v == 0.0 {
+        out.push(b'0');
+    } else {
+        let _ = write!(out, "{v}");
+    }
+}
+
+/// Most CSV fields after `t, agent`: 18 for vessels, then the current and
+/// its estimate.
+const FIELDS: usize = 22;
+
+/// Which columns the time series has: the third coordinate's (`psi` for
+/// vessels, `z` in 3-D), the actuators' (vessels' forces, REMUS's fins and
+/// rpm; none for point masses), the true current where each vehicle is
+/// (when the scenario sets one, or a vehicle estimates it) and the on-board
+/// estimate (when the vehicles run an estimator).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Columns {
+    spatial: bool,
+    actuators: bool,
+    current: bool,
+    estimate: bool,
+}
+
+impl Columns {
+    pub(super) fn of(sc: &Scenario) -> Self {
+        let estimate = sc.vehicle.estimator().is_some();
+        Self {
+            spatial: sc.vehicle.spatial(),
+            actuators: sc.vehicle.p() == 3 && !sc.vehicle.point_mass(),
+            current: estimate || !sc.config.current.is_still(),
+            estimate,
+        }
+    }
+
+    /// Position, velocity, error, velocity error, command (and actuator)
+    /// fields per agent.
+    fn motion(&self, p: usize) -> usize {
+        5 * p + if self.actuators { 3 } else { 0 }
+    }
+}
+
+/// The CSV fields of one follower, in [`header`]'s order after `t, agent`.
+pub(super) fn agent_fields<const P: usize>(
+    a: &shoal_sim::AgentRecord<P>,
+    water: Columns,
+) -> ([f64; FIELDS], usize) {
+    let mut v = [0.0; FIELDS];
+    let mut m = if P == 2 {
+        v[..10].copy_from_slice(&[
+            a.pos[0], a.pos[1], a.vel[0], a.vel[1], a.err[0], a.err[1], a.verr[0], a.verr[1],
+            a.cmd[0], a.cmd[1],
+        ]);
+        10
+    } else {
+        let blocks: [&[f64]; 6] = [&a.pos, &a.vel, &a.err, &a.verr, &a.cmd, &a.force];
+        for (block, src) in blocks.into_iter().enumerate() {
+            v[3 * block..3 * block + 3].copy_from_slice(&src[..3]);
+        }
+        water.motion(3)
+    };
+    if water.current {
+        v[m..m + 2].copy_from_slice(&a.current);
+        m += 2;
+    }
+    if water.estimate {
+        v[m..m + 2].copy_from_slice(&a.estimate.unwrap_or([f64::NAN; 2]));
+        m += 2;
+    }
+    (v, m)
+}
+
+impl<const P: usize> Observer<P> for Recorder {
+    fn record(&mut self, f: &Frame<'_, P>) {
+        use rayon::prelude::*;
+        if let Some(w) = self.csv.as_mut() {
+            // Leader row (agent 0): its state, zero errors and commands,
+            // the current where it is and (it estimates nothing) the
+            // current again in the estimate's columns.
+            let water = self.water;
+            let mut lead = [0.0; FIELDS];
+            lead[..P].copy_from_slice(&f.leader_pos);
+            lead[P..2 * P].copy_from_slice(&f.leader_vel);
+            let mut width = water.motion(P);
+            for on in [water.current, water.estimate] {
+                if on {
+                    lead[width..width + 2].copy_from_slice(&f.leader_current);
+                    width += 2;
+                }
+            }
+            let mut head = Vec::with_capacity(256);
+            push_row(&mut head, f.t, 0, &lead[..width]);
+            // Rows are formatted in parallel, chunk by chunk, and written
+            // in order: the file does not depend on the thread count.
+            let chunks: Vec<Vec<u8>> = f
+                .agents
+                .par_chunks(ROWS_PER_TASK)
+                .enumerate()
+                .map(|(c, agents)| {
+                    let mut out = Vec::with_capacity(agents.len() * 24 * (width + 2));
+                    for (k, a) in agents.iter().enumerate() {
+                        let (v, m) = agent_fields(a, water);
+                        push_row(&mut out, f.t, c * ROWS_PER_TASK + k + 1, &v[..m]);
+                    }
+                    out
+                })
+                .collect();
+            let written = std::iter::once(&head)
+                .chain(&chunks)
+                .try_for_each(|b| w.write_all(b));
+            if let Err(e) = written {
+                self.error.get_or_insert(e);
+            }
+        }
+        if let Some(p) = self.plot.as_mut() {
+            p.push(f);
+        }
+    }
+}
+
+pub(super) fn header(p: usize, water: Columns) -> Vec<&'static str> {
+    let mut h = if p == 2 {
+        vec![
+            "t", "agent", "x", "y", "vx", "vy", "ex", "ey", "evx", "evy", "ux", "uy",
+        ]
+    } else if water.spatial {
+        vec![
+            "t", "agent", "x", "y", "z", "vx", "vy", "vz", "ex", "ey", "ez", "evx", "evy", "evz",
+            "ux", "uy", "uz",
+        ]
+    } else {
+        vec![
+            "t", "agent", "x", "y", "psi", "vx", "vy", "r", "ex", "ey", "epsi", "evx", "evy", "er",
+            "ux", "uy", "upsi", "fu", "fv", "fr",
+        ]
+    };
+    if water.spatial && water.actuators {
+        // REMUS: rudder and stern-plane commands (rad), propeller (rpm).
+        h.extend(["delta_r", "delta_s", "rpm"]);
+    }
+    if water.current {
+        h.extend(["cx", "cy"]);
+    }
+    if water.estimate {
+        h.extend(["cx_est", "cy_est"]);
+    }
+    h
+}
