@@ -132,10 +132,8 @@ impl Theorem for LawS {
         r.p_max = Some(p_max);
         r.q_min = Some(q_min);
         r.m_inv_row_sum_max = minv;
-        // "SPEC §9.3" is docs/theory.md §9, item 3 (report text is output:
-        // kept as it was).
         r.notes.push(format!(
-            "the paper states beta > phi_a ({}: beta = {beta}, phi_a = {}); that is not sufficient when the sign term is multiplied by M^ (SPEC §9.3)",
+            "the paper states beta > phi_a ({}: beta = {beta}, phi_a = {}); that is not sufficient when the sign term is multiplied by M^ (docs/theory.md §9, item 3)",
             if beta > input.phi_a { "holds" } else { "fails" },
             num(input.phi_a)
         ));
