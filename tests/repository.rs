@@ -42,8 +42,23 @@ fn no_source_file_is_over_800_lines() {
     assert!(long.is_empty(), "over {MAX_LINES} lines: {long:?}");
 }
 
+/// The top-level directories of the repository a path may start with.
+const TOP: &[&str] = &[
+    "src",
+    "crates",
+    "tests",
+    "benches",
+    "examples",
+    "docs",
+    "scripts",
+    "contrib",
+    "scenarios",
+];
+
 /// The repository paths a document names in backquotes: words with a `/`
-/// that end in a file extension or name a directory of the repository.
+/// that start at a top-level directory, or that end in a source file's
+/// extension or a `/` (paths relative to a crate's `src/`: `plant/mod.rs`,
+/// `engine/`). Placeholders in capitals (`DIR/`) are not paths.
 fn named_paths(text: &str) -> Vec<String> {
     let mut out = Vec::new();
     for (k, chunk) in text.split('`').enumerate() {
@@ -52,23 +67,15 @@ fn named_paths(text: &str) -> Vec<String> {
         }
         // `a/b.rs::Item` names an item in a file; `{x,y}.sh` two files.
         let path = chunk.split("::").next().unwrap_or(chunk).trim();
-        if path.contains(' ') || !path.contains('/') || path.starts_with("http") {
+        if path.contains(' ') || !path.contains('/') || path.starts_with(|c: char| c.is_uppercase())
+        {
             continue;
         }
-        let first = path.split('/').next().unwrap();
-        if ![
-            "src",
-            "crates",
-            "tests",
-            "benches",
-            "examples",
-            "docs",
-            "scripts",
-            "contrib",
-            "scenarios",
-        ]
-        .contains(&first)
-        {
+        let top = TOP.contains(&path.split('/').next().unwrap());
+        let file_like = [".rs", ".md", ".sh", ".toml", "/"]
+            .iter()
+            .any(|e| path.ends_with(e));
+        if !top && !file_like {
             continue;
         }
         if let (Some(open), Some(close)) = (path.find('{'), path.find('}')) {
@@ -76,30 +83,60 @@ fn named_paths(text: &str) -> Vec<String> {
                 out.push(format!("{}{}{}", &path[..open], alt, &path[close + 1..]));
             }
         } else {
-            out.push(path.trim_end_matches('/').to_string());
+            out.push(path.to_string());
         }
     }
     out
+}
+
+/// Whether `path` exists: from the root when it starts at a top-level
+/// directory, else under `src/` or some crate's `src/`; `dir/*.ext` when
+/// `dir` holds such a file.
+fn exists(path: &str) -> bool {
+    let mut bases = vec![root().to_path_buf()];
+    if !TOP.contains(&path.split('/').next().unwrap()) {
+        bases = vec![root().join("src")];
+        for c in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+            bases.push(c.path().join("src"));
+        }
+    }
+    bases.iter().any(|b| match path.rsplit_once("/*") {
+        Some((dir, ext)) => std::fs::read_dir(b.join(dir)).is_ok_and(|mut d| {
+            d.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().ends_with(ext)))
+        }),
+        None => b.join(path).exists(),
+    })
 }
 
 #[test]
 fn every_path_architecture_md_names_exists() {
     let text = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
     let paths = named_paths(&text);
-    assert!(paths.len() > 30, "found only {} paths", paths.len());
-    let missing: Vec<&String> = paths.iter().filter(|p| !root().join(p).exists()).collect();
+    assert!(paths.len() > 40, "found only {} paths", paths.len());
+    let missing: Vec<&String> = paths.iter().filter(|p| !exists(p)).collect();
     assert!(
         missing.is_empty(),
         "docs/architecture.md names missing paths: {missing:?}"
     );
+    // The checker itself: a path that is not there is caught.
+    assert!(!exists("crates/shoal-sim/src/plant.rs"));
+    assert!(!exists("plant.rs/"));
+    assert!(exists("plant/torpedo.rs") && exists("contrib/slurm/*.sh"));
 }
 
 #[test]
 fn the_path_reader_reads_items_and_alternatives() {
-    let p = named_paths("see `src/run.rs::run`, `tests/slurm/{cluster,run}.sh` and `not a path`");
+    let p = named_paths(
+        "see `src/run.rs::run`, `tests/slurm/{cluster,run}.sh`, `engine/`, `DIR/` and `not a path`",
+    );
     assert_eq!(
         p,
-        vec!["src/run.rs", "tests/slurm/cluster.sh", "tests/slurm/run.sh"]
+        vec![
+            "src/run.rs",
+            "tests/slurm/cluster.sh",
+            "tests/slurm/run.sh",
+            "engine/"
+        ]
     );
 }
 
