@@ -38,7 +38,8 @@
 //! **Memory.** Nothing grows with the number of steps: recording goes to a
 //! caller's [`Observer`]; metrics are accumulated online. After the first
 //! sample the step loop does not allocate, except when law C admits a new
-//! edge and when connectivity eigenvalues are evaluated (at most once per
+//! edge, when a stateful channel stage first sees a link, and when
+//! connectivity eigenvalues are evaluated (at most once per
 //! `connectivity_every` samples).
 
 mod config;
