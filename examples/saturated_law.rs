@@ -22,9 +22,19 @@
 //! linearisation, a second-order loop with position gain `(k_p/ℓ_p)λ` and
 //! velocity gain `(k_v/ℓ_v)λ` per eigenvalue λ of M.
 //!
+//! **Its declaration** ([`Saturated`]): the `[law]` table a scenario file
+//! gives it (`kind = "saturated"`, `kp`, `lp`, `kv`, `lv`), the ranges and
+//! the construction, in this file; [`Registry`] is the one line that adds
+//! it to the built-in laws, so `Scenario::load_in::<Registry>` reads files
+//! that name it, and `check`, `run` and every figure of the runner work on
+//! it as on a built-in law.
+//!
 //! Run with `cargo run --release --example saturated_law`; a test
 //! (`tests/example_law.rs`) builds and runs it.
 
+use serde::Deserialize;
+use shoal::input::{pos, InputError, Locator};
+use shoal::laws::{LawDecl, LawSetup};
 use shoal::scenario::Scenario;
 use shoal_consensus::laws::diff;
 use shoal_consensus::{
@@ -98,6 +108,60 @@ impl Theorem for SaturatedLaw {
         ));
         Ok(r)
     }
+}
+
+/// The law's declaration: `[law] kind = "saturated"`.
+#[derive(Debug)]
+pub struct Saturated;
+
+/// `[law]` for the saturated law (each gain > 0; the scales default to 1).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    kp: f64,
+    lp: Option<f64>,
+    kv: f64,
+    lv: Option<f64>,
+}
+
+impl LawDecl for Saturated {
+    const NAME: &'static str = "saturated";
+    type Spec = Spec;
+    type Law = SaturatedLaw;
+    fn build(s: Spec, l: &Locator<'_>) -> Result<LawSetup<SaturatedLaw>, InputError> {
+        let law = SaturatedLaw {
+            kp: pos(l, "law.kp", Some(s.kp), 0.0)?,
+            lp: pos(l, "law.lp", s.lp, 1.0)?,
+            kv: pos(l, "law.kv", Some(s.kv), 0.0)?,
+            lv: pos(l, "law.lv", s.lv, 1.0)?,
+        };
+        let gains = vec![
+            ("kp", law.kp),
+            ("lp", law.lp),
+            ("kv", law.kv),
+            ("lv", law.lv),
+        ];
+        Ok(LawSetup::fixed(law, gains, SignFn::Exact))
+    }
+}
+
+/// The built-in laws and vehicles, and this law.
+pub type Registry =
+    shoal::registry::With<(shoal::laws::Builtin, Saturated), shoal::vehicles::Builtin>;
+
+/// The bundled scenario `name` with its `[law]` table replaced by
+/// `law_table` (TOML text), read with [`Registry`].
+pub fn with_law(name: &str, law_table: &str) -> Result<Scenario, InputError> {
+    let path = shoal::resolve(name);
+    let src = std::fs::read_to_string(&path)
+        .map_err(|e| InputError::in_file(&path, format!("cannot read: {e}")))?;
+    let mut doc: toml::Table = toml::from_str(&src).expect("a bundled scenario is valid TOML");
+    doc.insert(
+        "law".into(),
+        toml::Value::Table(toml::from_str(law_table).expect("valid TOML")),
+    );
+    let text = toml::to_string(&doc).expect("a table writes as TOML");
+    Scenario::parse_in::<Registry>(&path, &text, &[])
 }
 
 /// The largest command component any follower held over a run.

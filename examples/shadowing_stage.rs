@@ -81,12 +81,10 @@ pub fn run_on(name: &str, stage: Shadowing) -> Result<Summary, Box<dyn std::erro
     let sc = Scenario::load(&shoal::resolve(name), &[])?;
     let mut config = sc.config.clone();
     config.channel = config.channel.then(stage);
-    let law = LawB {
-        alpha: sc.law.alpha,
-        beta: sc.law.beta,
-        gamma: sc.law.gamma,
-        sign: sc.law.sign,
-    };
+    let law = *sc
+        .law
+        .get::<LawB>()
+        .ok_or_else(|| format!("{name} is not a law-B scenario"))?;
     let engine = Engine::new(
         law,
         PointMass2::default(),

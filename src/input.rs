@@ -217,6 +217,49 @@ impl Locator<'_> {
     }
 }
 
+/// `v` (or `default`), refused unless finite and > 0.
+pub fn pos(l: &Locator<'_>, field: &str, v: Option<f64>, default: f64) -> Result<f64, InputError> {
+    let x = v.unwrap_or(default);
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(l.err(field, format!("must be finite and > 0, got {x}")))
+    }
+}
+
+/// `v` (or `default`), refused unless finite and >= 0.
+pub fn nonneg(
+    l: &Locator<'_>,
+    field: &str,
+    v: Option<f64>,
+    default: f64,
+) -> Result<f64, InputError> {
+    let x = v.unwrap_or(default);
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(l.err(field, format!("must be finite and >= 0, got {x}")))
+    }
+}
+
+/// `v`, refused unless both entries are finite.
+pub fn finite2(l: &Locator<'_>, field: &str, v: [f64; 2]) -> Result<[f64; 2], InputError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(l.err(field, format!("must be finite, got {v:?}")))
+    }
+}
+
+/// Refuses a key that is given but not used (`why`: when it is not).
+pub fn refuse<T>(l: &Locator<'_>, field: &str, v: &Option<T>, why: &str) -> Result<(), InputError> {
+    if v.is_some() {
+        Err(l.err(field, format!("is not used {why}; remove it")))
+    } else {
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,10 +14,12 @@ pub mod laws;
 pub mod limits;
 mod overrides;
 mod plots;
+pub mod registry;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
 pub mod tune;
+pub mod vehicles;
 
 use std::path::{Path, PathBuf};
 

@@ -6,16 +6,18 @@
 //! complete (an interrupted run leaves only the `.incomplete` one).
 
 use crate::check;
-use crate::laws::UseLaw;
+use crate::laws::{LawSet, RunnerLaw, UseLaw};
 use crate::plots::{self, PlotData};
-use crate::scenario::{Scenario, Vehicle};
+use crate::registry::{Builtin, Registry};
+use crate::scenario::Scenario;
+use crate::vehicles::{UsePlant, VehicleSet};
 use anyhow::Context;
 use serde_json::{json, Value};
-use shoal_consensus::{Law, Theorem};
-use shoal_hydro::{ComputedTorque, Hydrodynamics, Vessel};
-use shoal_sim::{Engine, Frame, Marine, Observer, Outcome, Plant, PointMass1, PointMass2, Summary};
+use shoal_consensus::Law;
+use shoal_sim::{Engine, Frame, Observer, Outcome, Plant, Summary};
 use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write as _};
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use timeseries::{header, Columns, Recorder, ROWS_PER_TASK};
@@ -48,19 +50,6 @@ pub struct RunResult {
 
 /// Most agents drawn in plots (a swarm's plots show the first ones).
 pub const PLOT_AGENTS: usize = 200;
-
-fn marine<H: Hydrodynamics>(
-    plant: H,
-    controller: H,
-    v: &crate::scenario::VesselSetup,
-) -> anyhow::Result<Marine<H>> {
-    Ok(Marine {
-        plant: Vessel::new(plant)?,
-        controller: ComputedTorque::new(controller, v.limits, v.current_estimate)?,
-        k_v: v.k_v,
-        estimator: v.estimator,
-    })
-}
 
 struct Progress {
     bar: Option<indicatif::ProgressBar>,
@@ -136,97 +125,86 @@ where
     Ok(s)
 }
 
-/// Runs the scenario's law on `plant` (through the runner's one dispatch
-/// point, [`LawChoice::with`](crate::laws::LawChoice::with)).
-struct RunOn<'a, const P: usize, Pl> {
+/// Runs the scenario: its law ([`LawSet::with`]) on its vehicle's plant
+/// ([`VehicleSet::with`]), both as concrete types from registry `R`.
+struct RunOn<'a, R> {
     sc: &'a Scenario,
-    plant: Pl,
+    rec: &'a mut Recorder,
+    quiet: bool,
+    registry: PhantomData<R>,
+}
+
+impl<R: Registry> UseLaw for RunOn<'_, R> {
+    type Out = anyhow::Result<Summary>;
+    fn with<L: RunnerLaw>(self, law: L) -> Self::Out {
+        let fly = Fly {
+            sc: self.sc,
+            law,
+            rec: self.rec,
+            quiet: self.quiet,
+        };
+        match R::Vehicles::with(&self.sc.vehicle, fly) {
+            Ok(out) => out?,
+            Err(_) => anyhow::bail!(
+                "vehicle model `{}` is not among the models this program was built with",
+                self.sc.vehicle.name()
+            ),
+        }
+    }
+}
+
+/// The concrete law `L` on whichever plant the vehicle builds.
+struct Fly<'a, L> {
+    sc: &'a Scenario,
+    law: L,
     rec: &'a mut Recorder,
     quiet: bool,
 }
 
-// One impl per coordinate count: a `UseLaw` law is a `Law<2> + Law<3>`.
-impl<Pl: Plant<2>> UseLaw for RunOn<'_, 2, Pl> {
+impl<L: RunnerLaw> UsePlant for Fly<'_, L> {
     type Out = anyhow::Result<Summary>;
-    fn with<L: Law<2> + Law<3> + Theorem + Copy + Send>(self, law: L) -> Self::Out {
-        go(self.sc, law, self.plant, self.rec, self.quiet)
+    fn with2<Pl: Plant<2>>(self, plant: Pl) -> Self::Out {
+        go(self.sc, self.law, plant, self.rec, self.quiet)
     }
-}
-
-impl<Pl: Plant<3>> UseLaw for RunOn<'_, 3, Pl> {
-    type Out = anyhow::Result<Summary>;
-    fn with<L: Law<2> + Law<3> + Theorem + Copy + Send>(self, law: L) -> Self::Out {
-        go(self.sc, law, self.plant, self.rec, self.quiet)
+    fn with3<Pl: Plant<3>>(self, plant: Pl) -> Self::Out {
+        go(self.sc, self.law, plant, self.rec, self.quiet)
     }
-}
-
-fn with_law<'a, const P: usize, Pl: Plant<P>>(
-    sc: &'a Scenario,
-    plant: Pl,
-    rec: &'a mut Recorder,
-    quiet: bool,
-) -> anyhow::Result<Summary>
-where
-    RunOn<'a, P, Pl>: UseLaw<Out = anyhow::Result<Summary>>,
-{
-    sc.law.with(RunOn {
-        sc,
-        plant,
-        rec,
-        quiet,
-    })
 }
 
 /// Runs the simulation only (no files, no progress bar): the summary. Used
 /// by sweeps.
 pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
+    simulate_in::<Builtin>(sc)
+}
+
+/// [`simulate`] with the laws and vehicles of registry `R` (the one the
+/// scenario was read with).
+pub fn simulate_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Summary> {
     let mut rec = Recorder {
         csv: None,
         water: Columns::default(),
         error: None,
         plot: None,
     };
-    dispatch(sc, &mut rec, true)
+    dispatch::<R>(sc, &mut rec, true)
 }
 
-fn dispatch(sc: &Scenario, rec: &mut Recorder, quiet: bool) -> anyhow::Result<Summary> {
-    match &sc.vehicle {
-        Vehicle::SingleIntegrator { dims: 2 } => with_law::<2, _>(sc, PointMass1, rec, quiet),
-        Vehicle::SingleIntegrator { .. } => with_law::<3, _>(sc, PointMass1, rec, quiet),
-        Vehicle::DoubleIntegrator { k_v, dims: 2 } => {
-            with_law::<2, _>(sc, PointMass2 { k_v: *k_v }, rec, quiet)
-        }
-        Vehicle::DoubleIntegrator { k_v, .. } => {
-            with_law::<3, _>(sc, PointMass2 { k_v: *k_v }, rec, quiet)
-        }
-        Vehicle::Remus100 {
-            params,
-            gains,
-            current_estimate,
-            estimator,
-        } => with_law::<3, _>(
-            sc,
-            shoal_sim::Torpedo {
-                model: shoal_hydro::Remus100::new(*params)?,
-                gains: *gains,
-                estimator: *estimator,
-                known_current: *current_estimate,
-            },
-            rec,
-            quiet,
-        ),
-        // The two vessel models differ only in their parameter type.
-        Vehicle::Infante { params: p, vessel } => with_law::<3, _>(
-            sc,
-            marine(*p, p.scaled(vessel.model_error), vessel)?,
-            rec,
-            quiet,
-        ),
-        Vehicle::Fossen { params: p, vessel } => with_law::<3, _>(
-            sc,
-            marine(*p, p.scaled(vessel.model_error), vessel)?,
-            rec,
-            quiet,
+fn dispatch<R: Registry>(
+    sc: &Scenario,
+    rec: &mut Recorder,
+    quiet: bool,
+) -> anyhow::Result<Summary> {
+    let run = RunOn::<R> {
+        sc,
+        rec,
+        quiet,
+        registry: PhantomData,
+    };
+    match R::Laws::with(&sc.law, run) {
+        Ok(out) => out,
+        Err(_) => anyhow::bail!(
+            "law `{}` is not among the laws this program was built with",
+            sc.law.kind
         ),
     }
 }
@@ -438,6 +416,12 @@ fn write_summary(
 
 /// Runs a scenario and writes its outputs.
 pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
+    run_in::<Builtin>(sc, opts)
+}
+
+/// [`run`] with the laws and vehicles of registry `R` (the one the scenario
+/// was read with).
+pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     let started = Instant::now();
     let checked = check::check(sc)?;
     let conditions = check::to_json(sc, &checked);
@@ -464,7 +448,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
             d
         }),
     };
-    let summary = dispatch(sc, &mut rec, opts.quiet)?;
+    let summary = dispatch::<R>(sc, &mut rec, opts.quiet)?;
     if let Some(e) = rec.error.take() {
         return Err(e).context("writing timeseries.csv");
     }

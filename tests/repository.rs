@@ -1,6 +1,7 @@
 //! Rules about the repository itself: no source file over 800 lines
-//! (docs/architecture.md, "Cross-cutting rules"), and every path that
-//! docs/architecture.md names exists.
+//! (docs/architecture.md, "Cross-cutting rules"), every path that
+//! docs/architecture.md names exists, and no runner file outside a law's or
+//! vehicle's declaration and the registry names it.
 
 use std::path::{Path, PathBuf};
 
@@ -40,6 +41,63 @@ fn no_source_file_is_over_800_lines() {
         })
         .collect();
     assert!(long.is_empty(), "over {MAX_LINES} lines: {long:?}");
+}
+
+/// The names of the built-in laws and vehicles the runner's code may use
+/// only in their declarations (`src/laws/`, `src/vehicles/`): the concrete
+/// types and the names files give.
+const DECLARED: &[&str] = &[
+    "LawF",
+    "LawA",
+    "LawB",
+    "LawS",
+    "LawC",
+    "PointMass1",
+    "PointMass2",
+    "Marine",
+    "Torpedo",
+    "InfanteParams",
+    "FossenParams",
+    "Remus100",
+    "PilotGains",
+    "\"single_integrator\"",
+    "\"double_integrator\"",
+    "\"infante\"",
+    "\"fossen\"",
+    "\"remus100\"",
+];
+
+#[test]
+fn laws_and_vehicles_are_named_only_by_their_declarations() {
+    let mut files = Vec::new();
+    rust_files(&root().join("src"), &mut files);
+    let declared = |p: &Path| {
+        p.starts_with(root().join("src/laws")) || p.starts_with(root().join("src/vehicles"))
+    };
+    let mut found = Vec::new();
+    for p in files.iter().filter(|p| !declared(p)) {
+        let text = std::fs::read_to_string(p).unwrap();
+        for (k, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for name in DECLARED {
+                let hit = code.match_indices(name).any(|(i, _)| {
+                    // Whole words only (`LawB` but not `LawBSpec`).
+                    let after = code[i + name.len()..].chars().next();
+                    !after.is_some_and(|c| c.is_alphanumeric() || c == '_')
+                });
+                if hit {
+                    found.push(format!("{}:{}: {name}", p.display(), k + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "named outside their declarations: {found:#?}"
+    );
+    // The check can fail: the declarations themselves name them.
+    let law_b = std::fs::read_to_string(root().join("src/laws/b.rs")).unwrap();
+    assert!(law_b.contains("LawB"));
 }
 
 /// The top-level directories of the repository a path may start with.

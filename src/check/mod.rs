@@ -1,15 +1,14 @@
 //! `shoal check`: the analysis of docs/theory.md §6 for a scenario, before running.
 
-use crate::laws::UseLaw;
 use crate::scenario::Scenario;
 use serde_json::{json, Value};
-use shoal_consensus::{num, CheckInput, InitialError, Law, Neighbourhood, Report, Theorem};
+use shoal_consensus::{num, CheckInput, InitialError, Neighbourhood, Report};
 use shoal_sim::feasibility::{Feasibility, AXES};
 
 mod practical;
 use practical::{
-    current_condition, current_report, feasibility, feasibility_condition, settle_warnings,
-    torpedo_current_report, torpedo_note,
+    current_condition, current_report, feasibility, feasibility_condition, guided_current_report,
+    settle_warnings,
 };
 
 /// The theorem report of a scenario, with the leader bounds used.
@@ -73,14 +72,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         tolerance: sc.tolerance,
         ends: None,
     };
-    struct Analyse<'a>(CheckInput<'a>);
-    impl UseLaw for Analyse<'_> {
-        type Out = Result<Report, shoal_graph::spectrum::SpectrumError>;
-        fn with<L: Law<2> + Law<3> + Theorem + Copy + Send>(self, law: L) -> Self::Out {
-            law.check(&self.0)
-        }
-    }
-    let mut report = sc.law.with(Analyse(input))?;
+    let mut report = sc.law.check(&input)?;
     let feasibility = feasibility(sc, traj.as_ref());
     if let Some(f) = &feasibility {
         report.conditions.push(feasibility_condition(f));
@@ -91,11 +83,11 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
     let settle_warnings = settle_warnings(sc, &report, &eta, &vel);
     let current = match &feasibility {
         Some(f) => current_report(sc, f),
-        None => torpedo_current_report(sc),
+        None => guided_current_report(sc),
     };
     Ok(Check {
         current,
-        vehicle_note: torpedo_note(sc),
+        vehicle_note: sc.vehicle.note(),
         report,
         phi_v: b.phi_v,
         phi_a: b.phi_a,

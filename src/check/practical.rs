@@ -5,17 +5,18 @@
 //! The sign term's own sampled-data figures (sign band, ZOH inside the
 //! boundary layer) live beside each law, in shoal-consensus.
 
-use crate::scenario::{Scenario, Vehicle, VesselSetup};
+use crate::scenario::Scenario;
+use crate::vehicles::{Flight, Knowledge};
 use shoal_consensus::{num, Condition, Report};
-use shoal_sim::feasibility::{feedforward_peaks, Assumed, Feasibility, Water, AXES};
+use shoal_sim::feasibility::{Feasibility, AXES};
 
 /// A gain of the scenario's law by name (`"alpha"`, `"beta"`).
 fn gain(sc: &Scenario, name: &str) -> Option<f64> {
     sc.law
         .gains()
-        .into_iter()
+        .iter()
         .find(|(n, _)| *n == name)
-        .map(|(_, v)| v)
+        .map(|&(_, v)| v)
 }
 
 /// Why the run is not expected to settle, from estimates: the sampled sign
@@ -78,41 +79,20 @@ pub(super) fn settle_warnings(
     out
 }
 
-/// The vessel's own (plant) model flying the formation with no error.
+/// The vehicles' own (plant) model flying the formation with no error
+/// (models with forces; `None` for the others).
 pub(super) fn feasibility(
     sc: &Scenario,
     traj: &dyn shoal_consensus::Trajectory,
 ) -> Option<Feasibility> {
-    match &sc.vehicle {
-        Vehicle::Infante { params, vessel } => Some(fly(sc, traj, params, vessel)),
-        Vehicle::Fossen { params, vessel } => Some(fly(sc, traj, params, vessel)),
-        Vehicle::SingleIntegrator { .. }
-        | Vehicle::DoubleIntegrator { .. }
-        | Vehicle::Remus100 { .. } => None,
-    }
-}
-
-/// What the vessels' controllers take the current to be.
-fn assumed(v: &VesselSetup) -> Assumed {
-    match v.estimator {
-        Some(_) => Assumed::Tracked,
-        None => Assumed::Fixed(v.current_estimate),
-    }
-}
-
-fn fly<H: shoal_hydro::Hydrodynamics>(
-    sc: &Scenario,
-    traj: &dyn shoal_consensus::Trajectory,
-    model: &H,
-    vessel: &VesselSetup,
-) -> Feasibility {
-    let water = Water {
+    sc.vehicle.feasibility(&Flight {
+        leader: traj,
+        formation: &sc.formation,
+        n: sc.n(),
+        duration: sc.config.duration,
         current: &sc.config.current,
         depth: sc.config.depth,
-        assumed: assumed(vessel),
-    };
-    let (n, t) = (sc.n(), sc.config.duration);
-    feedforward_peaks(model, &vessel.limits, traj, &sc.formation, n, t, water)
+    })
 }
 
 /// An unknown current against the sign term's authority β (docs/theory.md §10): for
@@ -154,15 +134,15 @@ pub(super) fn current_report(sc: &Scenario, f: &Feasibility) -> (Option<String>,
     if sc.config.current.is_still() {
         return (None, None);
     }
-    let known = match sc.vehicle.vessel() {
-        Some(VesselSetup {
+    let known = match sc.vehicle.knowledge() {
+        Some(Knowledge {
             estimator: Some(e), ..
         }) => format!(
             "estimated on board (DVL, time constant {} s)",
             num(e.time_constant())
         ),
-        Some(v) if v.current_estimate != [0.0, 0.0] => {
-            let c = v.current_estimate;
+        Some(k) if k.fixed != [0.0, 0.0] => {
+            let c = k.fixed;
             format!("a fixed estimate [{}, {}] m/s", num(c[0]), num(c[1]))
         }
         _ => "unknown to the controllers".to_string(),
@@ -187,16 +167,15 @@ pub(super) fn current_report(sc: &Scenario, f: &Feasibility) -> (Option<String>,
     (Some(line), warning)
 }
 
-/// A torpedo's current report (no thrust feasibility: its guidance asks
-/// for speed, course and depth, never for forces): the current's largest
-/// speed, what the guidance knows of it, and the warning when some of it is
-/// unknown.
-pub(super) fn torpedo_current_report(sc: &Scenario) -> (Option<String>, Option<String>) {
-    let Vehicle::Remus100 {
-        current_estimate,
+/// A guided vehicle's current report (no thrust feasibility: its guidance
+/// asks for speed, course and depth, never for forces): the current's
+/// largest speed, what the guidance knows of it, and the warning when some
+/// of it is unknown.
+pub(super) fn guided_current_report(sc: &Scenario) -> (Option<String>, Option<String>) {
+    let Some(Knowledge {
+        fixed: current_estimate,
         estimator,
-        ..
-    } = &sc.vehicle
+    }) = sc.vehicle.knowledge().filter(|_| sc.vehicle.guided())
     else {
         return (None, None);
     };
@@ -218,7 +197,7 @@ pub(super) fn torpedo_current_report(sc: &Scenario) -> (Option<String>, Option<S
             "estimated on board (DVL, time constant {} s) and subtracted by the guidance",
             num(e.time_constant())
         ),
-        None if *current_estimate != [0.0, 0.0] => format!(
+        None if current_estimate != [0.0, 0.0] => format!(
             "a fixed estimate [{}, {}] m/s subtracted by the guidance",
             num(current_estimate[0]),
             num(current_estimate[1])
@@ -233,19 +212,6 @@ pub(super) fn torpedo_current_report(sc: &Scenario) -> (Option<String>, Option<S
         )
     });
     (Some(line), warning)
-}
-
-/// What `check` says of a torpedo: what the theorems are about.
-pub(super) fn torpedo_note(sc: &Scenario) -> Option<String> {
-    let Vehicle::Remus100 { gains, .. } = &sc.vehicle else {
-        return None;
-    };
-    Some(format!(
-        "remus100 (6-DOF, underactuated: one propeller, rudder, stern planes) through guidance and autopilots: the conditions above hold for each follower's guidance reference (the commanded double integrator), not for the vehicle; how closely the vehicles follow it (autopilot bandwidth, fins within +-{:.0} deg, rpm within 0..{:.0}, at least {} m/s through the water) is what the run measures",
-        gains.heading.delta_max.to_degrees(),
-        gains.n_max,
-        gains.limits.u_min
-    ))
 }
 
 pub(super) fn feasibility_condition(f: &Feasibility) -> Condition {

@@ -6,82 +6,27 @@
 //! location.
 
 use super::current::current;
-use super::schema::{
-    self, FileSpec, FollowersSpec, GraphSpec, LawSpec, LeaderSpec, Tag, VehicleSpec, VesselSpec,
-};
-use super::{Leader, LeaderPath, Scenario, Vehicle, VesselSetup};
-use crate::input::{locate, InputError, Locator};
-use crate::laws::{LawChoice, LawKind};
+use super::schema::{self, FileSpec, FollowersSpec, GraphSpec, LeaderSpec, Tag};
+use super::{Leader, LeaderPath, Scenario};
+use crate::input::{finite2, locate, nonneg, pos, refuse, InputError, Locator};
+use crate::laws::Weights;
+use crate::registry::Readers;
 use serde::de::IntoDeserializer;
 use serde::Deserialize;
 use shoal_consensus::trajectory::{
     self, Circle, ConstantVelocity, Sinusoid, SpeedProfile, WaypointPath,
 };
-use shoal_consensus::{Formation, Neighbourhood, Order, SignFn};
+use shoal_consensus::{Formation, Neighbourhood};
 use shoal_graph::{generators, Edge, Graph};
-use shoal_hydro::{ActuatorLimits, FossenParams, InfanteParams};
-use shoal_sim::{Plant, PointMass1, SimConfig, SimError, TopologySpec};
+use shoal_sim::{SimConfig, SimError, TopologySpec};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
 mod fleet;
-mod law;
 mod leader;
-mod vehicle;
 
 use fleet::{followers, formation, graph};
-use law::law_choice;
 use leader::leader;
-use vehicle::vehicle;
-
-pub(super) fn pos(
-    l: &Locator<'_>,
-    field: &str,
-    v: Option<f64>,
-    default: f64,
-) -> Result<f64, InputError> {
-    let x = v.unwrap_or(default);
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(l.err(field, format!("must be finite and > 0, got {x}")))
-    }
-}
-
-pub(super) fn nonneg(
-    l: &Locator<'_>,
-    field: &str,
-    v: Option<f64>,
-    default: f64,
-) -> Result<f64, InputError> {
-    let x = v.unwrap_or(default);
-    if x.is_finite() && x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(l.err(field, format!("must be finite and >= 0, got {x}")))
-    }
-}
-
-pub(super) fn finite2(l: &Locator<'_>, field: &str, v: [f64; 2]) -> Result<[f64; 2], InputError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(v)
-    } else {
-        Err(l.err(field, format!("must be finite, got {v:?}")))
-    }
-}
-
-pub(super) fn refuse<T>(
-    l: &Locator<'_>,
-    field: &str,
-    v: &Option<T>,
-    why: &str,
-) -> Result<(), InputError> {
-    if v.is_some() {
-        Err(l.err(field, format!("is not used {why}; remove it")))
-    } else {
-        Ok(())
-    }
-}
 
 /// Reads a tagged table, refusing its absence when `required`.
 pub(super) fn table<T>(
@@ -109,11 +54,12 @@ pub(super) fn table<T>(
 }
 
 /// Builds the scenario from a parsed document (`spans`: whether its spans
-/// are the file's own).
+/// are the file's own), with the laws and vehicles of `readers`.
 pub(super) fn build(
     l: &Locator<'_>,
     doc: &DeTable<'_>,
     spans: bool,
+    readers: &Readers,
 ) -> Result<Scenario, InputError> {
     let whole = Spanned::new(0..l.src.len(), DeValue::Table(doc.clone()));
     let f = FileSpec::deserialize(whole.into_deserializer()).map_err(|e| {
@@ -134,7 +80,7 @@ pub(super) fn build(
         doc,
         spans,
         tag("law", "kind", None, true),
-        schema::LAWS,
+        &readers.laws,
         true,
     )?
     .expect("required");
@@ -142,8 +88,8 @@ pub(super) fn build(
         l,
         doc,
         spans,
-        tag("vehicle", "model", Some("double_integrator"), false),
-        schema::VEHICLES,
+        tag("vehicle", "model", Some(crate::vehicles::DEFAULT), false),
+        &readers.vehicles,
         false,
     )?;
     let followers_spec = table(
@@ -192,8 +138,17 @@ pub(super) fn build(
     let t = &f.time;
     let (duration, dt, h) = (t.duration, t.dt, t.h);
     let record_interval = t.record_interval.unwrap_or(h);
-    let (law, topology_params) = law_choice(l, &law_spec)?;
-    let vehicle = vehicle(l, vehicle_spec.as_ref(), law.order(), law.name())?;
+    let law = law_spec.build(l)?;
+    let vehicle_spec = match vehicle_spec {
+        Some(v) => v,
+        // No [vehicle] table: the default model with its defaults.
+        None => default_vehicle(l, readers)?,
+    };
+    let vehicle = vehicle_spec.build(&crate::vehicles::Context {
+        l,
+        order: law.order(),
+        law: law.name(),
+    })?;
     let p = vehicle.p();
     let leader = leader(l, &leader_spec)?;
     let traj = leader.boxed();
@@ -227,7 +182,7 @@ pub(super) fn build(
                     ),
                 ));
             }
-            let TopologyParams { b, b0, hysteresis } = topology_params;
+            let Weights { b, b0, hysteresis } = law.weights;
             if law.neighbourhood() == Neighbourhood::Radius {
                 let mut rn = shoal_consensus::RadiusNeighbours::new(law.radius, b, b0);
                 rn.update(&raw, l0);
@@ -354,10 +309,27 @@ pub(super) fn build(
     })
 }
 
-/// Law S's and C's neighbourhood weights (unused by fixed-graph laws).
-#[derive(Debug, Clone, Copy)]
-struct TopologyParams {
-    b: f64,
-    b0: f64,
-    hysteresis: f64,
+/// The default model read from an empty table (every field its default).
+fn default_vehicle(
+    l: &Locator<'_>,
+    readers: &Readers,
+) -> Result<crate::vehicles::Pending, InputError> {
+    let default = crate::vehicles::DEFAULT;
+    let missing = || {
+        InputError {
+        file: l.file.to_path_buf(),
+        at: None,
+        field: Some("vehicle".into()),
+        message: format!(
+            "the [vehicle] table is required: the default model `{default}` is not among the models this program knows"
+        ),
+    }
+    };
+    let (_, read) = readers
+        .vehicles
+        .iter()
+        .find(|(n, _)| *n == default)
+        .ok_or_else(missing)?;
+    let empty = Spanned::new(0..0, DeValue::Table(DeTable::default()));
+    read(empty).map_err(|e| l.toml_error(&e))
 }

@@ -15,132 +15,15 @@ pub(crate) mod schema;
 mod table;
 
 use crate::input::{InputError, Locator};
-use crate::laws::LawChoice;
+use crate::laws::ChosenLaw;
+use crate::registry::{Builtin, Readers, Registry};
+use crate::vehicles::ChosenVehicle;
 use shoal_consensus::trajectory::{Circle, ConstantVelocity, Sinusoid, WaypointPath};
 use shoal_consensus::{Formation, Trajectory};
 use shoal_graph::Graph;
-use shoal_hydro::{ActuatorLimits, FossenParams, InfanteParams};
 use shoal_sim::{SimConfig, TopologySpec};
 use std::path::{Path, PathBuf};
 use toml::de::DeTable;
-
-/// The vehicle model of a scenario.
-#[derive(Debug, Clone)]
-pub enum Vehicle {
-    /// `η̇ = u` (first-order laws).
-    SingleIntegrator {
-        /// Coordinates: 2 (`x, y`) or 3 (`x, y, z`).
-        dims: usize,
-    },
-    /// `η̈ = u`, velocity-loop gain for first-order laws.
-    DoubleIntegrator {
-        /// Velocity-loop gain (1/s).
-        k_v: f64,
-        /// Coordinates: 2 (`x, y`) or 3 (`x, y, z`).
-        dims: usize,
-    },
-    /// REMUS 100 in 6-DOF through guidance and autopilots (`x, y, z`).
-    Remus100 {
-        /// The model's parameters.
-        params: shoal_hydro::Remus100Params,
-        /// Guidance and autopilot gains and limits.
-        gains: shoal_hydro::PilotGains,
-        /// The fixed current the guidance compensates (m/s).
-        current_estimate: [f64; 2],
-        /// The on-board current estimator (replaces the fixed estimate).
-        estimator: Option<shoal_hydro::DvlEstimator>,
-    },
-    /// INFANTE (Table 1) with computed torque.
-    Infante {
-        /// Plant parameters.
-        params: InfanteParams,
-        /// How the controller flies it.
-        vessel: VesselSetup,
-    },
-    /// A generic Fossen 3-DOF vehicle with computed torque.
-    Fossen {
-        /// Plant parameters.
-        params: FossenParams,
-        /// How the controller flies it.
-        vessel: VesselSetup,
-    },
-}
-
-/// What both vessel models share: how the controller flies the plant.
-#[derive(Debug, Clone, Copy)]
-pub struct VesselSetup {
-    /// Controller-side coefficient scale.
-    pub model_error: f64,
-    /// Thrust limits.
-    pub limits: ActuatorLimits,
-    /// Velocity-loop gain (1/s).
-    pub k_v: f64,
-    /// The controller's fixed estimate of the current (m/s).
-    pub current_estimate: [f64; 2],
-    /// The on-board current estimator (replaces the fixed estimate).
-    pub estimator: Option<shoal_hydro::DvlEstimator>,
-}
-
-impl Vehicle {
-    /// The controller set-up of a vessel (`None` for point masses).
-    pub fn vessel(&self) -> Option<&VesselSetup> {
-        match self {
-            Vehicle::Infante { vessel, .. } | Vehicle::Fossen { vessel, .. } => Some(vessel),
-            Vehicle::SingleIntegrator { .. }
-            | Vehicle::DoubleIntegrator { .. }
-            | Vehicle::Remus100 { .. } => None,
-        }
-    }
-
-    /// The on-board current estimator, if the vehicles run one.
-    pub fn estimator(&self) -> Option<shoal_hydro::DvlEstimator> {
-        match self {
-            Vehicle::Remus100 { estimator, .. } => *estimator,
-            other => other.vessel().and_then(|v| v.estimator),
-        }
-    }
-
-    /// Whether the vehicle is a point mass (no actuators of its own).
-    pub fn point_mass(&self) -> bool {
-        matches!(
-            self,
-            Vehicle::SingleIntegrator { .. } | Vehicle::DoubleIntegrator { .. }
-        )
-    }
-
-    /// Coordinates per agent: 2 for planar point masses, 3 for vessels
-    /// (`x, y, ψ`) and for vehicles in 3-D (`x, y, z`).
-    pub fn p(&self) -> usize {
-        match self {
-            Vehicle::SingleIntegrator { dims } | Vehicle::DoubleIntegrator { dims, .. } => *dims,
-            _ => 3,
-        }
-    }
-
-    /// What the third coordinate is (when `p() = 3`).
-    pub fn third(&self) -> shoal_consensus::Third {
-        match self {
-            Vehicle::Infante { .. } | Vehicle::Fossen { .. } => shoal_consensus::Third::Heading,
-            _ => shoal_consensus::Third::Depth,
-        }
-    }
-
-    /// Whether agents move in 3-D (`x, y, z`).
-    pub fn spatial(&self) -> bool {
-        self.p() == 3 && self.third() == shoal_consensus::Third::Depth
-    }
-
-    /// The name used in files.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Vehicle::SingleIntegrator { .. } => "single_integrator",
-            Vehicle::DoubleIntegrator { .. } => "double_integrator",
-            Vehicle::Infante { .. } => "infante",
-            Vehicle::Fossen { .. } => "fossen",
-            Vehicle::Remus100 { .. } => "remus100",
-        }
-    }
-}
 
 /// The leader trajectory, rebuildable: a planar path and, for 3-D
 /// missions, a depth profile.
@@ -213,9 +96,9 @@ pub struct Scenario {
     /// Source file.
     pub path: PathBuf,
     /// Law and gains.
-    pub law: LawChoice,
+    pub law: ChosenLaw,
     /// Vehicle model.
-    pub vehicle: Vehicle,
+    pub vehicle: ChosenVehicle,
     /// Initial poses and velocities, padded to 3 coordinates.
     pub initial: Vec<([f64; 3], [f64; 3])>,
     /// Who hears whom.
@@ -236,17 +119,32 @@ impl Scenario {
     /// Reads and validates a scenario file, with `overrides` (`key=value`,
     /// dotted keys) applied first.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Self, InputError> {
+        Self::load_in::<Builtin>(path, overrides)
+    }
+
+    /// [`Scenario::load`] with the laws and vehicles of registry `R`.
+    pub fn load_in<R: Registry>(path: &Path, overrides: &[String]) -> Result<Self, InputError> {
         let src = std::fs::read_to_string(path)
             .map_err(|e| InputError::in_file(path, format!("cannot read: {e}")))?;
-        Self::parse(path, &src, overrides)
+        Self::parse_in::<R>(path, &src, overrides)
     }
 
     /// Validates scenario text (`path` names it in errors).
     pub fn parse(path: &Path, src: &str, overrides: &[String]) -> Result<Self, InputError> {
+        Self::parse_in::<Builtin>(path, src, overrides)
+    }
+
+    /// [`Scenario::parse`] with the laws and vehicles of registry `R`.
+    pub fn parse_in<R: Registry>(
+        path: &Path,
+        src: &str,
+        overrides: &[String],
+    ) -> Result<Self, InputError> {
+        let readers = Readers::of::<R>();
         let l = Locator { file: path, src };
         if overrides.is_empty() {
             let doc = DeTable::parse(src).map_err(|e| l.toml_error(&e))?;
-            return convert::build(&l, doc.get_ref(), true);
+            return convert::build(&l, doc.get_ref(), true, &readers);
         }
         // With overrides the document is the file's table with the
         // overrides applied, written out again: its spans are not the
@@ -267,7 +165,7 @@ impl Scenario {
             err.at = None;
             err
         })?;
-        convert::build(&l, doc.get_ref(), false).map_err(|mut e| {
+        convert::build(&l, doc.get_ref(), false, &readers).map_err(|mut e| {
             e.message = format!("{} (after --set overrides)", e.message);
             e
         })

@@ -2,11 +2,13 @@
 //! (documented field by field in docs/scenarios.md).
 //!
 //! Plain tables (`[time]`, `[channel]`, …) are structs. Tables whose fields
-//! depend on a tag — `[law]` by `kind`, `[leader]` by `kind`, `[graph]` by
-//! `kind`, `[vehicle]` by `model`, `[followers]` by `layout` — are enums
-//! with one struct per variant, each refusing unknown fields, so a field
-//! that a variant does not take is refused by the schema itself (no
-//! hand-kept field lists).
+//! depend on a tag — `[leader]` by `kind`, `[graph]` by `kind`,
+//! `[followers]` by `layout` — are enums with one struct per variant, each
+//! refusing unknown fields, so a field that a variant does not take is
+//! refused by the schema itself (no hand-kept field lists). `[law]` by
+//! `kind` and `[vehicle]` by `model` are read the same way, each variant's
+//! struct declared beside its law or model (`crate::laws`,
+//! `crate::vehicles`) and listed by the registry.
 //!
 //! The variant is chosen by [`tagged`] rather than by serde's
 //! `#[serde(tag = "…")]`: serde buffers internally tagged enums into an
@@ -109,125 +111,6 @@ macro_rules! variant {
     ($name:ident { $($field:ident : $ty:ty),* $(,)? } + $shared:ident) => {
         $shared!($name { $($field: $ty),* });
     };
-}
-
-// ---- [law], tag `kind` --------------------------------------------------
-
-macro_rules! law_fields {
-    ($name:ident { $($field:ident : $ty:ty),* }) => {
-        #[derive(Debug, Deserialize)]
-        #[serde(deny_unknown_fields)]
-        pub(super) struct $name {
-            $(pub $field: $ty,)*
-            pub beta: f64,
-            pub sign: Option<String>,
-            pub epsilon: Option<f64>,
-        }
-    };
-}
-
-variant!(LawFSpec { alpha: f64 } + law_fields);
-variant!(LawASpec {} + law_fields);
-variant!(
-    LawBSpec {
-        alpha: f64,
-        gamma: f64
-    } + law_fields
-);
-variant!(LawSSpec { alpha: f64, gamma: f64, radius: f64, b: Option<f64>, b0: Option<f64> } + law_fields);
-variant!(LawCSpec { alpha: f64, radius: f64, hysteresis: Option<f64>, b: Option<f64>, b0: Option<f64> } + law_fields);
-
-/// `[law]` by `kind` (F, A, B, S, C; either case).
-#[derive(Debug)]
-pub(super) enum LawSpec {
-    F(LawFSpec),
-    A(LawASpec),
-    B(LawBSpec),
-    S(LawSSpec),
-    C(LawCSpec),
-}
-
-// ---- [vehicle], tag `model` ---------------------------------------------
-
-/// The single integrator takes no field (first-order laws only).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct SingleIntegratorSpec {
-    /// 2 (the plane, the default) or 3 (`x, y, z`).
-    pub dims: Option<usize>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct DoubleIntegratorSpec {
-    pub k_v: Option<f64>,
-    /// 2 (the plane, the default) or 3 (`x, y, z`).
-    pub dims: Option<usize>,
-}
-
-/// REMUS 100 (6-DOF, always in 3-D).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RemusSpec {
-    pub params: Option<toml::Table>,
-    pub guidance: Option<GuidanceSpec>,
-    pub autopilot: Option<AutopilotSpec>,
-    pub current_estimate: Option<[f64; 2]>,
-    pub estimator: Option<EstimatorSpec>,
-}
-
-/// `[vehicle.autopilot]`: the torpedo's loop bandwidths.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct AutopilotSpec {
-    pub heading_wn: Option<f64>,
-    pub heading_lambda: Option<f64>,
-    pub depth_wn: Option<f64>,
-    pub depth_kp: Option<f64>,
-}
-
-/// `[vehicle.guidance]`: what the guidance may ask of a torpedo.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct GuidanceSpec {
-    pub u_min: Option<f64>,
-    pub u_max: Option<f64>,
-    pub w_max: Option<f64>,
-    pub a_max: Option<f64>,
-    pub weave_period: Option<f64>,
-    pub lead_max: Option<f64>,
-    pub depth_lead: Option<f64>,
-}
-
-/// The fields of both vessel models (INFANTE and the generic Fossen one).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct VesselSpec {
-    pub k_v: Option<f64>,
-    pub params: Option<toml::Table>,
-    pub limits: Option<[f64; 3]>,
-    pub unlimited: Option<bool>,
-    pub model_error: Option<f64>,
-    pub current_estimate: Option<[f64; 2]>,
-    pub estimator: Option<EstimatorSpec>,
-}
-
-/// `[vehicle.estimator]`: the on-board current estimator.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct EstimatorSpec {
-    pub kind: String,
-    pub time_constant: Option<f64>,
-}
-
-/// `[vehicle]` by `model` (default `double_integrator`).
-#[derive(Debug)]
-pub(super) enum VehicleSpec {
-    SingleIntegrator(SingleIntegratorSpec),
-    DoubleIntegrator(DoubleIntegratorSpec),
-    Infante(VesselSpec),
-    Fossen(VesselSpec),
-    Remus100(RemusSpec),
 }
 
 // ---- [followers], tag `layout` ------------------------------------------
@@ -440,7 +323,7 @@ impl LeaderSpec {
 // ---- choosing a variant -------------------------------------------------
 
 /// One variant of a tagged table: its tag value and how to read it.
-type Variant<T> = (
+pub(super) type Variant<T> = (
     &'static str,
     fn(Spanned<DeValue<'_>>) -> Result<T, toml::de::Error>,
 );
@@ -451,22 +334,6 @@ macro_rules! variants {
         &[$(($tag, |v| <$spec>::deserialize(v.into_deserializer()).map($variant))),*]
     };
 }
-
-pub(super) const LAWS: &[Variant<LawSpec>] = variants![
-    "F" => LawSpec::F, LawFSpec;
-    "A" => LawSpec::A, LawASpec;
-    "B" => LawSpec::B, LawBSpec;
-    "S" => LawSpec::S, LawSSpec;
-    "C" => LawSpec::C, LawCSpec;
-];
-
-pub(super) const VEHICLES: &[Variant<VehicleSpec>] = variants![
-    "single_integrator" => VehicleSpec::SingleIntegrator, SingleIntegratorSpec;
-    "double_integrator" => VehicleSpec::DoubleIntegrator, DoubleIntegratorSpec;
-    "infante" => VehicleSpec::Infante, VesselSpec;
-    "fossen" => VehicleSpec::Fossen, VesselSpec;
-    "remus100" => VehicleSpec::Remus100, RemusSpec;
-];
 
 pub(super) const FOLLOWERS: &[Variant<FollowersSpec>] = variants![
     "positions" => FollowersSpec::Positions, PositionsSpec;

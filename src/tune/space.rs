@@ -20,8 +20,7 @@
 //! they are evaluated, so the `tuned.toml` written from the best one
 //! reproduces its evaluation exactly.
 
-use crate::laws::LawKind;
-use crate::scenario::{Scenario, Vehicle};
+use crate::scenario::Scenario;
 use shoal_consensus::{Report, SignFn};
 use shoal_sim::TopologySpec;
 
@@ -116,16 +115,10 @@ pub fn names(sc: &Scenario) -> Vec<&'static str> {
     let mut v: Vec<&'static str> = sc.law.gains().iter().map(|g| g.0).collect();
     v.retain(|n| *n != "radius");
     v.push("epsilon");
-    match sc.law.kind {
-        LawKind::S => v.extend(["b", "b0"]),
-        // Law C is invariant under (α, β, ε, b, b⁰) → (α/k, β/k, kε, kb,
-        // kb⁰): its command is α M̂ η + β M̂ sat(M̂ η/ε) with M̂ linear in the
-        // weights. Searching both weights would search that line for
-        // nothing; b⁰ stays as the file has it and sets the scale.
-        LawKind::C => v.push("b"),
-        _ => {}
-    }
-    if k_v(&sc.vehicle).is_some() && first_order(sc) {
+    // The neighbourhood weights the law's declaration says are worth
+    // searching (crate::laws).
+    v.extend(sc.law.tuned_weights());
+    if sc.vehicle.k_v().is_some() && first_order(sc) {
         v.push("k_v");
     }
     v
@@ -135,14 +128,6 @@ pub fn names(sc: &Scenario) -> Vec<&'static str> {
 /// vehicle's input; second-order laws command the acceleration or force.
 fn first_order(sc: &Scenario) -> bool {
     sc.law.order() == shoal_consensus::Order::First
-}
-
-fn k_v(v: &Vehicle) -> Option<f64> {
-    match v {
-        Vehicle::SingleIntegrator { .. } | Vehicle::Remus100 { .. } => None,
-        Vehicle::DoubleIntegrator { k_v, .. } => Some(*k_v),
-        Vehicle::Infante { vessel, .. } | Vehicle::Fossen { vessel, .. } => Some(vessel.k_v),
-    }
 }
 
 impl Space {
@@ -169,7 +154,7 @@ impl Space {
         let wanted = |n: &str| only.is_none_or(|o| o.iter().any(|x| x == n));
         let mut gains = Vec::new();
         let mut adds_layer = false;
-        for (name, value) in sc.law.gains() {
+        for &(name, value) in sc.law.gains() {
             if !wanted(name) {
                 continue;
             }
@@ -245,18 +230,22 @@ impl Space {
             TopologySpec::Fixed(_) => None,
         };
         if let Some((b, b0)) = topology {
-            if wanted("b") {
+            if wanted("b") && sc.law.tunes_weight("b") {
                 // The follower weight may matter far less than the
                 // leader's (on fig7 the best b is ~10⁻⁴ of the file's).
                 let mut g = Gain::around("b", "law.b", b);
                 g.lo = b / WEIGHT_SPAN_BELOW;
                 gains.push(g);
             }
-            if wanted("b0") && sc.law.kind == LawKind::S {
+            if wanted("b0") && sc.law.tunes_weight("b0") {
                 gains.push(Gain::around("b0", "law.b0", b0));
             }
         }
-        if let Some(k) = k_v(&sc.vehicle).filter(|_| wanted("k_v") && first_order(sc)) {
+        if let Some(k) = sc
+            .vehicle
+            .k_v()
+            .filter(|_| wanted("k_v") && first_order(sc))
+        {
             gains.push(Gain::around("k_v", "vehicle.k_v", k));
         }
         Ok(Self { gains, adds_layer })
