@@ -17,14 +17,21 @@
 //! near 1 a link that fades stays faded for about `1/(1 − ρ)` packets; the
 //! marginal loss rate at a fixed range does not depend on `ρ`.
 //!
+//! **Its declaration** ([`SHADOWING`]): the `[[channel.stages]]` table
+//! that names it (`kind = "shadowing"`, `margin_db`, `sigma_db`, `rho`,
+//! `reference`); [`Registry`] adds it to the built-in stages, so a
+//! scenario file can list it with the others.
+//!
 //! Run with `cargo run --release --example shadowing_stage`; a test
 //! (`tests/example_stage.rs`) builds and runs it.
 
 use rand::Rng;
 use rand_distr::StandardNormal;
 use shoal::scenario::Scenario;
+use shoal::table::Kind;
 use shoal_consensus::LawB;
 use shoal_sim::channel::stages::{Packet, Stage, StageError, StageRng};
+use shoal_sim::Channel;
 use shoal_sim::{Engine, PointMass2, Summary};
 
 /// Correlated shadowing (see the module docs).
@@ -72,6 +79,32 @@ impl Stage for Shadowing {
             return Err(StageError::new("margin_db", "must be finite"));
         }
         Ok(())
+    }
+}
+
+/// The stage as `[[channel.stages]]` names it: its keys and defaults.
+pub const SHADOWING: Kind<Channel> = Kind {
+    name: "shadowing",
+    keys: &["margin_db", "sigma_db", "rho", "reference"],
+    read: |r| {
+        Ok(shoal::stages::one(Shadowing {
+            margin_db: r.number("margin_db")?,
+            sigma_db: r.number("sigma_db")?,
+            rho: r.number_or("rho", 0.0)?,
+            reference: r.number_or("reference", 1.0)?,
+        }))
+    },
+};
+
+/// The built-in laws, vehicles, current fields and stages, and this stage.
+pub struct Registry;
+
+impl shoal::registry::Registry for Registry {
+    type Laws = shoal::laws::Builtin;
+    type Vehicles = shoal::vehicles::Builtin;
+    fn stages(out: &mut Vec<Kind<Channel>>) {
+        out.extend_from_slice(shoal::stages::BUILTIN);
+        out.push(SHADOWING);
     }
 }
 

@@ -9,6 +9,7 @@
 //! work.
 
 pub mod check;
+pub mod currents;
 pub mod input;
 pub mod laws;
 pub mod limits;
@@ -17,7 +18,9 @@ mod plots;
 pub mod registry;
 pub mod run;
 pub mod scenario;
+pub mod stages;
 pub mod sweep;
+pub mod table;
 pub mod tune;
 pub mod vehicles;
 

@@ -7,15 +7,29 @@
 //! law and plant whatever the registry.
 
 use crate::laws::{self, LawSet};
+use crate::table::Kind;
 use crate::vehicles::{self, VehicleSet};
+use shoal_hydro::current::Part;
+use shoal_sim::Channel;
 use std::marker::PhantomData;
 
-/// The laws and vehicle models a scenario may name.
+/// The laws, vehicle models, current fields and channel stages a scenario
+/// may name.
 pub trait Registry: 'static {
     /// The law declarations.
     type Laws: LawSet;
     /// The vehicle declarations.
     type Vehicles: VehicleSet;
+    /// Appends the current fields `[environment] current` may sum (the
+    /// built-in ones unless a registry adds its own).
+    fn currents(out: &mut Vec<Kind<Part>>) {
+        out.extend_from_slice(crate::currents::BUILTIN);
+    }
+    /// Appends the stages `[[channel.stages]]` may list (the built-in ones
+    /// unless a registry adds its own).
+    fn stages(out: &mut Vec<Kind<Channel>>) {
+        out.extend_from_slice(crate::stages::BUILTIN);
+    }
 }
 
 /// The laws and vehicles of `shoal` itself.
@@ -42,6 +56,8 @@ impl<L: LawSet, V: VehicleSet> Registry for With<L, V> {
 pub(crate) struct Readers {
     pub laws: Vec<laws::Reader>,
     pub vehicles: Vec<vehicles::Reader>,
+    pub currents: Vec<Kind<Part>>,
+    pub stages: Vec<Kind<Channel>>,
 }
 
 impl Readers {
@@ -50,6 +66,15 @@ impl Readers {
         R::Laws::readers(&mut laws);
         let mut vehicles = Vec::new();
         R::Vehicles::readers(&mut vehicles);
-        Self { laws, vehicles }
+        let mut currents = Vec::new();
+        R::currents(&mut currents);
+        let mut stages = Vec::new();
+        R::stages(&mut stages);
+        Self {
+            laws,
+            vehicles,
+            currents,
+            stages,
+        }
     }
 }

@@ -58,3 +58,35 @@ fn its_settings_are_checked_by_the_engine() {
     let err = example::run_on("paper/fig5", bad).unwrap_err().to_string();
     assert!(err.contains("rho: 1 must be in [0, 1)"), "{err}");
 }
+
+/// Declared to the runner, a scenario file lists it in `[[channel.stages]]`:
+/// the same run as the stage composed by hand, its settings located at
+/// their keys.
+#[test]
+fn a_declared_stage_is_listed_by_scenario_files() {
+    let path = shoal::resolve("paper/fig5");
+    let src = std::fs::read_to_string(&path).unwrap();
+    let listed = format!(
+        "{src}\n[[channel.stages]]\nkind = \"shadowing\"\nmargin_db = 6.0\nsigma_db = 4.0\nrho = 0.95\nreference = 100.0\n"
+    );
+    let sc = shoal::scenario::Scenario::parse_in::<example::Registry>(&path, &listed, &[]).unwrap();
+    let by_file = shoal::run::simulate_in::<example::Registry>(&sc).unwrap();
+    let by_hand = example::run_on("paper/fig5", example::example_stage()).unwrap();
+    assert_eq!(by_file.packets, by_hand.packets);
+    assert_eq!(by_file.overall, by_hand.overall);
+    // Its range, refused by the stage and located at its key.
+    let bad = listed.replace("rho = 0.95", "rho = 1.5");
+    let e = shoal::scenario::Scenario::parse_in::<example::Registry>(&path, &bad, &[]).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("channel.stages.0.rho"));
+    assert!(e.message.contains("must be in [0, 1)"), "{}", e.message);
+    assert!(e.at.is_some(), "located at a line");
+    // The built-in runner does not know it, and lists the kinds it knows.
+    let e = shoal::scenario::Scenario::parse(&path, &listed, &[]).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("channel.stages.0.kind"));
+    assert!(
+        e.message
+            .contains("`shadowing` is not one of: latency, propagation, loss, gilbert_elliott"),
+        "{}",
+        e.message
+    );
+}

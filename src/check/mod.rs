@@ -96,6 +96,21 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
     })
 }
 
+/// The figure keys `check --json` gives for every law (null where a law's
+/// theorem has none): those of the built-in laws.
+const REPORTED: &[&str] = &[
+    "gamma_max",
+    "beta_min",
+    "k1",
+    "k2",
+    "time_to_tolerance",
+    "finite_time_bound",
+    "p_min",
+    "p_max",
+    "q_min",
+    "m_inv_row_sum_max",
+];
+
 /// The `--json` object (also embedded in `summary.json`).
 pub fn to_json(sc: &Scenario, c: &Check) -> Value {
     let r = &c.report;
@@ -118,20 +133,10 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
         "lambda_max": r.lambda_max,
         "lambda_min_interval": [r.lambda_min_interval.lo, r.lambda_min_interval.hi],
         "lambda_max_interval": [r.lambda_max_interval.lo, r.lambda_max_interval.hi],
-        "gamma_max": r.gamma_max,
-        "beta_min": r.beta_min,
         "components_without_leader": cwl,
         "conditions": conditions,
         "all_hold": r.all_hold(),
-        "k1": r.k1,
-        "k2": r.k2,
-        "time_to_tolerance": r.time_to_tolerance,
         "tolerance": sc.tolerance,
-        "finite_time_bound": r.finite_time_bound,
-        "p_min": r.p_min,
-        "p_max": r.p_max,
-        "q_min": r.q_min,
-        "m_inv_row_sum_max": r.m_inv_row_sum_max,
         "phi_v": c.phi_v,
         "phi_a": c.phi_a,
         "zoh": {
@@ -175,6 +180,22 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
             "timeseries_bytes": out.bytes,
         },
     });
+    // The law's figures, each under its key; the keys every report has
+    // carried since the first release are there for every law (null when
+    // its theorem has no such figure), so scripts reading them keep working.
+    for key in REPORTED {
+        v[*key] = Value::Null;
+    }
+    for f in &r.figures {
+        // A figure whose key is one of the report's own (`law`, `zoh`)
+        // is written beside it, never over it.
+        let key = if v.get(f.key).is_some() && !REPORTED.contains(&f.key) {
+            format!("figure_{}", f.key)
+        } else {
+            f.key.to_string()
+        };
+        v[key] = json!(f.value);
+    }
     if let Some(n) = &c.vehicle_note {
         v["vehicle_note"] = json!(n);
     }
@@ -229,9 +250,6 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
         num(c.phi_a),
         sc.config.duration
     );
-    if let Some(g) = r.gamma_max {
-        let _ = writeln!(s, "gamma_max {g:.6}");
-    }
     let _ = writeln!(s, "conditions:");
     for k in &r.conditions {
         let _ = writeln!(
@@ -246,21 +264,15 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
             k.detail
         );
     }
-    if let (Some(k1), Some(k2)) = (r.k1, r.k2) {
+    for f in &r.figures {
+        let value = format!("{} {}", num(f.value), f.unit);
         let _ = writeln!(
             s,
-            "bound     ||x(t)|| <= k1 exp(-k2 t), k1 = {k1:.6}, k2 = {k2:.6e} 1/s"
+            "figure    {:<18} = {:<22} {}",
+            f.key,
+            value.trim_end(),
+            f.what
         );
-        if let Some(t) = r.time_to_tolerance {
-            let _ = writeln!(
-                s,
-                "          ||x|| < {} predicted by t = {t:.3} s",
-                sc.tolerance
-            );
-        }
-    }
-    if let Some(t) = r.finite_time_bound {
-        let _ = writeln!(s, "finite    error zero by T <= {t:.4} s");
     }
     let _ = writeln!(
         s,

@@ -164,7 +164,7 @@ pub fn write_all(
         save(dir, name, size, &fig)?;
     }
     // Laws whose theorem gives `k1 e^{-k2 t}` (law B) get the bound panel.
-    if let (Some(k1), Some(k2)) = (check.report.k1, check.report.k2) {
+    if let (Some(k1), Some(k2)) = (check.report.figure("k1"), check.report.figure("k2")) {
         save(
             dir,
             "bound",

@@ -5,68 +5,16 @@
 //! `sound_speed`, `loss`, `noise_pos`, `noise_vel` turn on the built-in
 //! stages in that fixed order (as every scenario before the list did), and
 //! `[[channel.stages]]` lists stages by `kind`, in the order they act,
-//! after those. Each listed kind is declared once in [`STAGES`]: its name,
-//! its keys and its construction; its ranges are the stage's own
+//! after those. Each listed kind is declared once (`crate::stages`): its
+//! name, its keys and its construction; its ranges are the stage's own
 //! (`Stage::validate` in shoal-sim), located here at
 //! `channel.stages.K.key`.
 
-use super::table::{self, Kind};
 use crate::input::{InputError, Locator};
-use shoal_sim::channel::stages::{
-    ChannelError, GilbertElliott, Latency, Loss, PositionNoise, Propagation, VelocityNoise,
-    SOUND_SPEED,
-};
+use crate::table::{self, Kind};
+use shoal_sim::channel::stages::{ChannelError, SOUND_SPEED};
 use shoal_sim::{Channel, ChannelConfig};
 use toml::Value;
-
-/// The stages `[[channel.stages]]` can list, each declared once.
-const STAGES: &[Kind<Channel>] = &[
-    Kind {
-        name: "latency",
-        keys: &["latency"],
-        read: |r| Ok(one(Latency(r.number("latency")?))),
-    },
-    Kind {
-        name: "propagation",
-        keys: &["sound_speed"],
-        read: |r| {
-            Ok(one(Propagation {
-                sound_speed: r.number_or("sound_speed", SOUND_SPEED)?,
-            }))
-        },
-    },
-    Kind {
-        name: "loss",
-        keys: &["loss"],
-        read: |r| Ok(one(Loss(r.number("loss")?))),
-    },
-    Kind {
-        name: "gilbert_elliott",
-        keys: &["p_gb", "p_bg", "loss_good", "loss_bad"],
-        read: |r| {
-            Ok(one(GilbertElliott {
-                p_gb: r.number("p_gb")?,
-                p_bg: r.number("p_bg")?,
-                loss_good: r.number_or("loss_good", 0.0)?,
-                loss_bad: r.number_or("loss_bad", 1.0)?,
-            }))
-        },
-    },
-    Kind {
-        name: "noise_pos",
-        keys: &["noise_pos"],
-        read: |r| Ok(one(PositionNoise(r.number("noise_pos")?))),
-    },
-    Kind {
-        name: "noise_vel",
-        keys: &["noise_vel"],
-        read: |r| Ok(one(VelocityNoise(r.number("noise_vel")?))),
-    },
-];
-
-fn one(stage: impl shoal_sim::channel::stages::Stage + 'static) -> Channel {
-    Channel::perfect().then(stage)
-}
 
 /// The scenario's channel, and for each of its stages the table it came
 /// from (`channel` or `channel.stages.K`), to locate its errors.
@@ -84,8 +32,12 @@ impl Read {
     }
 }
 
-/// Reads `[channel]`.
-pub(super) fn channel(l: &Locator<'_>, c: &super::schema::ChannelSpec) -> Result<Read, InputError> {
+/// Reads `[channel]`, its listed stages of the kinds `stages` declares.
+pub(super) fn channel(
+    l: &Locator<'_>,
+    c: &super::schema::ChannelSpec,
+    stages: &[Kind<Channel>],
+) -> Result<Read, InputError> {
     let keys: Channel = ChannelConfig {
         loss: c.loss.unwrap_or(0.0),
         latency: c.latency.unwrap_or(0.0),
@@ -106,7 +58,7 @@ pub(super) fn channel(l: &Locator<'_>, c: &super::schema::ChannelSpec) -> Result
                 let Some(t) = item.as_table() else {
                     return Err(l.err(&at, "must be a table with `kind`"));
                 };
-                let stage = table::read(l, &at, t, STAGES)?;
+                let stage = table::read(l, &at, t, stages)?;
                 tables.extend(std::iter::repeat_n(at, stage.len()));
                 channel = channel.and(stage);
             }
@@ -116,7 +68,7 @@ pub(super) fn channel(l: &Locator<'_>, c: &super::schema::ChannelSpec) -> Result
                 base,
                 format!(
                     "must be an array of tables ([[channel.stages]]) with `kind` (one of: {})",
-                    table::names(STAGES)
+                    table::names(stages)
                 ),
             ))
         }

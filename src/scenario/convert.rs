@@ -243,7 +243,7 @@ pub(super) fn build(
         vehicle.spatial(),
         &l0_state,
     )?;
-    let channel = super::channel::channel(l, &f.channel)?;
+    let channel = super::channel::channel(l, &f.channel, &readers.stages)?;
     let m = &f.metrics;
     // Unset keys take the library's defaults (one value each).
     let d = SimConfig::default();
@@ -256,7 +256,7 @@ pub(super) fn build(
         settle_band: m.settle_band.unwrap_or(d.settle_band),
         current: match &f.environment.current {
             None => shoal_hydro::Current::still(),
-            Some(v) => current(l, v)?,
+            Some(v) => current(l, v, &readers.currents)?,
         },
         depth: f.environment.depth.unwrap_or(d.depth),
         channel: channel.channel.clone(),

@@ -12,7 +12,6 @@ mod channel;
 mod convert;
 mod current;
 pub(crate) mod schema;
-mod table;
 
 use crate::input::{InputError, Locator};
 use crate::laws::ChosenLaw;

@@ -321,8 +321,8 @@ impl Problem<'_> {
             .iter()
             .zip(v)
             .map(|(g, &x)| match g.relative {
-                Some(Relative::GammaMax) => round_sig(x * r.gamma_max.unwrap_or(1.0)),
-                Some(Relative::BetaMin) => round_sig(x * r.beta_min.unwrap_or(1.0)),
+                Some(Relative::GammaMax) => round_sig(x * r.figure("gamma_max").unwrap_or(1.0)),
+                Some(Relative::BetaMin) => round_sig(x * r.figure("beta_min").unwrap_or(1.0)),
                 None => x,
             })
             .collect())

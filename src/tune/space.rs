@@ -14,7 +14,7 @@
 //! in `[BETA_FACTOR_LO, BETA_FACTOR_HI]` (laws F, B, S, C; law A's β only
 //! needs to be positive and is searched around the file's value). The
 //! candidate's own bounds come from `check` of the candidate
-//! (`Report::gamma_max`, `Report::beta_min`).
+//! (the figures `gamma_max` and `beta_min` of its `Report`).
 //!
 //! Candidates are rounded to [`SIGNIFICANT`] significant digits before
 //! they are evaluated, so the `tuned.toml` written from the best one
@@ -167,7 +167,7 @@ impl Space {
                     g.file = Some(value);
                     gains.push(g);
                 }
-                "beta" => gains.push(match report.beta_min.filter(|b| *b > 0.0) {
+                "beta" => gains.push(match report.figure("beta_min").filter(|b| *b > 0.0) {
                     Some(bmin) => Gain {
                         name: "beta",
                         key: "law.beta",
@@ -181,7 +181,7 @@ impl Space {
                 }),
                 "gamma" => {
                     let f = report
-                        .gamma_max
+                        .figure("gamma_max")
                         .map_or(0.5, |g| value / g)
                         .clamp(GAMMA_FRACTION_LO, GAMMA_FRACTION_HI);
                     gains.push(Gain {

@@ -296,6 +296,21 @@ impl Zoh {
     }
 }
 
+/// A figure a theorem derives: an open key/value with its unit, so that a
+/// law reports what its theorem has (law B's `k1`, `k2`, law F's finite
+/// time) and a report prints every law's figures the same way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Figure {
+    /// Its key (`gamma_max`), as `check --json` names it.
+    pub key: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// Its unit (`"1/s"`, `"s"`; `""` for a pure number).
+    pub unit: &'static str,
+    /// What it is, in a few words.
+    pub what: &'static str,
+}
+
 /// Everything one theorem check found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
@@ -311,31 +326,14 @@ pub struct Report {
     pub lambda_min_interval: shoal_graph::spectrum::Interval,
     /// Where `λ_max` lies for certain.
     pub lambda_max_interval: shoal_graph::spectrum::Interval,
-    /// γ_max(α, λ_min) for laws B and S.
-    pub gamma_max: Option<f64>,
-    /// The theorem's lower bound on β (laws F, B, S, C: β must exceed it),
-    /// when finite.
-    pub beta_min: Option<f64>,
     /// Components (0-based follower indices) that cannot reach the leader.
     pub components_without_leader: Vec<Vec<usize>>,
     /// The theorem's conditions.
     pub conditions: Vec<Condition>,
-    /// Law B: `k₁` of eq. 30 (needs the initial error).
-    pub k1: Option<f64>,
-    /// Law B: `k₂` of eq. 30 (1/s).
-    pub k2: Option<f64>,
-    /// Law B: predicted time for `‖x‖` to fall below the tolerance (s).
-    pub time_to_tolerance: Option<f64>,
-    /// Law F: finite-time bound `T` (s).
-    pub finite_time_bound: Option<f64>,
-    /// `λ_min(P)` (laws B and S).
-    pub p_min: Option<f64>,
-    /// `λ_max(P)`.
-    pub p_max: Option<f64>,
-    /// `λ_min(Q)`.
-    pub q_min: Option<f64>,
-    /// `max_i (M⁻¹𝟙)_i` (laws S and C).
-    pub m_inv_row_sum_max: Option<f64>,
+    /// The figures the law's theorem derives (γ_max, β's bound, k₁, k₂,
+    /// λ(P), …), each with its key, unit and meaning, in the order the law
+    /// set them ([`Report::set`], [`Report::figure`]).
+    pub figures: Vec<Figure>,
     /// Sampled-data analysis (outside any boundary layer: the gains of
     /// the linear part alone).
     pub zoh: Zoh,
@@ -443,18 +441,9 @@ impl Report {
             lambda_max: spec.extremes.lambda_max,
             lambda_min_interval: spec.extremes.min_interval,
             lambda_max_interval: spec.extremes.max_interval,
-            gamma_max: None,
-            beta_min: None,
             components_without_leader: cwl,
             conditions,
-            k1: None,
-            k2: None,
-            time_to_tolerance: None,
-            finite_time_bound: None,
-            p_min: None,
-            p_max: None,
-            q_min: None,
-            m_inv_row_sum_max: None,
+            figures: Vec::new(),
             zoh: Zoh {
                 h: input.h,
                 spectral_radius: f64::NAN,
@@ -524,15 +513,79 @@ impl Report {
     }
 
     /// The theorem's condition `β > bound` (`what` names the bound in the
-    /// detail), and the bound itself as [`Report::beta_min`] when finite:
-    /// one place, so the two cannot disagree.
-    pub fn require_beta_above(&mut self, name: &str, beta: f64, bound: f64, what: &str) {
+    /// detail), and the bound itself as the figure `beta_min` (in `unit`:
+    /// β's, m/s for first-order laws, m/s² for second-order ones) when
+    /// finite: one place, so the two cannot disagree.
+    pub fn require_beta_above(
+        &mut self,
+        name: &str,
+        beta: f64,
+        bound: f64,
+        what: &str,
+        unit: &'static str,
+    ) {
         self.conditions.push(Condition::new(
             name,
             beta > bound,
             format!("beta = {beta}, {what} = {}", num(bound)),
         ));
-        self.beta_min = Some(bound).filter(|b| b.is_finite());
+        if bound.is_finite() {
+            self.set(Figure {
+                key: "beta_min",
+                value: bound,
+                unit,
+                what: "the theorem's lower bound on beta",
+            });
+        }
+    }
+
+    /// The figures of a Lyapunov function `V = xᵀPx` with `V̇ ≤ −xᵀQx`
+    /// (laws B and S): γ's bound and the extremes of `P` and `Q`.
+    pub fn set_lyapunov(&mut self, gamma_max: f64, p_min: f64, p_max: f64, q_min: f64) {
+        for (key, value, unit, what) in [
+            (
+                "gamma_max",
+                gamma_max,
+                "1/s",
+                "the largest gamma the theorem allows at this alpha",
+            ),
+            ("p_min", p_min, "", "lambda_min(P)"),
+            ("p_max", p_max, "", "lambda_max(P)"),
+            ("q_min", q_min, "", "lambda_min(Q)"),
+        ] {
+            self.set(Figure {
+                key,
+                value,
+                unit,
+                what,
+            });
+        }
+    }
+
+    /// Records `max_i (M⁻¹𝟙)_i` (laws S and C, whose β bound it scales),
+    /// when `M` could be solved.
+    pub fn set_m_inv_row_sum_max(&mut self, value: Option<f64>) {
+        if let Some(value) = value {
+            self.set(Figure {
+                key: "m_inv_row_sum_max",
+                value,
+                unit: "",
+                what: "max_i (M^-1 1)_i",
+            });
+        }
+    }
+
+    /// Records a figure, replacing one of the same key.
+    pub fn set(&mut self, f: Figure) {
+        match self.figures.iter_mut().find(|g| g.key == f.key) {
+            Some(g) => *g = f,
+            None => self.figures.push(f),
+        }
+    }
+
+    /// The value of the figure `key`, if the law derived it.
+    pub fn figure(&self, key: &str) -> Option<f64> {
+        self.figures.iter().find(|f| f.key == key).map(|f| f.value)
     }
 
     /// The condition of that name, if reported.

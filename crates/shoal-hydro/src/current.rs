@@ -146,7 +146,7 @@ impl CurrentField for DoubleGyre {
 }
 
 /// One field of a [`Current`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Part {
     /// The same velocity everywhere and always (m/s).
     Constant([f64; 2]),
@@ -156,6 +156,20 @@ pub enum Part {
     Tidal(Tidal),
     /// A double gyre.
     DoubleGyre(DoubleGyre),
+    /// A field defined outside this crate.
+    Field(Field),
+}
+
+/// A [`CurrentField`] defined outside this crate, as a [`Part`] of a
+/// [`Current`] (shared, so that a scenario's current clones cheaply; two
+/// are equal when they are the same field).
+#[derive(Debug, Clone)]
+pub struct Field(pub std::sync::Arc<dyn CurrentField>);
+
+impl PartialEq for Field {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 impl CurrentField for Part {
@@ -165,6 +179,7 @@ impl CurrentField for Part {
             Part::Shear(f) => f.velocity(x, y, z, t),
             Part::Tidal(f) => f.velocity(x, y, z, t),
             Part::DoubleGyre(f) => f.velocity(x, y, z, t),
+            Part::Field(f) => f.0.velocity(x, y, z, t),
         }
     }
     fn max_speed(&self) -> f64 {
@@ -173,6 +188,7 @@ impl CurrentField for Part {
             Part::Shear(f) => f.max_speed(),
             Part::Tidal(f) => f.max_speed(),
             Part::DoubleGyre(f) => f.max_speed(),
+            Part::Field(f) => f.0.max_speed(),
         }
     }
 }
@@ -196,12 +212,12 @@ impl Part {
                 Err(HydroError::NotPositive { name, value })
             }
         };
-        match *self {
+        match self {
             Part::Constant(c) => {
                 finite("velocity[0]", c[0])?;
                 finite("velocity[1]", c[1])
             }
-            Part::Shear(s) => {
+            &Part::Shear(s) => {
                 finite("surface[0]", s.surface[0])?;
                 finite("surface[1]", s.surface[1])?;
                 positive("water_depth", s.water_depth)?;
@@ -210,13 +226,13 @@ impl Part {
                     Profile::Power(k) => positive("exponent", k),
                 }
             }
-            Part::Tidal(t) => {
+            &Part::Tidal(t) => {
                 finite("amplitude", t.amplitude)?;
                 finite("direction", t.direction)?;
                 positive("period", t.period)?;
                 finite("phase", t.phase)
             }
-            Part::DoubleGyre(g) => {
+            &Part::DoubleGyre(g) => {
                 finite("speed", g.speed)?;
                 positive("scale", g.scale)?;
                 finite("epsilon", g.epsilon)?;
@@ -224,6 +240,9 @@ impl Part {
                 finite("origin[0]", g.origin[0])?;
                 finite("origin[1]", g.origin[1])
             }
+            // Its own ranges are its constructor's; the bound `check` uses
+            // must be a number.
+            Part::Field(f) => finite("max_speed", f.0.max_speed()),
         }
     }
 }

@@ -140,7 +140,7 @@ fn law_b_stays_under_the_theorem_bound_and_converges() {
             })
             .unwrap();
         assert!(rep.all_hold(), "seed {seed}: {:#?}", rep.conditions);
-        let (k1, k2) = (rep.k1.unwrap(), rep.k2.unwrap());
+        let (k1, k2) = (rep.figure("k1").unwrap(), rep.figure("k2").unwrap());
         let band = law_b_band(&g, beta, phi.phi_a, gamma, dt, 2);
         let cfg = SimConfig {
             duration: horizon,
@@ -223,7 +223,7 @@ fn law_f_reaches_the_band_by_the_finite_time_bound() {
         })
         .unwrap();
     assert!(rep.all_hold());
-    let t_bound = rep.finite_time_bound.unwrap();
+    let t_bound = rep.figure("finite_time_bound").unwrap();
     // Band: after T the sign of Mη̃ flips every step; each step moves η̃ by at
     // most (β + φ_v + α‖Mη̃‖)dt per component, so ‖Mη̃‖_∞ ≤ 2‖M‖_∞(β + φ_v)dt
     // and ‖η̃‖ ≤ √(np)‖Mη̃‖_∞/λ_min.

@@ -23,7 +23,7 @@ use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
 use crate::theorems::LayerGains;
-use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Report, Theorem, Zoh};
+use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Figure, Report, Theorem, Zoh};
 use shoal_graph::algebra::{
     dense_extremes, exponential_bound, gamma_max, p_dense, p_form, p_lambda, q_dense, q_lambda,
 };
@@ -74,7 +74,7 @@ impl Theorem for LawB {
         let (mut r, spec) = Report::start("B", input)?;
         let lmin = spec.extremes.lambda_min;
         let gmax = gamma_max(alpha, lmin);
-        r.require_beta_above("beta > phi_a", beta, input.phi_a, "phi_a");
+        r.require_beta_above("beta > phi_a", beta, input.phi_a, "phi_a", "m/s^2");
         r.conditions
             .push(Condition::gain_sign("alpha", alpha, true));
         r.conditions.push(Condition::new(
@@ -115,18 +115,30 @@ impl Theorem for LawB {
                 kv: &|l, eps| l * (alpha + beta / eps),
             },
         );
-        r.gamma_max = Some(gmax);
-        r.p_min = Some(p_min);
-        r.p_max = Some(p_max);
-        r.q_min = Some(q_min);
+        r.set_lyapunov(gmax, p_min, p_max, q_min);
         if p_min > 0.0 && q_min > 0.0 {
-            r.k2 = Some(q_min / (2.0 * p_max));
+            r.set(Figure {
+                key: "k2",
+                value: q_min / (2.0 * p_max),
+                unit: "1/s",
+                what: "rate of the bound ||x(t)|| <= k1 exp(-k2 t) (eq. 30)",
+            });
             if let Some(init) = input.initial {
                 let v0 = p_form(input.graph, gamma, init.eta, init.vel);
                 let (k1, k2) = exponential_bound(p_min, p_max, q_min, v0);
-                r.k1 = Some(k1);
+                r.set(Figure {
+                    key: "k1",
+                    value: k1,
+                    unit: "",
+                    what: "constant of the bound ||x(t)|| <= k1 exp(-k2 t) (eq. 30)",
+                });
                 if input.tolerance > 0.0 {
-                    r.time_to_tolerance = Some(((k1 / input.tolerance).ln() / k2).max(0.0));
+                    r.set(Figure {
+                        key: "time_to_tolerance",
+                        value: ((k1 / input.tolerance).ln() / k2).max(0.0),
+                        unit: "s",
+                        what: "when the bound falls below the tolerance on ||x||",
+                    });
                 }
             }
         }
@@ -192,9 +204,9 @@ mod tests {
         let r = law(1.0, 2.0, 1.0).analyse(&check_input(&g, 0.3)).unwrap();
         assert!((r.lambda_min - 5.447).abs() < 1e-3);
         assert!(
-            (r.gamma_max.unwrap() - 2.306).abs() < 1e-3,
+            (r.figure("gamma_max").unwrap() - 2.306).abs() < 1e-3,
             "{:?}",
-            r.gamma_max
+            r.figure("gamma_max")
         );
         // h = 0.3 s is not ZOH-stable at alpha = 1.
         assert_eq!(r.zoh.verdict, ZohVerdict::Unstable);
@@ -231,9 +243,9 @@ mod tests {
             .map(|v| v * v)
             .sum::<f64>()
             .sqrt();
-        assert!(r.k1.unwrap() >= x0);
-        let k2 = r.q_min.unwrap() / (2.0 * r.p_max.unwrap());
-        assert_eq!(r.k2, Some(k2));
+        assert!(r.figure("k1").unwrap() >= x0);
+        let k2 = r.figure("q_min").unwrap() / (2.0 * r.figure("p_max").unwrap());
+        assert_eq!(r.figure("k2"), Some(k2));
     }
 
     #[test]

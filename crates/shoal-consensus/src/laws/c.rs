@@ -110,6 +110,7 @@ impl Theorem for LawC {
             beta,
             bound,
             &format!("phi_v * max_i (M^-1 1)_i (phi_v = {})", num(input.phi_v)),
+            "m/s",
         );
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
         // Inside sat(·/ε) the sign term is (β/ε)M̂²η.
@@ -123,7 +124,7 @@ impl Theorem for LawC {
                 g: &|l, eps| alpha * l + beta * l * l / eps,
             },
         );
-        r.m_inv_row_sum_max = minv;
+        r.set_m_inv_row_sum_max(minv);
         r.notes.push("weights b_ij(d) grow without bound as an edge nears R, so lambda_max(M^) and the ZOH limit change along the run; the run tracks the minimum slack R - d".into());
         Ok(r)
     }

@@ -12,7 +12,7 @@ use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
 use crate::theorems::LayerGains;
-use crate::theorems::{CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
+use crate::theorems::{CheckInput, Condition, Figure, Report, Theorem, Zoh, ZohVerdict};
 use shoal_graph::algebra::m_form;
 use shoal_graph::spectrum::SpectrumError;
 
@@ -50,7 +50,7 @@ impl Theorem for LawF {
         let (mut r, spec) = Report::start("F", input)?;
         r.conditions
             .push(Condition::gain_sign("alpha", alpha, false));
-        r.require_beta_above("beta > phi_v", beta, input.phi_v, "phi_v");
+        r.require_beta_above("beta > phi_v", beta, input.phi_v, "phi_v", "m/s");
         r.set_zoh(Zoh::first_order(&spec, alpha, input.h));
         // Inside sat(·/ε): u = −(α + β/ε)Mη.
         r.set_sign_analysis(
@@ -71,7 +71,12 @@ impl Theorem for LawF {
         if let Some(init) = input.initial {
             if beta > input.phi_v && lmin > 0.0 {
                 let v: f64 = init.eta.iter().map(|e| m_form(input.graph, e, e)).sum();
-                r.finite_time_bound = Some(v.sqrt() / ((beta - input.phi_v) * lmin.sqrt()));
+                r.set(Figure {
+                    key: "finite_time_bound",
+                    value: v.sqrt() / ((beta - input.phi_v) * lmin.sqrt()),
+                    unit: "s",
+                    what: "the error is zero by this time",
+                });
             }
         }
         Ok(r)
@@ -101,7 +106,7 @@ mod tests {
         };
         let r = law.analyse(&inp).unwrap();
         assert!(r.all_hold());
-        let t = r.finite_time_bound.unwrap();
+        let t = r.figure("finite_time_bound").unwrap();
         let v = m_form(&g, &eta[0], &eta[0]);
         assert!((t - v.sqrt() / (1.5 * r.lambda_min.sqrt())).abs() < 1e-12);
     }

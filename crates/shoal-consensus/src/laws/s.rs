@@ -98,6 +98,7 @@ impl Theorem for LawS {
             beta,
             bound,
             &format!("phi_a * max_i (M^-1 1)_i (phi_a = {})", num(input.phi_a)),
+            "m/s^2",
         );
         let (p_min, p_max, q_min) = lyapunov_extremes(
             &spec,
@@ -127,11 +128,8 @@ impl Theorem for LawS {
                 kv: &|l, eps| alpha * l + beta * l * l / eps,
             },
         );
-        r.gamma_max = Some(gmax);
-        r.p_min = Some(p_min);
-        r.p_max = Some(p_max);
-        r.q_min = Some(q_min);
-        r.m_inv_row_sum_max = minv;
+        r.set_lyapunov(gmax, p_min, p_max, q_min);
+        r.set_m_inv_row_sum_max(minv);
         r.notes.push(format!(
             "the paper states beta > phi_a ({}: beta = {beta}, phi_a = {}); that is not sufficient when the sign term is multiplied by M^ (docs/theory.md §9, item 3)",
             if beta > input.phi_a { "holds" } else { "fails" },
@@ -159,7 +157,7 @@ mod tests {
             sign: SignFn::Exact,
         };
         let r = law.analyse(&check_input(&g, 0.01)).unwrap();
-        let m = r.m_inv_row_sum_max.unwrap();
+        let m = r.figure("m_inv_row_sum_max").unwrap();
         assert!(m > 100.0, "{m}");
         assert!(
             !r.condition("beta > phi_a * max_i (M^-1 1)_i")

@@ -1,7 +1,8 @@
 //! Tables picked by a `kind` key from a list of kinds: the one reader of
 //! the scenario entries that are open lists (`[[environment.current]]`
-//! fields, `[[channel.stages]]`), and the registry type they are declared
-//! with.
+//! fields, `[[channel.stages]]`), and the type they are declared with
+//! (the built-in lists: `crate::currents::BUILTIN`, `crate::stages::BUILTIN`;
+//! a program adds its own through its `Registry`).
 //!
 //! A kind is declared once, as a [`Kind`]: its name, the keys its table
 //! takes and how to read them. [`read`] picks the kind by the table's
@@ -13,7 +14,8 @@ use toml::Value;
 
 /// One kind of table in an open list: its name (the `kind` value), the
 /// keys it takes besides `kind`, and how it is read.
-pub(super) struct Kind<T> {
+#[derive(Debug)]
+pub struct Kind<T> {
     /// The value of `kind` that names it.
     pub name: &'static str,
     /// The keys its table may have (besides `kind`).
@@ -22,14 +24,22 @@ pub(super) struct Kind<T> {
     pub read: fn(&Reader<'_>) -> Result<T, InputError>,
 }
 
+impl<T> Clone for Kind<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<T> Copy for Kind<T> {}
+
 /// The names of `kinds`, for messages (`constant, shear, tidal`).
-pub(super) fn names<T>(kinds: &[Kind<T>]) -> String {
+pub fn names<T>(kinds: &[Kind<T>]) -> String {
     kinds.iter().map(|k| k.name).collect::<Vec<_>>().join(", ")
 }
 
 /// Reads the table `t` at `at` (`channel.stages.2`) as the kind its `kind`
 /// key names.
-pub(super) fn read<T>(
+pub fn read<T>(
     l: &Locator<'_>,
     at: &str,
     t: &toml::Table,
@@ -68,7 +78,7 @@ pub(super) fn read<T>(
 }
 
 /// Reads the values of one table of an open list.
-pub(super) struct Reader<'a> {
+pub struct Reader<'a> {
     /// Where errors are located.
     pub l: &'a Locator<'a>,
     /// The table's dotted name (`environment.current.1`).
@@ -137,7 +147,7 @@ impl Reader<'_> {
 }
 
 /// A finite number at `field`.
-pub(super) fn number(l: &Locator<'_>, field: &str, v: &Value) -> Result<f64, InputError> {
+pub fn number(l: &Locator<'_>, field: &str, v: &Value) -> Result<f64, InputError> {
     let x = match v {
         Value::Float(x) => *x,
         Value::Integer(i) => *i as f64,
@@ -151,7 +161,7 @@ pub(super) fn number(l: &Locator<'_>, field: &str, v: &Value) -> Result<f64, Inp
 }
 
 /// A pair of finite numbers `[x, y]` at `field`.
-pub(super) fn vector(l: &Locator<'_>, field: &str, v: &Value) -> Result<[f64; 2], InputError> {
+pub fn vector(l: &Locator<'_>, field: &str, v: &Value) -> Result<[f64; 2], InputError> {
     match v.as_array().map(|a| a.as_slice()) {
         Some([x, y]) => Ok([number(l, field, x)?, number(l, field, y)?]),
         _ => Err(l.err(field, "must be [x, y]")),
