@@ -24,8 +24,8 @@
 
 use serde::Deserialize;
 use shoal::input::{nonneg, pos, InputError};
-use shoal::scenario::Scenario;
 use shoal::vehicles::{AnyVehicle, Context, UsePlant, VehicleDecl, VehicleModel};
+use shoal::Scenario;
 use shoal_hydro::Water;
 use shoal_sim::{Actuation, Plant};
 
@@ -166,7 +166,7 @@ pub fn with_vehicle(name: &str, vehicle: &str) -> Result<Scenario, InputError> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (drag, a_max) in [(0.0, 1e9), (0.01, 5.0), (0.05, 2.0)] {
         let sc = with_vehicle("paper/fig5", &format!("drag = {drag}\na_max = {a_max}"))?;
-        let s = shoal::run::simulate_in::<Registry>(&sc)?;
+        let s = shoal::simulate_in::<Registry>(&sc)?;
         println!(
             "paper/fig5 on drag points (c = {drag} 1/m, a_max = {a_max} m/s^2): final error {:.3} m, rms {:.3} m, thrust at its bound {:.1} s",
             s.overall.final_error,

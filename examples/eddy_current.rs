@@ -20,8 +20,8 @@
 //! (`tests/example_current.rs`) builds and runs it.
 
 use shoal::input::InputError;
-use shoal::scenario::Scenario;
 use shoal::table::Kind;
+use shoal::Scenario;
 use shoal_hydro::current::{Field, Part};
 use shoal_hydro::CurrentField;
 use std::f64::consts::PI;
@@ -114,7 +114,7 @@ pub const EXAMPLE: &str =
 #[allow(dead_code)] // the test includes this file and calls the functions above
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sc = with_current("infante/survey-gyre-dvl", EXAMPLE)?;
-    let s = shoal::run::simulate_in::<Registry>(&sc)?;
+    let s = shoal::simulate_in::<Registry>(&sc)?;
     println!(
         "infante/survey-gyre-dvl in an eddy of {:.3} m/s peak: final error {:.3} m, rms {:.3} m, {:?}",
         sc.config.current.max_speed(),

@@ -35,7 +35,7 @@
 use serde::Deserialize;
 use shoal::input::{pos, InputError, Locator};
 use shoal::laws::{LawDecl, LawSetup};
-use shoal::scenario::Scenario;
+use shoal::Scenario;
 use shoal_consensus::laws::diff;
 use shoal_consensus::{
     rel, CheckInput, Condition, Inbox, Law, LawB, Order, Report, SignFn, Theorem, Zoh,

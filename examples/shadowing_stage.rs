@@ -27,8 +27,8 @@
 
 use rand::Rng;
 use rand_distr::StandardNormal;
-use shoal::scenario::Scenario;
 use shoal::table::Kind;
+use shoal::Scenario;
 use shoal_consensus::LawB;
 use shoal_sim::channel::stages::{Packet, Stage, StageError, StageRng};
 use shoal_sim::Channel;

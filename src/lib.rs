@@ -1,30 +1,70 @@
 //! # shoal — the runner as a library
 //!
-//! Scenario files in, results out: the `shoal` binary is a thin command
-//! line over these modules, and other programs can use them too (e.g. to
-//! load a bundled scenario and run a law of their own on it through
-//! `shoal_sim::Engine`, as `examples/saturated_law.rs` does). This crate
-//! alone knows TOML, files and the terminal; the libraries
+//! Scenario files in, results out. The `shoal` binary is a thin command
+//! line over this facade, and other programs (the Python package, your
+//! own tools) use the same functions:
+//!
+//! | to… | call |
+//! |---|---|
+//! | read a scenario (a path or a bundled name, with `--set`-style overrides) | [`load`], or [`Scenario::parse`] for text |
+//! | check it before running (docs/theory.md §6) | [`check()`] → [`Check`] ([`Check::json`], [`Check::text`]) |
+//! | run it in memory | [`record`] → [`Recorded`]: the summary, `summary.json`'s object and the time series as contiguous columns ([`Series`]) |
+//! | run it into a directory (`timeseries.csv`, `summary.json`, plots) | [`run()`] |
+//! | design gains | [`tune::tune`] |
+//! | sweep parameters and seeds | [`sweep::run`] |
+//!
+//! Every scenario mistake is an [`InputError`] naming the file, line and
+//! field. A program that adds laws, vehicle models, current fields or
+//! channel stages declares them ([`laws::LawDecl`],
+//! [`vehicles::VehicleDecl`], [`table::Kind`]) and reads and runs its
+//! scenarios through its own [`registry::Registry`] ([`Scenario::load_in`],
+//! [`record_in`], [`run_in`]); see `examples/` and docs/architecture.md,
+//! "How to extend".
+//!
+//! This crate alone knows TOML, files and the terminal; the libraries
 //! (`shoal-graph`, `shoal-hydro`, `shoal-consensus`, `shoal-sim`) do the
 //! work.
 
-pub mod check;
+mod check;
 pub mod currents;
 pub mod input;
 pub mod laws;
-pub mod limits;
+mod limits;
 mod overrides;
 mod plots;
 pub mod registry;
-pub mod run;
-pub mod scenario;
+mod run;
+mod scenario;
 pub mod stages;
 pub mod sweep;
 pub mod table;
 pub mod tune;
 pub mod vehicles;
 
+pub use check::{check, Check};
+pub use input::InputError;
+pub use limits::DEFAULT_MAX_OUTPUT_BYTES;
+pub use run::{
+    record_in, run, run_in, simulate, simulate_in, text_summary, Recorded, RunOptions, RunResult,
+    Series,
+};
+pub use scenario::Scenario;
+
 use std::path::{Path, PathBuf};
+
+/// Reads and validates the scenario `name` (a path, or a bundled name such
+/// as `paper/fig5`) with `overrides` (`key=value`, dotted keys, as
+/// `--set` takes them) applied first.
+pub fn load(name: &str, overrides: &[String]) -> Result<Scenario, InputError> {
+    Scenario::load(&resolve(name), overrides)
+}
+
+/// Runs `sc` and keeps what `shoal run` writes, in memory: the time
+/// series are `timeseries.csv`'s numbers bit for bit, the summary its
+/// `summary.json` (timing fields aside).
+pub fn record(sc: &Scenario) -> anyhow::Result<Recorded> {
+    record_in::<registry::Builtin>(sc)
+}
 
 /// Where the bundled scenarios live: `./scenarios` if present, else the
 /// source tree this binary was built from.

@@ -9,7 +9,7 @@
 
 use clap::{Parser, Subcommand};
 use shoal::input::InputError;
-use shoal::{bundled_dir, check, resolve, run, scenario, sweep};
+use shoal::{bundled_dir, resolve, sweep, Scenario};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -50,7 +50,7 @@ enum Command {
         quiet: bool,
         /// Refuse a timeseries.csv larger than this many GB (estimated
         /// before running; `shoal check` prints the estimate).
-        #[arg(long, value_name = "GB", default_value_t = shoal::limits::DEFAULT_MAX_OUTPUT_BYTES as f64 / 1e9)]
+        #[arg(long, value_name = "GB", default_value_t = shoal::DEFAULT_MAX_OUTPUT_BYTES as f64 / 1e9)]
         max_output_gb: f64,
     },
     /// Check a scenario's graph and gains against the theorems (docs/theory.md §6).
@@ -143,7 +143,7 @@ enum Command {
     },
 }
 
-fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<scenario::Scenario, InputError> {
+fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<Scenario, InputError> {
     let path = resolve(name);
     if !path.exists() {
         return Err(InputError::in_file(&path, unknown_scenario_hint(name)));
@@ -152,7 +152,7 @@ fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<scenario::Scena
     // random layouts and graphs included.
     let mut set = set.to_vec();
     set.extend(seed.map(|s| format!("seed={s}")));
-    scenario::Scenario::load(&path, &set)
+    Scenario::load(&path, &set)
 }
 
 /// Writes to standard output. A closed pipe (`shoal list | head -1`) ends
@@ -274,16 +274,16 @@ fn main() -> ExitCode {
                 return bad_input(&e);
             }
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
-            let opts = run::RunOptions {
+            let opts = shoal::RunOptions {
                 out,
                 plots: !no_plots,
                 animate,
                 quiet,
             };
-            match run::run(&sc, &opts) {
+            match shoal::run(&sc, &opts) {
                 Ok(r) => {
                     if !quiet {
-                        emit(&run::text_summary(&sc, &r));
+                        emit(&shoal::text_summary(&sc, &r));
                     }
                     if r.summary.diverged() {
                         ExitCode::from(1)
@@ -306,16 +306,15 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
-            match check::check(&sc) {
+            match shoal::check(&sc) {
                 Ok(c) => {
                     if json {
                         emit(
-                            &(serde_json::to_string_pretty(&check::to_json(&sc, &c))
-                                .expect("serialisable")
+                            &(serde_json::to_string_pretty(&c.json(&sc)).expect("serialisable")
                                 + "\n"),
                         );
                     } else {
-                        emit(&check::to_text(&sc, &c));
+                        emit(&c.text(&sc));
                     }
                     if c.report.all_hold() {
                         ExitCode::SUCCESS
@@ -425,7 +424,7 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
-            let objective = match shoal::tune::evaluate::Objective::parse(&objective) {
+            let objective = match shoal::tune::Objective::parse(&objective) {
                 Ok(o) => o,
                 Err(m) => {
                     eprintln!("error: --objective: {m}");
@@ -447,7 +446,7 @@ fn main() -> ExitCode {
             match shoal::tune::tune(&sc.path, &opts, &interrupted) {
                 Ok(t) => {
                     if !quiet {
-                        emit(&shoal::tune::output::text(&t, &opts, &sc.name));
+                        emit(&shoal::tune::text(&t, &opts, &sc.name));
                     }
                     if t.after.is_some() {
                         ExitCode::SUCCESS

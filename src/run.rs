@@ -20,6 +20,7 @@ use std::io::{BufWriter, IsTerminal, Write as _};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+pub use timeseries::Series;
 use timeseries::{header, Columns, Recorder, ROWS_PER_TASK};
 
 mod timeseries;
@@ -180,13 +181,48 @@ pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
 /// [`simulate`] with the laws and vehicles of registry `R` (the one the
 /// scenario was read with).
 pub fn simulate_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Summary> {
+    dispatch::<R>(sc, &mut Recorder::none(), true)
+}
+
+/// A run held in memory: the engine's summary, `summary.json`'s object
+/// and the whole time series as contiguous columns.
+#[derive(Debug, Clone)]
+pub struct Recorded {
+    /// The engine's summary.
+    pub summary: Summary,
+    /// `summary.json` as `shoal run` writes it (`per_agent` included;
+    /// timing fields are this run's).
+    pub json: Value,
+    /// `timeseries.csv`'s numbers.
+    pub series: Series,
+}
+
+/// Runs `sc` (read with registry `R`) and keeps what `shoal run` would
+/// write, in memory (no files, no plots, no progress bar).
+pub fn record_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Recorded> {
+    let started = Instant::now();
+    let checked = check::check(sc)?;
+    let conditions = check::to_json(sc, &checked);
     let mut rec = Recorder {
-        csv: None,
-        water: Columns::default(),
-        error: None,
-        plot: None,
+        series: Some(timeseries::series(sc)),
+        water: Columns::of(sc),
+        ..Recorder::none()
     };
-    dispatch::<R>(sc, &mut rec, true)
+    let summary = dispatch::<R>(sc, &mut rec, true)?;
+    let mut json = summary_json(sc, &summary, &conditions);
+    json["per_agent"] = summary
+        .per_agent
+        .iter()
+        .enumerate()
+        .map(|(i, a)| serde_json::to_value(AgentEntry(i + 1, a)))
+        .collect::<Result<Vec<_>, _>>()?
+        .into();
+    json["run_wall_time_s"] = json!(started.elapsed().as_secs_f64());
+    Ok(Recorded {
+        summary,
+        json,
+        series: rec.series.take().expect("recorded"),
+    })
 }
 
 fn dispatch<R: Registry>(
@@ -440,6 +476,7 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
     let frames = (sc.config.duration / sc.config.record_interval).ceil() as usize + 2;
     let mut rec = Recorder {
         csv: Some(w),
+        series: None,
         water,
         error: None,
         plot: opts.plots.then(|| {

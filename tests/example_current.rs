@@ -57,12 +57,12 @@ fn a_declared_current_field_is_read_checked_and_flown_through() {
     }
     assert_eq!(sc.config.current.max_speed(), want.max_speed());
     // `check` reports it like any field.
-    let c = shoal::check::check(&sc).unwrap();
+    let c = shoal::check(&sc).unwrap();
     let line = c.current.0.expect("a current line");
     assert!(line.contains("estimated on board"), "{line}");
     // The vessels fly through it with their DVL estimator and keep the
     // formation (0.25 m/s of current against INFANTE's 2 m/s survey).
-    let s = shoal::run::simulate_in::<example::Registry>(&sc).unwrap();
+    let s = shoal::simulate_in::<example::Registry>(&sc).unwrap();
     assert!(!s.diverged(), "{:?}", s.outcome);
     assert!(s.overall.final_error < 5.0, "{:?}", s.overall);
     // Still water gives another run: the eddy was felt.
@@ -71,7 +71,7 @@ fn a_declared_current_field_is_read_checked_and_flown_through() {
         "kind = \"eddy\"\ncirculation = 0.0\ncore_radius = 480.0",
     )
     .unwrap();
-    let s0 = shoal::run::simulate_in::<example::Registry>(&still).unwrap();
+    let s0 = shoal::simulate_in::<example::Registry>(&still).unwrap();
     assert_ne!(s0.overall.rms_error, s.overall.rms_error);
 }
 
@@ -99,7 +99,7 @@ fn its_table_is_checked_field_by_field() {
     let src = std::fs::read_to_string(&path)
         .unwrap()
         .replace("kind = \"double_gyre\"", "kind = \"eddy\"");
-    let e = shoal::scenario::Scenario::parse(&path, &src, &[]).unwrap_err();
+    let e = shoal::Scenario::parse(&path, &src, &[]).unwrap_err();
     assert_eq!(e.field.as_deref(), Some("environment.current.kind"));
     assert!(
         e.message

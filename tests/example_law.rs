@@ -49,7 +49,7 @@ lv = 10.0"#;
         Some(&example::example_law())
     );
     // The runner's run equals the engine run by hand, bit for bit.
-    let by_runner = shoal::run::simulate_in::<example::Registry>(&sc).unwrap();
+    let by_runner = shoal::simulate_in::<example::Registry>(&sc).unwrap();
     let (by_hand, _, _) = example::run_on("paper/fig5", example::example_law()).unwrap();
     assert_eq!(
         by_runner.overall.final_error.to_bits(),
@@ -60,7 +60,7 @@ lv = 10.0"#;
         by_hand.overall.rms_error.to_bits()
     );
     // `check` asks the law's own theorem.
-    let c = shoal::check::check(&sc).unwrap();
+    let c = shoal::check(&sc).unwrap();
     assert!(
         !c.report
             .condition("leader acceleration zero")
@@ -70,13 +70,13 @@ lv = 10.0"#;
     assert!(c.report.condition("M positive definite").unwrap().holds);
     // The built-in runner does not know it, and says which laws it knows;
     // the registry lists it after them.
-    let e = shoal::run::simulate(&sc).unwrap_err().to_string();
+    let e = shoal::simulate(&sc).unwrap_err().to_string();
     assert!(e.contains("law `saturated` is not among the laws"), "{e}");
     let path = shoal::resolve("paper/fig5");
     let src = std::fs::read_to_string(&path)
         .unwrap()
         .replace("kind = \"B\"", "kind = \"saturated\"");
-    let e = shoal::scenario::Scenario::parse(&path, &src, &[]).unwrap_err();
+    let e = shoal::Scenario::parse(&path, &src, &[]).unwrap_err();
     assert_eq!(e.field.as_deref(), Some("law.kind"));
     assert!(
         e.message
@@ -84,7 +84,7 @@ lv = 10.0"#;
         "{}",
         e.message
     );
-    let e = shoal::scenario::Scenario::parse_in::<example::Registry>(&path, &src, &[]).unwrap_err();
+    let e = shoal::Scenario::parse_in::<example::Registry>(&path, &src, &[]).unwrap_err();
     assert!(e.message.contains("unknown field `alpha`"), "{}", e.message);
     // Its ranges, located at their fields.
     let e =

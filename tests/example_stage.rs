@@ -69,19 +69,19 @@ fn a_declared_stage_is_listed_by_scenario_files() {
     let listed = format!(
         "{src}\n[[channel.stages]]\nkind = \"shadowing\"\nmargin_db = 6.0\nsigma_db = 4.0\nrho = 0.95\nreference = 100.0\n"
     );
-    let sc = shoal::scenario::Scenario::parse_in::<example::Registry>(&path, &listed, &[]).unwrap();
-    let by_file = shoal::run::simulate_in::<example::Registry>(&sc).unwrap();
+    let sc = shoal::Scenario::parse_in::<example::Registry>(&path, &listed, &[]).unwrap();
+    let by_file = shoal::simulate_in::<example::Registry>(&sc).unwrap();
     let by_hand = example::run_on("paper/fig5", example::example_stage()).unwrap();
     assert_eq!(by_file.packets, by_hand.packets);
     assert_eq!(by_file.overall, by_hand.overall);
     // Its range, refused by the stage and located at its key.
     let bad = listed.replace("rho = 0.95", "rho = 1.5");
-    let e = shoal::scenario::Scenario::parse_in::<example::Registry>(&path, &bad, &[]).unwrap_err();
+    let e = shoal::Scenario::parse_in::<example::Registry>(&path, &bad, &[]).unwrap_err();
     assert_eq!(e.field.as_deref(), Some("channel.stages.0.rho"));
     assert!(e.message.contains("must be in [0, 1)"), "{}", e.message);
     assert!(e.at.is_some(), "located at a line");
     // The built-in runner does not know it, and lists the kinds it knows.
-    let e = shoal::scenario::Scenario::parse(&path, &listed, &[]).unwrap_err();
+    let e = shoal::Scenario::parse(&path, &listed, &[]).unwrap_err();
     assert_eq!(e.field.as_deref(), Some("channel.stages.0.kind"));
     assert!(
         e.message

@@ -22,11 +22,10 @@ fn a_declared_vehicle_is_read_and_run_by_the_runner() {
     assert_eq!(sc.vehicle.p(), 2);
     // Without drag and thrust bound it is the built-in double integrator:
     // RK4 of a held acceleration is exact, so the two agree to rounding.
-    let free = shoal::run::simulate_in::<Registry>(&sc).unwrap();
-    let builtin = shoal::run::simulate(
-        &shoal::scenario::Scenario::load(&shoal::resolve("paper/fig5"), &[]).unwrap(),
-    )
-    .unwrap();
+    let free = shoal::simulate_in::<Registry>(&sc).unwrap();
+    let builtin =
+        shoal::simulate(&shoal::Scenario::load(&shoal::resolve("paper/fig5"), &[]).unwrap())
+            .unwrap();
     let (a, b) = (free.overall, builtin.overall);
     assert!(
         (a.rms_error - b.rms_error).abs() < 1e-6 * b.rms_error,
@@ -40,7 +39,7 @@ fn a_declared_vehicle_is_read_and_run_by_the_runner() {
     // Bounded thrust and drag: slower, saturated at the start (the paper's
     // followers start 300 m off), yet bounded.
     let sc = example::with_vehicle("paper/fig5", "drag = 0.01\na_max = 5.0").unwrap();
-    let s = shoal::run::simulate_in::<Registry>(&sc).unwrap();
+    let s = shoal::simulate_in::<Registry>(&sc).unwrap();
     assert!(!s.diverged(), "{:?}", s.outcome);
     assert!(s.overall.saturation_time > 1.0, "{:?}", s.overall);
     assert!(
@@ -49,7 +48,7 @@ fn a_declared_vehicle_is_read_and_run_by_the_runner() {
         s.overall
     );
     // `check` works on it (the theorem is the law's, unchanged).
-    let c = shoal::check::check(&sc).unwrap();
+    let c = shoal::check(&sc).unwrap();
     assert!(c.report.condition("M positive definite").unwrap().holds);
     assert!(c.feasibility.is_none());
 }
@@ -73,7 +72,7 @@ fn its_table_is_checked_field_by_field() {
     // Only the registry that declares it knows it.
     let path = shoal::resolve("paper/fig5");
     let src = std::fs::read_to_string(&path).unwrap() + "\n[vehicle]\nmodel = \"drag_point\"\n";
-    let e = shoal::scenario::Scenario::parse(&path, &src, &[]).unwrap_err();
+    let e = shoal::Scenario::parse(&path, &src, &[]).unwrap_err();
     assert_eq!(e.field.as_deref(), Some("vehicle.model"));
     assert!(
         e.message.contains(

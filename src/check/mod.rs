@@ -207,6 +207,18 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
     v
 }
 
+impl Check {
+    /// The `check --json` object of `sc`'s report.
+    pub fn json(&self, sc: &Scenario) -> Value {
+        to_json(sc, self)
+    }
+
+    /// The human-readable report of `sc`.
+    pub fn text(&self, sc: &Scenario) -> String {
+        to_text(sc, self)
+    }
+}
+
 /// The human-readable report.
 pub fn to_text(sc: &Scenario, c: &Check) -> String {
     use std::fmt::Write;

@@ -1,15 +1,84 @@
 //! The time series of a run: [`Recorder`] streams every recorded frame to
 //! `timeseries.csv` (one row per agent and instant, leader = agent 0, the
-//! columns the vehicle has) and keeps the decimated copy the plots draw.
+//! columns the vehicle has), or keeps it in memory as contiguous columns
+//! ([`Series`]: the same numbers), and keeps the decimated copy the plots
+//! draw.
 
 use super::*;
 
 /// Streams frames to `timeseries.csv` and keeps a decimated copy for plots.
 pub(super) struct Recorder {
     pub(super) csv: Option<BufWriter<File>>,
+    pub(super) series: Option<Series>,
     pub(super) water: Columns,
     pub(super) error: Option<std::io::Error>,
     pub(super) plot: Option<PlotData>,
+}
+
+impl Recorder {
+    /// A recorder that keeps nothing (the summary is the engine's).
+    pub(super) fn none() -> Self {
+        Self {
+            csv: None,
+            series: None,
+            water: Columns::default(),
+            error: None,
+            plot: None,
+        }
+    }
+}
+
+/// A run's time series in memory: `timeseries.csv`'s numbers, bit for bit,
+/// as one contiguous row-major block of shape `(frames, agents, columns)`
+/// (agent 0 the leader, then the followers in order; the columns those of
+/// the CSV after `t` and `agent`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// The columns' names (`x`, `y`, `vx`, …), as the CSV's header has them.
+    pub columns: Vec<&'static str>,
+    /// The recorded instants (s).
+    pub t: Vec<f64>,
+    /// Agents per instant: the leader and the followers.
+    pub agents: usize,
+    /// The values, `values[(frame * agents + agent) * columns.len() + c]`.
+    pub values: Vec<f64>,
+}
+
+impl Series {
+    fn new(columns: Vec<&'static str>, agents: usize, frames: usize) -> Self {
+        let width = columns.len();
+        Self {
+            columns,
+            t: Vec::with_capacity(frames),
+            agents,
+            values: Vec::with_capacity(frames * agents * width),
+        }
+    }
+
+    /// `(frames, agents, columns)`.
+    pub fn shape(&self) -> (usize, usize, usize) {
+        (self.t.len(), self.agents, self.columns.len())
+    }
+
+    /// The index of the column `name`.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| *c == name)
+    }
+
+    /// One agent's row at one frame.
+    pub fn row(&self, frame: usize, agent: usize) -> &[f64] {
+        let w = self.columns.len();
+        let start = (frame * self.agents + agent) * w;
+        &self.values[start..start + w]
+    }
+}
+
+/// Keeps the whole time series of a scenario's run in memory.
+pub(super) fn series(sc: &Scenario) -> Series {
+    let water = Columns::of(sc);
+    let columns = header(sc.vehicle.p(), water)[2..].to_vec();
+    let frames = (sc.config.duration / sc.config.record_interval).ceil() as usize + 2;
+    Series::new(columns, sc.n() + 1, frames)
 }
 
 /// Followers formatted per parallel task when a frame is written (big
@@ -103,24 +172,39 @@ pub(super) fn agent_fields<const P: usize>(
     (v, m)
 }
 
+/// The leader's fields (agent 0): its state, zero errors and commands, the
+/// current where it is and (it estimates nothing) the current again in the
+/// estimate's columns; and how many there are.
+fn leader_fields<const P: usize>(f: &Frame<'_, P>, water: Columns) -> ([f64; FIELDS], usize) {
+    let mut lead = [0.0; FIELDS];
+    lead[..P].copy_from_slice(&f.leader_pos);
+    lead[P..2 * P].copy_from_slice(&f.leader_vel);
+    let mut width = water.motion(P);
+    for on in [water.current, water.estimate] {
+        if on {
+            lead[width..width + 2].copy_from_slice(&f.leader_current);
+            width += 2;
+        }
+    }
+    (lead, width)
+}
+
 impl<const P: usize> Observer<P> for Recorder {
     fn record(&mut self, f: &Frame<'_, P>) {
         use rayon::prelude::*;
-        if let Some(w) = self.csv.as_mut() {
-            // Leader row (agent 0): its state, zero errors and commands,
-            // the current where it is and (it estimates nothing) the
-            // current again in the estimate's columns.
+        if let Some(s) = self.series.as_mut() {
             let water = self.water;
-            let mut lead = [0.0; FIELDS];
-            lead[..P].copy_from_slice(&f.leader_pos);
-            lead[P..2 * P].copy_from_slice(&f.leader_vel);
-            let mut width = water.motion(P);
-            for on in [water.current, water.estimate] {
-                if on {
-                    lead[width..width + 2].copy_from_slice(&f.leader_current);
-                    width += 2;
-                }
+            let (lead, width) = leader_fields(f, water);
+            s.t.push(f.t);
+            s.values.extend_from_slice(&lead[..width]);
+            for a in f.agents {
+                let (v, m) = agent_fields(a, water);
+                s.values.extend_from_slice(&v[..m]);
             }
+        }
+        if let Some(w) = self.csv.as_mut() {
+            let water = self.water;
+            let (lead, width) = leader_fields(f, water);
             let mut head = Vec::with_capacity(256);
             push_row(&mut head, f.t, 0, &lead[..width]);
             // Rows are formatted in parallel, chunk by chunk, and written

@@ -14,13 +14,16 @@
 //! number of threads. Each candidate is a pure function of its gains
 //! (scenario + seeds), so the history is too.
 
-pub mod evaluate;
-pub mod output;
-pub mod space;
+pub(crate) mod evaluate;
+mod output;
+mod space;
+
+pub use evaluate::Objective;
+pub use output::text;
 
 use crate::sweep::BadRequest;
 use cmaes::{CMAESOptions, DVector, TerminationReason};
-use evaluate::{Evaluation, Objective, Problem, Status};
+use evaluate::{Evaluation, Problem, Status};
 use space::Space;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
