@@ -562,7 +562,7 @@ pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyh
     if present.len() == expected.len() && opts.shard.is_none() {
         write_tables(sweep, &opts.out, &records)?;
         if opts.plots {
-            crate::plots::sweep_plots(&opts.out, sweep, &records)
+            figures::plots(&opts.out, sweep, &records)
                 .map_err(|e| anyhow::anyhow!("drawing sweep plots: {e}"))?;
         }
     }
@@ -777,10 +777,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
         )?;
     }
     write_tables(&sweep, out, &records)?;
-    crate::plots::sweep_plots(out, &sweep, &records)
+    figures::plots(out, &sweep, &records)
         .map_err(|e| anyhow::anyhow!("drawing sweep plots: {e}"))?;
     Ok(())
 }
 
+mod figures;
 #[cfg(test)]
 mod tests;

@@ -225,3 +225,148 @@ fn code_and_docs_cite_the_projects_own_docs() {
         "files citing an outside spec: {citing:?}"
     );
 }
+
+/// The modules a crate's module at `path` (its `src/`-relative path as
+/// module names: `engine/world.rs` → `["engine", "world"]`) refers to, by
+/// `crate::a::b` and `super::a`, truncated to `depth` names; comments and
+/// everything from the first `#[cfg(test)]` on are left out.
+fn imports(text: &str, path: &[String], depth: usize) -> Vec<Vec<String>> {
+    let code: String = text
+        .split("#[cfg(test)]")
+        .next()
+        .unwrap_or("")
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let ident = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    for (i, _) in code.match_indices("crate::") {
+        if code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        let rest = &code[i + "crate::".len()..];
+        let mut names = vec![ident(rest)];
+        let after = &rest[names[0].len()..];
+        if let Some(next) = after.strip_prefix("::") {
+            let n = ident(next);
+            if !n.is_empty() {
+                names.push(n);
+            }
+        }
+        names.retain(|n| !n.is_empty());
+        names.truncate(depth);
+        out.push(names);
+    }
+    for (i, _) in code.match_indices("super::") {
+        if code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        let name = ident(&code[i + "super::".len()..]);
+        if name.is_empty() || path.is_empty() {
+            continue;
+        }
+        let mut names: Vec<String> = path[..path.len() - 1].to_vec();
+        names.push(name);
+        if names.len() >= depth {
+            names.truncate(depth);
+            out.push(names);
+        }
+    }
+    out
+}
+
+/// A cycle among the modules of the crate whose sources are in `src`
+/// (modules at `depth` names), if any.
+fn import_cycle(src: &Path, depth: usize) -> Option<Vec<String>> {
+    use std::collections::{BTreeMap, BTreeSet};
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    let mut edges: BTreeMap<Vec<String>, BTreeSet<Vec<String>>> = BTreeMap::new();
+    for f in &files {
+        let rel = f.strip_prefix(src).unwrap().with_extension("");
+        let mut path: Vec<String> = rel
+            .components()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned())
+            .collect();
+        if matches!(
+            path.last().map(String::as_str),
+            Some("mod" | "lib" | "main")
+        ) {
+            path.pop();
+        }
+        if path.iter().any(|p| p == "tests") || path.len() < depth {
+            continue;
+        }
+        let module: Vec<String> = path[..depth].to_vec();
+        let text = std::fs::read_to_string(f).unwrap();
+        for target in imports(&text, &path, depth) {
+            if target.len() == depth && target != module {
+                edges.entry(module.clone()).or_default().insert(target);
+            }
+        }
+    }
+    // Depth-first search for a back edge.
+    fn visit(
+        v: &Vec<String>,
+        edges: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>,
+        state: &mut BTreeMap<Vec<String>, u8>,
+        stack: &mut Vec<Vec<String>>,
+    ) -> Option<Vec<String>> {
+        state.insert(v.clone(), 1);
+        stack.push(v.clone());
+        for w in edges.get(v).into_iter().flatten() {
+            match state.get(w) {
+                Some(1) => {
+                    let from = stack.iter().position(|x| x == w).unwrap();
+                    return Some(stack[from..].iter().map(|m| m.join("::")).collect());
+                }
+                Some(_) => {}
+                None => {
+                    if let Some(c) = visit(w, edges, state, stack) {
+                        return Some(c);
+                    }
+                }
+            }
+        }
+        stack.pop();
+        state.insert(v.clone(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for v in edges.keys() {
+        if !state.contains_key(v) {
+            if let Some(c) = visit(v, &edges, &mut state, &mut Vec::new()) {
+                return Some(c);
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn module_imports_are_acyclic_within_each_crate() {
+    let mut crates = vec![root().join("src")];
+    for c in ["shoal-graph", "shoal-hydro", "shoal-consensus", "shoal-sim"] {
+        crates.push(root().join("crates").join(c).join("src"));
+    }
+    for src in &crates {
+        for depth in [1, 2] {
+            assert_eq!(
+                import_cycle(src, depth),
+                None,
+                "{}: modules that import each other (depth {depth})",
+                src.display()
+            );
+        }
+    }
+    // The check can fail: two modules naming each other are a cycle.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("a.rs"), "use crate::b::X;\n").unwrap();
+    std::fs::write(dir.path().join("b.rs"), "pub fn f() { crate::a::g() }\n").unwrap();
+    assert!(import_cycle(dir.path(), 1).is_some());
+}

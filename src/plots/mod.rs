@@ -1,6 +1,9 @@
 //! The paper's panels as PNG and SVG (plotters, with an embedded DejaVu
 //! Sans so nothing depends on system fonts), an optional GIF, and the
-//! sweep plots.
+//! sweep and tune plots. The plots receive plain data (a run's
+//! [`PlotData`], a sweep's [`Line`] or [`Heat`], a tuning's
+//! [`Convergence`]): what to draw is decided by their callers, so this
+//! module depends on no command but `check`'s report.
 //!
 //! * [`data`]: what the plots receive — min/max envelopes, never dropped
 //!   samples, so no extreme is hidden.
@@ -15,6 +18,8 @@ mod sweep_panels;
 mod tune_panel;
 
 pub use data::PlotData;
+pub use sweep_panels::{Heat, Line};
+pub use tune_panel::Convergence;
 
 use crate::check::Check;
 use crate::scenario::Scenario;
@@ -93,8 +98,8 @@ figure!(CurrentPanel { d: &'a PlotData } => |root, f| run_panels::current(root, 
 figure!(DepthPanel { d: &'a PlotData } => |root, f| run_panels::depth(root, f.d));
 figure!(SweepLine { l: sweep_panels::Line<'a> } => |root, f| sweep_panels::line(root, &f.l));
 figure!(SweepHeat { h: sweep_panels::Heat<'a> } => |root, f| sweep_panels::heat(root, &f.h));
-figure!(Convergence { t: &'a crate::tune::Tuned, objective: &'a str }
-    => |root, f| tune_panel::convergence(root, f.t, f.objective));
+figure!(ConvergencePanel { c: &'a tune_panel::Convergence<'a> }
+    => |root, f| tune_panel::convergence(root, f.c));
 
 const NO: std::marker::PhantomData<&()> = std::marker::PhantomData;
 
@@ -224,142 +229,26 @@ pub fn write_all(
     Ok(())
 }
 
-/// Sweep plots: for one axis, every metric against it with error bars
-/// (mean ± std over seeds); for two, a heat map of every metric's mean and
-/// one of the divergence fraction.
-pub fn sweep_plots(
-    dir: &Path,
-    sweep: &crate::sweep::Sweep,
-    records: &[crate::sweep::RunRecord],
-) -> DrawResult<()> {
+/// A sweep's line plot (`<dir>/<name>.png`, `.svg`): a metric's mean and
+/// standard deviation over seeds against the one axis.
+pub fn sweep_line(dir: &Path, name: &str, l: Line<'_>) -> DrawResult<()> {
     register_font();
-    if records.is_empty() || sweep.metrics.is_empty() {
-        return Ok(());
-    }
-    // Per grid point: axis values, each metric's values, runs, diverged.
-    type Point = (Vec<String>, Vec<Vec<f64>>, usize, usize);
-    let mut points: std::collections::BTreeMap<usize, Point> = Default::default();
-    for r in records {
-        let e = points.entry(r.point).or_insert_with(|| {
-            (
-                r.values.clone(),
-                vec![Vec::new(); sweep.metrics.len()],
-                0,
-                0,
-            )
-        });
-        for (m, v) in r.metrics.iter().enumerate() {
-            if let Some(v) = v {
-                e.1[m].push(*v);
-            }
-        }
-        e.2 += 1;
-        e.3 += usize::from(r.diverged);
-    }
-    let file_key = |k: &str| k.replace('.', "_");
-    if sweep.axes.len() == 1 {
-        let (key, values) = &sweep.axes[0];
-        let numeric = values.iter().all(|v| v.parse::<f64>().is_ok());
-        for (m, metric) in sweep.metrics.iter().enumerate() {
-            let rows: Vec<(f64, f64, f64)> = points
-                .values()
-                .filter_map(|(vals, ms, _, _)| {
-                    let x = if numeric {
-                        vals[0].parse::<f64>().ok()?
-                    } else {
-                        values.iter().position(|v| v == &vals[0])? as f64
-                    };
-                    let s = crate::sweep::stats(&ms[m]);
-                    Some((x, s[0]?, s[1]?))
-                })
-                .collect();
-            if rows.is_empty() {
-                continue;
-            }
-            let l = sweep_panels::Line {
-                rows: &rows,
-                labels: (!numeric).then_some(values.as_slice()),
-                key,
-                metric,
-            };
-            save(
-                dir,
-                &format!("{metric}_vs_{}", file_key(key)),
-                (1100, 750),
-                &SweepLine { l, _life: NO },
-            )?;
-        }
-    } else if sweep.axes.len() == 2 {
-        let (k0, v0) = &sweep.axes[0];
-        let (k1, v1) = &sweep.axes[1];
-        let cell = |vals: &[String]| {
-            Some((
-                v0.iter().position(|v| v == &vals[0])?,
-                v1.iter().position(|v| v == &vals[1])?,
-            ))
-        };
-        for (m, metric) in sweep.metrics.iter().enumerate() {
-            let mut mean = vec![vec![None; v1.len()]; v0.len()];
-            for (vals, ms, _, _) in points.values() {
-                if let Some((i, j)) = cell(vals) {
-                    mean[i][j] = crate::sweep::stats(&ms[m])[0];
-                }
-            }
-            let title = format!("mean {metric} over seeds");
-            let h = sweep_panels::Heat {
-                cells: &mean,
-                xs: v0,
-                ys: v1,
-                kx: k0,
-                ky: k1,
-                title: &title,
-                unit: metric,
-                log: true,
-            };
-            save(
-                dir,
-                &format!("{metric}_heatmap"),
-                (1100, 850),
-                &SweepHeat { h, _life: NO },
-            )?;
-        }
-        let mut div = vec![vec![None; v1.len()]; v0.len()];
-        for (vals, _, runs, diverged) in points.values() {
-            if let Some((i, j)) = cell(vals) {
-                div[i][j] = Some(*diverged as f64 / (*runs).max(1) as f64);
-            }
-        }
-        let h = sweep_panels::Heat {
-            cells: &div,
-            xs: v0,
-            ys: v1,
-            kx: k0,
-            ky: k1,
-            title: "fraction of runs diverged",
-            unit: "fraction",
-            log: false,
-        };
-        save(
-            dir,
-            "diverged_heatmap",
-            (1100, 850),
-            &SweepHeat { h, _life: NO },
-        )?;
-    }
-    Ok(())
+    save(dir, name, (1100, 750), &SweepLine { l, _life: NO })
+}
+
+/// A sweep's heat map (`<dir>/<name>.png`, `.svg`) over its two axes.
+pub fn sweep_heat(dir: &Path, name: &str, h: Heat<'_>) -> DrawResult<()> {
+    register_font();
+    save(dir, name, (1100, 850), &SweepHeat { h, _life: NO })
 }
 
 /// `shoal tune`'s convergence plot (`convergence.png` and `.svg`).
-pub fn tune_plot(dir: &Path, t: &crate::tune::Tuned, objective: &str) -> DrawResult<()> {
+pub fn tune_plot(dir: &Path, c: &tune_panel::Convergence<'_>) -> DrawResult<()> {
     register_font();
     save(
         dir,
         "convergence",
         (1100, 700),
-        &Convergence {
-            t,
-            objective,
-            _life: NO,
-        },
+        &ConvergencePanel { c, _life: NO },
     )
 }

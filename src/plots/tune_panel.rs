@@ -6,29 +6,38 @@
 
 use super::style::{chart_builder, color, legend, sig, with_side, Entry, Mark};
 use super::DrawResult;
-use crate::tune::evaluate::Status;
-use crate::tune::Tuned;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// Draws the convergence of `t` (objective named `objective`).
+/// What the convergence plot shows of a tuning.
+#[derive(Debug, Clone)]
+pub struct Convergence<'a> {
+    /// The objective's name (`rms_error`).
+    pub objective: &'a str,
+    /// Evaluations, the file's (number 0) included.
+    pub evaluations: usize,
+    /// Simulated candidates with a positive objective: evaluation number,
+    /// objective, and whether every run completed intact.
+    pub simulated: Vec<(f64, f64, bool)>,
+    /// The best objective so far, at each evaluation that has one.
+    pub best: Vec<(f64, f64)>,
+    /// The file's own objective.
+    pub file: Option<f64>,
+    /// Candidates `check` rejected (not simulated, not drawn).
+    pub rejected: usize,
+}
+
+/// Draws the convergence `c`.
 pub fn convergence<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    t: &Tuned,
-    objective: &str,
+    c: &Convergence<'_>,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
 {
+    let objective = c.objective;
     let (main, side) = with_side(root, &format!("shoal tune: {objective} of every candidate"))?;
-    let simulated: Vec<(f64, f64, Status)> = t
-        .history
-        .iter()
-        .filter_map(|r| {
-            let o = r.eval.objective.filter(|o| o.is_finite() && *o > 0.0)?;
-            (r.eval.status != Status::Rejected).then_some((r.evaluation as f64, o, r.eval.status))
-        })
-        .collect();
+    let simulated = &c.simulated;
     let (lo, hi) = simulated
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
@@ -39,7 +48,7 @@ where
     } else {
         (0.1, 10.0)
     };
-    let n = t.history.len().max(2) as f64;
+    let n = c.evaluations.max(2) as f64;
     let mut chart = chart_builder(&main).build_cartesian_2d(-0.5..n - 0.5, (lo..hi).log_scale())?;
     chart
         .configure_mesh()
@@ -53,21 +62,16 @@ where
     chart.draw_series(
         simulated
             .iter()
-            .filter(|r| r.2 == Status::Ok && r.0 > 0.0)
+            .filter(|r| r.2 && r.0 > 0.0)
             .map(|r| Circle::new((r.0, r.1), 3, ok.filled())),
     )?;
     chart.draw_series(
         simulated
             .iter()
-            .filter(|r| r.2 != Status::Ok)
+            .filter(|r| !r.2)
             .map(|r| Circle::new((r.0, r.1), 4, other.stroke_width(1))),
     )?;
-    let best: Vec<(f64, f64)> = t
-        .history
-        .iter()
-        .filter_map(|r| Some((r.evaluation as f64, r.best?)))
-        .filter(|p| p.1 > 0.0)
-        .collect();
+    let best: Vec<(f64, f64)> = c.best.iter().copied().filter(|p| p.1 > 0.0).collect();
     let mut steps = Vec::with_capacity(2 * best.len());
     for (k, &(x, y)) in best.iter().enumerate() {
         if k > 0 {
@@ -80,13 +84,10 @@ where
     }
     let red = color(3);
     chart.draw_series(LineSeries::new(steps, red.stroke_width(2)))?;
-    if let Some(o) = t.before.objective.filter(|o| *o > 0.0 && o.is_finite()) {
+    if let Some(o) = c.file.filter(|o| *o > 0.0 && o.is_finite()) {
         chart.draw_series(std::iter::once(Circle::new((0.0, o), 6, BLACK.filled())))?;
     }
-    let rejected = t.history[1..]
-        .iter()
-        .filter(|r| r.eval.status == Status::Rejected)
-        .count();
+    let rejected = c.rejected;
     legend(
         &side,
         &[

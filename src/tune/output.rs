@@ -206,10 +206,43 @@ pub fn write(t: &Tuned, opts: &TuneOptions, dir: &std::path::Path) -> anyhow::Re
         &(serde_json::to_string_pretty(&to_json(t, opts))? + "\n"),
     )?;
     if opts.plots {
-        crate::plots::tune_plot(dir, t, &opts.objective.text())
+        crate::plots::tune_plot(dir, &convergence(t, &opts.objective.text()))
             .map_err(|e| anyhow::anyhow!("drawing the convergence plot: {e}"))?;
     }
     Ok(())
+}
+
+/// What the convergence plot draws of `t`: every simulated candidate's
+/// objective, the best so far, the file's, and how many `check` rejected.
+fn convergence<'a>(t: &Tuned, objective: &'a str) -> crate::plots::Convergence<'a> {
+    use super::evaluate::Status;
+    let simulated = t
+        .history
+        .iter()
+        .filter_map(|r| {
+            let o = r.eval.objective.filter(|o| o.is_finite() && *o > 0.0)?;
+            (r.eval.status != Status::Rejected).then_some((
+                r.evaluation as f64,
+                o,
+                r.eval.status == Status::Ok,
+            ))
+        })
+        .collect();
+    crate::plots::Convergence {
+        objective,
+        evaluations: t.history.len(),
+        simulated,
+        best: t
+            .history
+            .iter()
+            .filter_map(|r| Some((r.evaluation as f64, r.best?)))
+            .collect(),
+        file: t.before.objective,
+        rejected: t.history[1..]
+            .iter()
+            .filter(|r| r.eval.status == Status::Rejected)
+            .count(),
+    }
 }
 
 /// The terminal's account: the search, then gains and metrics before and

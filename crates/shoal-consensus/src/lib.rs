@@ -26,6 +26,7 @@ pub mod sign;
 pub mod theorems;
 pub mod topology;
 pub mod trajectory;
+mod weight;
 
 #[cfg(test)]
 pub(crate) mod test_support;

@@ -484,7 +484,7 @@ impl MaintainedEdges {
         let mut lead = vec![0.0; n];
         let r = self.radius;
         self.for_each_edge(positions, leader, |i, j, d| {
-            let w = crate::laws::connectivity_weight(1.0, r, d);
+            let w = crate::weight::connectivity_weight(1.0, r, d);
             if w > 0.0 {
                 match j {
                     None => lead[i] = self.b0_leader * w,

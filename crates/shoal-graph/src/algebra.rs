@@ -41,6 +41,25 @@ use crate::graph::Graph;
 use crate::spectrum::{self, Extremes, SpectrumError};
 use faer::{Mat, Side};
 
+/// `λ_min(M)` alone with its interval ([`spectrum::lambda_min`]), taken
+/// from the analysis of the same graph ([`SpectralData::of`]) when one was
+/// made in this process: what a run's connectivity records need, without a
+/// second eigen-solve of the graph `check` analysed.
+pub fn lambda_min(g: &Graph) -> Result<(f64, spectrum::Interval), SpectrumError> {
+    // The analysis computes λ_min the same way (bit for bit) except
+    // between the two dense limits, where it is dense and this iterative.
+    if g.n() <= spectrum::DENSE_EXTREMES_LIMIT || g.n() > spectrum::DENSE_LIMIT {
+        let analysed = crate::cache::peek::<Result<SpectralData, SpectrumError>>(
+            &g.fingerprint(),
+            SpectralData::CACHE_KIND,
+        );
+        if let Some(Ok(s)) = analysed {
+            return Ok((s.extremes.lambda_min, s.extremes.min_interval));
+        }
+    }
+    spectrum::lambda_min(g)
+}
+
 /// Spectral information: extremes always, every eigenvalue when dense.
 #[derive(Debug, Clone)]
 pub struct SpectralData {
@@ -57,7 +76,7 @@ impl SpectralData {
     /// Computes the spectrum (dense up to [`spectrum::DENSE_LIMIT`]), once
     /// per graph ([`crate::cache`]).
     pub fn of(g: &Graph) -> Result<Self, SpectrumError> {
-        let key = crate::cache::Fingerprint::of(g);
+        let key = g.fingerprint();
         crate::cache::memo(&key, Self::CACHE_KIND, || Self::compute(g))
     }
 

@@ -17,7 +17,6 @@
 //! share an entry. With 128 bits of hash the chance over a process's life
 //! is far below that of a hardware fault.
 
-use crate::graph::Graph;
 use std::any::Any;
 use std::sync::{Arc, Mutex};
 
@@ -35,19 +34,16 @@ pub struct Fingerprint {
 }
 
 impl Fingerprint {
-    /// The fingerprint of `g` (one pass over its CSR arrays, on the first
-    /// request for this graph value; kept in the graph after that).
-    pub fn of(g: &Graph) -> Self {
-        *g.fingerprint_cell().0.get_or_init(|| Self::hash(g))
-    }
-
-    fn hash(g: &Graph) -> Self {
+    /// The fingerprint of a graph of `n` nodes whose canonical content
+    /// `for_each_word` visits, word by word (`Graph::fingerprint` hashes
+    /// its CSR arrays once and keeps the result).
+    pub(crate) fn hash(n: usize, for_each_word: impl FnOnce(&mut dyn FnMut(u64))) -> Self {
         // Two independent multiply–rotate lanes (seeds and multipliers
         // from the splitmix64 / wyhash families), finished by splitmix64.
         let mut a: u64 = 0x9e37_79b9_7f4a_7c15;
         let mut b: u64 = 0xc2b2_ae3d_27d4_eb4f;
         let mut words = 0usize;
-        g.for_each_word(|w| {
+        for_each_word(&mut |w| {
             a = (a ^ w).wrapping_mul(0xa076_1d64_78bd_642f).rotate_left(31);
             b = (b ^ w.rotate_left(17))
                 .wrapping_mul(0xe703_7ed1_a0b4_28db)
@@ -55,14 +51,14 @@ impl Fingerprint {
             words += 1;
         });
         Self {
-            n: g.n(),
+            n,
             words,
             hash: [finish(a), finish(b)],
         }
     }
 }
 
-/// A graph's fingerprint once computed: a field of [`Graph`] that never
+/// A graph's fingerprint once computed: a field of `Graph` that never
 /// takes part in comparing graphs (two equal graphs are equal whether or
 /// not either has been hashed yet).
 #[derive(Clone, Default)]
@@ -138,7 +134,7 @@ mod tests {
     fn fingerprints_see_every_part_of_the_graph() {
         let base = generators::ring(6, 1.0, vec![1.0; 6]).unwrap();
         let same = generators::ring(6, 1.0, vec![1.0; 6]).unwrap();
-        assert_eq!(Fingerprint::of(&base), Fingerprint::of(&same));
+        assert_eq!(base.fingerprint(), same.fingerprint());
         let mut leader = vec![1.0; 6];
         leader[3] = 1.0 + f64::EPSILON;
         let others = [
@@ -148,7 +144,7 @@ mod tests {
             generators::ring(7, 1.0, vec![1.0; 7]).unwrap(),
         ];
         for g in &others {
-            assert_ne!(Fingerprint::of(&base), Fingerprint::of(g), "{g:?}");
+            assert_ne!(base.fingerprint(), g.fingerprint(), "{g:?}");
         }
     }
 
@@ -156,18 +152,18 @@ mod tests {
     fn the_kept_fingerprint_is_the_hash_and_does_not_affect_equality() {
         let hashed = generators::ring(8, 1.0, vec![0.5; 8]).unwrap();
         let fresh = generators::ring(8, 1.0, vec![0.5; 8]).unwrap();
-        let first = Fingerprint::of(&hashed);
-        assert_eq!(first, Fingerprint::hash(&hashed));
-        assert_eq!(Fingerprint::of(&hashed), first, "asked again");
+        let first = hashed.fingerprint();
+        assert_eq!(first, hashed.hash());
+        assert_eq!(hashed.fingerprint(), first, "asked again");
         assert_eq!(hashed, fresh, "hashed or not, equal graphs are equal");
-        assert_eq!(Fingerprint::of(&hashed.clone()), first);
-        assert_eq!(Fingerprint::of(&fresh), first);
+        assert_eq!(hashed.clone().fingerprint(), first);
+        assert_eq!(fresh.fingerprint(), first);
     }
 
     #[test]
     fn memo_computes_once_per_graph_and_kind() {
         let g = generators::ring(9, 1.0, vec![0.5; 9]).unwrap();
-        let key = Fingerprint::of(&g);
+        let key = g.fingerprint();
         let mut calls = 0;
         let a = memo(&key, "test: once", || {
             calls += 1;

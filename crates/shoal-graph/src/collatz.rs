@@ -42,7 +42,7 @@
 //! the caller falls back to Cholesky tests.
 
 use crate::graph::Graph;
-use crate::spectrum::Interval;
+use crate::interval::Interval;
 
 /// The rigorous Collatz–Wielandt interval for `λ_min(M)` from `x` and the
 /// Rayleigh quotient of `x` (clamped into it), or `None` when some

@@ -15,6 +15,7 @@
 //! sorted by neighbour index. Nothing here allocates after construction:
 //! [`Graph::m_mul`] and [`Graph::m_mul_p`] are the simulation's hot path.
 
+use crate::links::{Link, Topology, LEADER};
 use faer::Mat;
 
 /// An undirected weighted edge between followers `i` and `j` (0-based).
@@ -228,9 +229,15 @@ impl Graph {
         g
     }
 
-    /// The graph's cache key, once hashed ([`crate::cache::Fingerprint::of`]).
-    pub(crate) fn fingerprint_cell(&self) -> &crate::cache::Once {
-        &self.fingerprint
+    /// The graph's cache key ([`crate::cache`]): one pass over its CSR
+    /// arrays on the first request for this graph value, kept after that.
+    pub(crate) fn fingerprint(&self) -> crate::cache::Fingerprint {
+        *self.fingerprint.0.get_or_init(|| self.hash())
+    }
+
+    /// The fingerprint computed afresh (what [`Graph::fingerprint`] keeps).
+    pub(crate) fn hash(&self) -> crate::cache::Fingerprint {
+        crate::cache::Fingerprint::hash(self.n, |f| self.for_each_word(f))
     }
 
     /// Every stored number of the graph as a 64-bit word, in a fixed
@@ -471,6 +478,26 @@ pub fn format_components(components: &[Vec<usize>]) -> String {
         })
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// The fixed topology: the graph's own links, the leader's first.
+impl Topology for Graph {
+    fn n(&self) -> usize {
+        Graph::n(self)
+    }
+    #[inline]
+    fn for_each_link<F: FnMut(Link)>(&self, i: usize, mut f: F) {
+        let a0 = self.leader()[i];
+        if a0 > 0.0 {
+            f(Link {
+                from: LEADER,
+                weight: a0,
+            });
+        }
+        for (&j, &w) in self.row_neighbours(i).iter().zip(self.row_weights(i)) {
+            f(Link { from: j, weight: w });
+        }
+    }
 }
 
 #[cfg(test)]

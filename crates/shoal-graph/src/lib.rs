@@ -44,6 +44,7 @@ pub mod cache;
 pub mod collatz;
 pub mod generators;
 mod graph;
+mod interval;
 pub mod links;
 pub mod spatial;
 pub mod spectrum;

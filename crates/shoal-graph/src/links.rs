@@ -4,11 +4,9 @@
 //! the workspace (`M > 0` iff every follower is reachable from a
 //! leader-linked one, docs/theory.md §1).
 //!
-//! [`Graph`] is the fixed topology; the switching ones (law S's radius
+//! `Graph` is the fixed topology; the switching ones (law S's radius
 //! neighbourhoods, law C's maintained edges) live in shoal-consensus and
 //! implement the same trait.
-
-use crate::graph::Graph;
 
 /// Sender index of the virtual leader in a [`Link`].
 pub const LEADER: u32 = u32::MAX;
@@ -29,25 +27,6 @@ pub trait Topology: Sync {
     fn n(&self) -> usize;
     /// Calls `f` for every link into follower `i`, the leader's first.
     fn for_each_link<F: FnMut(Link)>(&self, i: usize, f: F);
-}
-
-impl Topology for Graph {
-    fn n(&self) -> usize {
-        Graph::n(self)
-    }
-    #[inline]
-    fn for_each_link<F: FnMut(Link)>(&self, i: usize, mut f: F) {
-        let a0 = self.leader()[i];
-        if a0 > 0.0 {
-            f(Link {
-                from: LEADER,
-                weight: a0,
-            });
-        }
-        for (&j, &w) in self.row_neighbours(i).iter().zip(self.row_weights(i)) {
-            f(Link { from: j, weight: w });
-        }
-    }
 }
 
 /// Reusable buffers of the leader-reachability search (no allocation once
@@ -122,7 +101,7 @@ mod tests {
                 .filter(|(i, j)| i != j)
                 .map(|(i, j)| crate::Edge { i, j, w: 1.0 })
                 .collect();
-            let Ok(g) = Graph::from_edges(n, &e, a0) else { return Ok(()) };
+            let Ok(g) = crate::Graph::from_edges(n, &e, a0) else { return Ok(()) };
             let by_components = g.components_without_leader().is_empty();
             prop_assert_eq!(Reach::default().leader_reaches_all(&g), by_components);
         }

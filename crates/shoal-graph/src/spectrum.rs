@@ -39,6 +39,7 @@
 //! changes inside is reported undecided.
 
 use crate::graph::Graph;
+pub use crate::interval::Interval;
 use faer::sparse::linalg::solvers::Llt;
 use faer::{Mat, Side};
 use lanczos::lanczos_ritz;
@@ -60,34 +61,6 @@ pub enum Method {
     /// Bisection on the inertia of sparse Cholesky factorisations
     /// ([`extremes_iterative`]).
     Iterative,
-}
-
-/// An interval `[lo, hi]` known to hold an eigenvalue (up to the rounding
-/// allowance documented where it is computed).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Interval {
-    /// Lower end.
-    pub lo: f64,
-    /// Upper end.
-    pub hi: f64,
-}
-
-impl Interval {
-    /// `[v − δ, v + δ]`.
-    pub fn around(v: f64, delta: f64) -> Self {
-        Self {
-            lo: v - delta,
-            hi: v + delta,
-        }
-    }
-    /// Whether `v` lies in it.
-    pub fn contains(&self, v: f64) -> bool {
-        self.lo <= v && v <= self.hi
-    }
-    /// `hi − lo`.
-    pub fn width(&self) -> f64 {
-        self.hi - self.lo
-    }
 }
 
 /// The extreme eigenvalues of `M`, each with an interval that holds it.
@@ -400,23 +373,11 @@ pub fn extremes_iterative(g: &Graph) -> Result<Extremes, SpectrumError> {
 }
 
 /// `λ_min(M)` alone with its interval, by the one dense-vs-iterative policy
-/// of [`extremes`] (what a run's connectivity records need); from the
-/// analysis of the same graph when one was made in this process
-/// ([`crate::cache`]), else computed once per graph.
+/// of [`extremes`], computed once per graph ([`crate::cache`]);
+/// [`crate::algebra::lambda_min`] takes it from the analysis of the same
+/// graph when one was made in this process.
 pub fn lambda_min(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
-    let key = crate::cache::Fingerprint::of(g);
-    // The analysis computes λ_min the same way (bit for bit) except
-    // between the two dense limits, where it is dense and this iterative.
-    if g.n() <= DENSE_EXTREMES_LIMIT || g.n() > DENSE_LIMIT {
-        let analysed = crate::cache::peek::<Result<crate::algebra::SpectralData, SpectrumError>>(
-            &key,
-            crate::algebra::SpectralData::CACHE_KIND,
-        );
-        if let Some(Ok(s)) = analysed {
-            return Ok((s.extremes.lambda_min, s.extremes.min_interval));
-        }
-    }
-    crate::cache::memo(&key, "lambda_min", || lambda_min_uncached(g))
+    crate::cache::memo(&g.fingerprint(), "lambda_min", || lambda_min_uncached(g))
 }
 
 fn lambda_min_uncached(g: &Graph) -> Result<(f64, Interval), SpectrumError> {
@@ -572,7 +533,7 @@ impl Bracketing {
         // (laws S and C need it next).
         let mut ones = vec![0.0; n];
         solve(&vec![1.0; n], &mut ones);
-        let key = crate::cache::Fingerprint::of(g);
+        let key = g.fingerprint();
         crate::cache::memo(&key, M_INV_ONES_MAX, || {
             Some(max_entry(ones.iter().copied()))
         });
@@ -716,7 +677,7 @@ fn max_entry(x: impl Iterator<Item = f64>) -> f64 {
 /// analysis leaves it behind from the factorisation of `M` it makes
 /// anyway). `None` when `M` is not positive definite.
 pub fn m_inv_ones_max(g: &Graph) -> Option<f64> {
-    let key = crate::cache::Fingerprint::of(g);
+    let key = g.fingerprint();
     crate::cache::memo(&key, M_INV_ONES_MAX, || {
         solve_m(g, &vec![1.0; g.n()]).map(|x| max_entry(x.into_iter()))
     })

@@ -19,22 +19,9 @@ use crate::inbox::{rel, Heard, Inbox};
 use crate::sign::SignFn;
 use crate::theorems::LayerGains;
 use crate::theorems::{num, CheckInput, Condition, Report, SignBand, Theorem, Zoh};
+pub use crate::weight::connectivity_weight;
 use shoal_graph::algebra::m_inv_row_sum_max;
 use shoal_graph::spectrum::SpectrumError;
-
-/// Law C's edge weight at distance `d` for base weight `b⁰` and radius `R`:
-/// `b(d) = b⁰ R(2R − d) / (2(R − d)²)` — Ji & Egerstedt's potential
-/// `V(d) = d²/(R − d)` normalised to `b(0) = b⁰`, with `b(d)·d → ∞` as
-/// `d → R` (eq. 42). Out of range (`d ≥ R`) the link is broken: weight 0.
-#[inline]
-pub fn connectivity_weight(b0: f64, radius: f64, d: f64) -> f64 {
-    if d >= radius {
-        0.0
-    } else {
-        let gap = radius - d;
-        b0 * radius * (2.0 * radius - d) / (2.0 * gap * gap)
-    }
-}
 
 /// Law C (eqs. 35–42): first order on the maintained edge set, weights
 /// `b_ij(d)` from [`connectivity_weight`] at the received range.

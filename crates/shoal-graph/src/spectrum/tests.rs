@@ -123,7 +123,7 @@ fn the_analysis_leaves_m_inverse_ones_bit_for_bit_as_solve_m_gives_it() {
     let direct = solve_m(&g, &vec![1.0; g.n()]).unwrap();
     let want = direct.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     extremes_iterative(&g).unwrap();
-    let key = crate::cache::Fingerprint::of(&g);
+    let key = g.fingerprint();
     let left = crate::cache::peek::<Option<f64>>(&key, M_INV_ONES_MAX);
     assert_eq!(left, Some(Some(want)));
     assert_eq!(m_inv_ones_max(&g).map(f64::to_bits), Some(want.to_bits()));

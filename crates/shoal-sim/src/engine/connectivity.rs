@@ -52,7 +52,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                         // `shoal_graph::spectrum`.
                         r.graph()
                             .ok()
-                            .and_then(|g| shoal_graph::spectrum::lambda_min(&g).ok())
+                            .and_then(|g| shoal_graph::algebra::lambda_min(&g).ok())
                             .map(|(l, _)| l)
                             .unwrap_or(0.0)
                     };

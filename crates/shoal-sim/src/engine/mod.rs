@@ -44,6 +44,7 @@
 
 mod config;
 mod connectivity;
+mod frame;
 mod integrate;
 mod record;
 mod run;
@@ -52,7 +53,7 @@ mod world;
 
 pub use crate::parallel::PARALLEL_THRESHOLD;
 pub use config::{SimConfig, TopologySpec};
-pub use record::{AgentRecord, Frame, Observer};
+pub use frame::{AgentRecord, Frame, Observer};
 pub use world::{TopologyState, World};
 
 use crate::filter::CommandFilter;

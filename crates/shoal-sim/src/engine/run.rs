@@ -3,8 +3,8 @@
 //! due), [`Engine::advance`] and [`Engine::run`] own the loop, and
 //! [`Engine::summary`] turns a world into its metrics (docs/theory.md §7).
 
+use super::frame::Observer;
 use super::integrate::{is_sound, StepConsts};
-use super::record::Observer;
 use super::sample::FusedStep;
 use super::world::World;
 use super::Engine;

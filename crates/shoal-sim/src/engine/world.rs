@@ -14,7 +14,7 @@ use shoal_consensus::{
 };
 use shoal_graph::{Graph, SpatialGrid};
 
-use super::record::AgentRecord;
+use super::frame::AgentRecord;
 
 /// One follower's plant state, held command and metric accumulators.
 #[derive(Debug, Clone, Copy)]
