@@ -3,9 +3,10 @@
 //! velocity loop), and what a vehicle knows of the current (shared with
 //! REMUS 100).
 
-use super::{Flight, Knowledge};
+use super::{AnyVehicle, Flight, Knowledge, UsePlant, VehicleModel};
 use crate::input::{finite2, pos, InputError, Locator};
 use serde::Deserialize;
+use shoal_consensus::Third;
 use shoal_hydro::{ActuatorLimits, ComputedTorque, Hydrodynamics, Vessel};
 use shoal_sim::feasibility::{feedforward_peaks, Assumed, Feasibility, Water};
 use shoal_sim::Marine;
@@ -119,6 +120,62 @@ impl VesselSetup {
             f.duration,
             water,
         )
+    }
+}
+
+/// A vessel model's parameters as the controller sees them: the plant's,
+/// every coefficient scaled by the model error.
+pub trait Scaled: Hydrodynamics + Copy + 'static {
+    /// The parameters with every coefficient times `k`.
+    fn scaled_by(&self, k: f64) -> Self;
+}
+
+impl Scaled for shoal_hydro::InfanteParams {
+    fn scaled_by(&self, k: f64) -> Self {
+        self.scaled(k)
+    }
+}
+
+impl Scaled for shoal_hydro::FossenParams {
+    fn scaled_by(&self, k: f64) -> Self {
+        self.scaled(k)
+    }
+}
+
+/// A fleet of vessels of parameters `H`, flown by computed torque.
+#[derive(Debug, Clone, Copy)]
+pub struct Fleet<H> {
+    /// Plant parameters.
+    pub params: H,
+    /// How the controller flies it.
+    pub vessel: VesselSetup,
+}
+
+impl<H: Scaled> AnyVehicle for Fleet<H> {
+    fn p(&self) -> usize {
+        3
+    }
+    fn third(&self) -> Third {
+        Third::Heading
+    }
+    fn k_v(&self) -> Option<f64> {
+        Some(self.vessel.k_v)
+    }
+    fn knowledge(&self) -> Option<Knowledge> {
+        Some(self.vessel.knowledge())
+    }
+    fn feasibility(&self, f: &Flight<'_>) -> Option<Feasibility> {
+        Some(self.vessel.feasibility(&self.params, f))
+    }
+}
+
+impl<H: Scaled> VehicleModel for Fleet<H> {
+    fn with_plant<U: UsePlant>(&self, u: U) -> anyhow::Result<U::Out> {
+        let p = self.params;
+        Ok(u.with3(
+            self.vessel
+                .marine(p, p.scaled_by(self.vessel.model_error))?,
+        ))
     }
 }
 
