@@ -183,7 +183,7 @@ impl Scenario {
         self.initial.len()
     }
 
-    /// How large `timeseries.csv` will be ([`crate::limits`]).
+    /// How large `timeseries.csv` will be.
     pub fn output_estimate(&self) -> crate::limits::OutputEstimate {
         crate::limits::timeseries(
             self.n(),

@@ -1,10 +1,10 @@
 //! `shoal tune`: gains designed by the theorems and tuned by simulation
 //! (docs/theory.md §11, docs/tuning.md).
 //!
-//! * [`space`]: which gains, their bounds, the optimiser's unit box.
-//! * [`evaluate`]: one candidate — `check` (rejected if any condition
+//! * `space`: which gains, their bounds, the optimiser's unit box.
+//! * `evaluate`: one candidate — `check` (rejected if any condition
 //!   fails), then the simulation over the seeds, and its score.
-//! * [`output`]: `tuned.toml` (the file with its comments and layout,
+//! * `output`: `tuned.toml` (the file with its comments and layout,
 //!   gains replaced), `history.csv`, `tune.json`, the before/after table.
 //!
 //! The optimiser is CMA-ES (the `cmaes` crate) on the unit box, seeded by
@@ -49,7 +49,7 @@ pub struct TuneOptions {
     pub out: PathBuf,
     /// The optimiser's seed.
     pub seed: u64,
-    /// The gains to search (`None`: all of the law's, see [`space::names`]).
+    /// The gains to search (`None`: all of the law's: `shoal tune --help`).
     pub gains: Option<Vec<String>>,
     /// No progress bar.
     pub quiet: bool,
