@@ -451,6 +451,11 @@ fn main() -> ExitCode {
                     if t.after.is_some() {
                         ExitCode::SUCCESS
                     } else {
+                        // A failure is said even under --quiet: why nothing
+                        // but the history was written.
+                        if quiet {
+                            eprint!("{}", shoal::tune::text(&t, &opts, &sc.name));
+                        }
                         ExitCode::from(1)
                     }
                 }

@@ -95,3 +95,27 @@ fn load_applies_overrides_and_reports_mistakes() {
     let e = shoal::load("no/such/scenario", &[]).unwrap_err();
     assert!(e.message.contains("cannot read"), "{}", e.message);
 }
+
+/// INFANTE's `params` keep Table 1 for every key a file leaves out (as
+/// docs/scenarios.md says), `iz` following the given mass and length.
+#[test]
+fn infante_params_given_in_part_keep_table_1() {
+    let sc = shoal::load("infante/survey-law-b", &["vehicle.params.m=2000.0".into()]).unwrap();
+    let table = shoal_hydro::InfanteParams::default();
+    let got = sc
+        .vehicle
+        .get::<shoal::vehicles::Fleet<shoal_hydro::InfanteParams>>()
+        .expect("an INFANTE fleet")
+        .params;
+    assert_eq!(got.m, 2000.0);
+    assert_eq!(got.length, table.length);
+    assert_eq!(got.x_uu, table.x_uu);
+    assert_eq!(got.iz, 2000.0 * table.length * table.length / 12.0);
+    let e = shoal::load(
+        "infante/survey-law-b",
+        &["vehicle.params.mass=2000.0".into()],
+    )
+    .unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("vehicle.params"));
+    assert!(e.message.contains("unknown field `mass`"), "{}", e.message);
+}

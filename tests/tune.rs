@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{json, max_error_after, shoal, text};
+use common::{json, max_error_after, shoal, stderr, text};
 use std::process::Command;
 
 #[test]
@@ -273,8 +273,15 @@ fn a_scenario_no_gain_can_fix_says_which_condition_every_candidate_failed() {
     };
     assert!(shoal(&args("paper/fig7")).status.success());
     assert!(out.join("tuned.toml").exists());
-    assert_eq!(shoal(&args("paper/fig4")).status.code(), Some(1));
+    let o = shoal(&args("paper/fig4"));
+    assert_eq!(o.status.code(), Some(1));
     assert!(!out.join("tuned.toml").exists());
+    // --quiet silences a success, not the reason for a failure.
+    assert!(
+        stderr(&o).contains("every candidate failed: leader acceleration zero"),
+        "{}",
+        text(&o)
+    );
     // A search that finds nothing better says so and keeps the file's gains
     // (with --seed 0, none of law-s-1000's first generation beats it).
     let o = shoal(&[

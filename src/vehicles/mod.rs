@@ -35,7 +35,7 @@ mod remus100;
 mod single_integrator;
 mod vessel;
 
-pub use vessel::{VesselSetup, DVL_TIME_CONSTANT};
+pub use vessel::{Fleet, VesselSetup, DVL_TIME_CONSTANT};
 
 /// The models every scenario file can name, in the order messages list
 /// them.

@@ -39,7 +39,7 @@ use nalgebra::{Matrix3, Vector3};
 /// INFANTE's coefficients (SI units, Table 1 names).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct InfanteParams {
     /// Mass `m` (kg). Table 1: 2234.5.
     pub m: f64,
