@@ -75,7 +75,7 @@ enum Command {
         out: Option<PathBuf>,
         /// Runs in parallel [default: SLURM_CPUS_PER_TASK inside a Slurm
         /// job, else all cores].
-        #[arg(long)]
+        #[arg(long, value_parser = at_least_one)]
         jobs: Option<usize>,
         /// Count the runs (of the shard) and time one as a pilot, to
         /// estimate the wall time; writes nothing.
@@ -113,7 +113,7 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seeds: usize,
         /// Candidates evaluated in parallel [default: as for sweeps].
-        #[arg(long)]
+        #[arg(long, value_parser = at_least_one)]
         jobs: Option<usize>,
         /// Output directory [default: runs/tune/<scenario-name>/].
         #[arg(long)]
@@ -141,6 +141,15 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// A count of parallel jobs: a whole number, at least 1.
+fn at_least_one(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a whole number")),
+    }
 }
 
 fn load(name: &str, set: &[String], seed: Option<u64>) -> Result<Scenario, InputError> {
@@ -273,7 +282,19 @@ fn main() -> ExitCode {
             if let Err(e) = sc.check_output_size(max_output_gb * 1e9) {
                 return bad_input(&e);
             }
+            if animate && no_plots {
+                eprintln!("error: --animate draws formation.gif with the plots; it cannot be combined with --no-plots");
+                return ExitCode::from(2);
+            }
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
+            // Refused before simulating, not after.
+            if out.exists() && !out.is_dir() {
+                eprintln!(
+                    "error: --out {}: is a file; the outputs go into a directory",
+                    out.display()
+                );
+                return ExitCode::from(2);
+            }
             let opts = shoal::RunOptions {
                 out,
                 plots: !no_plots,

@@ -258,3 +258,57 @@ fn graph_errors_number_followers_from_one() {
     assert!(err.contains("edge 2: self loop at follower 3"), "{err}");
     assert!(err.contains("graph.edges.1"), "{err}");
 }
+
+/// Command-line mistakes are refused before any work, exit 2, with the
+/// option named.
+#[test]
+fn command_line_mistakes_are_refused_before_running() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("not-a-dir");
+    std::fs::write(&file, "keep me").unwrap();
+    let o = shoal(&[
+        "run",
+        "paper/fig5",
+        "--no-plots",
+        "--quiet",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        stderr(&o).contains("--out") && stderr(&o).contains("is a file"),
+        "{}",
+        text(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
+    assert!(
+        !dir.path().join("not-a-dir.incomplete").exists(),
+        "nothing simulated"
+    );
+    let out = dir.path().join("run");
+    let o = shoal(&[
+        "run",
+        "paper/fig5",
+        "--animate",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(stderr(&o).contains("--animate"), "{}", text(&o));
+    assert!(!out.exists());
+    for cmd in [
+        vec![
+            "sweep",
+            "scenarios/sweeps/beta-h-fig5.toml",
+            "--dry-run",
+            "--jobs",
+            "0",
+        ],
+        vec!["tune", "paper/fig5", "--jobs", "0"],
+    ] {
+        let o = shoal(&cmd);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {}", text(&o));
+        assert!(stderr(&o).contains("--jobs"), "{cmd:?}: {}", text(&o));
+    }
+}
