@@ -188,8 +188,8 @@ fn law_b_infante(c: &mut Criterion) {
 }
 
 /// `single`: one [`Plant::step`] of every state in turn; `quad`: the same
-/// states four at a time through [`Plant::step_quad`] (SIMD lanes for the
-/// plants that have them). A second-order command, still water,
+/// states four at a time through [`Plant::step_group`] (SIMD lanes inside
+/// shoal-hydro for the plants whose group is four). A second-order command, still water,
 /// dt = 0.01 s.
 fn bench_plant_step<const P: usize, Pl: Plant<P>>(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
@@ -212,7 +212,7 @@ fn bench_plant_step<const P: usize, Pl: Plant<P>>(
         let cmds = [&cmd; 4];
         b.iter(|| {
             for x in s.chunks_exact_mut(4) {
-                let out = plant.step_quad(
+                let out = plant.step_group::<4>(
                     [&x[0], &x[1], &x[2], &x[3]],
                     cmds,
                     false,

@@ -13,10 +13,11 @@
 //! A first-order law's velocity command `u` is tracked by the velocity loop
 //! `a = k_v (u − η̇)` before the same step.
 
-use crate::fossen::{Hydrodynamics, Vessel};
+use crate::current::Water;
+use crate::fossen::{forces_lanes, Hydrodynamics, Vessel};
 use crate::kinematics::Trig;
-use crate::lanes::Lanes;
-use crate::HydroError;
+use crate::lanes::{f64x4, pack, unpack, Lanes};
+use crate::{HydroError, GROUP};
 
 /// Symmetric force limits `|τ_k| ≤ τ_max,k` (N, N, N·m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,7 +66,7 @@ impl ActuatorLimits {
     /// component is finite (`None` otherwise: saturate each vehicle on its
     /// own). Bit `k` of the mask is set when vehicle `k` saturated.
     #[inline(always)]
-    pub fn saturate_lanes<L: Lanes>(&self, tau: [L; 3]) -> Option<([L; 3], u32)> {
+    pub(crate) fn saturate_lanes<L: Lanes>(&self, tau: [L; 3]) -> Option<([L; 3], u32)> {
         if !(tau[0].all_finite() & tau[1].all_finite() & tau[2].all_finite()) {
             return None;
         }
@@ -104,7 +105,7 @@ pub struct ComputedTorque<H: Hydrodynamics> {
 }
 
 /// Forces produced by one inverse-dynamics evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ForceCommand {
     /// Forces applied after saturation.
     pub tau: [f64; 3],
@@ -172,8 +173,90 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
     /// [`ActuatorLimits::saturate_lanes`]); each lane is bit-identical to
     /// [`ComputedTorque::forces_at`]'s `tau_unsaturated` for that vehicle.
     #[inline(always)]
-    pub fn torque_lanes<L: Lanes>(&self, state: &[L; 6], trig: Trig<L>, a: [L; 3]) -> [L; 3] {
+    pub(crate) fn torque_lanes<L: Lanes>(
+        &self,
+        state: &[L; 6],
+        trig: Trig<L>,
+        a: [L; 3],
+    ) -> [L; 3] {
         self.torque_with(state, trig, a, self.current_estimate)
+    }
+
+    /// `G` vessels' steps of `dt`, each with its acceleration command `a`
+    /// held: this controller's computed torque (with its fixed current
+    /// estimate), saturation, the `plant`'s RK4 ([`Vessel::rk4_at`]) and
+    /// the new heading's trig ([`Trig::advanced`]). A group of [`GROUP`]
+    /// runs in SIMD lanes; each vehicle's result is bit-identical to those
+    /// calls on it alone (tested).
+    ///
+    /// `None` off the common path — a force not finite, or a heading that
+    /// some RK4 stage or the step turns beyond the Taylor range of
+    /// [`Trig::advanced`] in some vehicle: step each vehicle on its own then.
+    #[inline(always)]
+    pub fn held_steps<const G: usize>(
+        &self,
+        plant: &Vessel<H>,
+        x: [&[f64; 6]; G],
+        trig: [Trig; G],
+        a: [&[f64; 3]; G],
+        dt: f64,
+        water: Water<'_>,
+    ) -> Option<[HeldStep; G]> {
+        if G != GROUP {
+            let mut out = [HeldStep::default(); G];
+            for k in 0..G {
+                let (x, trig, tau, saturated) =
+                    self.held_lanes(plant, x[k], trig[k], *a[k], dt, water)?;
+                out[k] = HeldStep {
+                    x,
+                    trig,
+                    tau,
+                    saturated: saturated != 0,
+                };
+            }
+            return Some(out);
+        }
+        let lanes = |v: fn(&Trig) -> f64| f64x4::new(std::array::from_fn(|k| v(&trig[k])));
+        let t = Trig {
+            sin: lanes(|t| t.sin),
+            cos: lanes(|t| t.cos),
+        };
+        let (x, a) = (
+            pack(std::array::from_fn(|k| x[k])),
+            pack(std::array::from_fn(|k| a[k])),
+        );
+        let (next, next_trig, tau, saturated) = self.held_lanes(plant, &x, t, a, dt, water)?;
+        let (next, tau) = (unpack(&next), unpack(&tau));
+        let mut out = [HeldStep::default(); G];
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = HeldStep {
+                x: next[k],
+                trig: next_trig.lane(k),
+                tau: tau[k],
+                saturated: saturated & (1 << k) != 0,
+            };
+        }
+        Some(out)
+    }
+
+    /// [`ComputedTorque::held_steps`] in lanes: the new state, its trig,
+    /// the applied forces and the saturation mask.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn held_lanes<L: Lanes>(
+        &self,
+        plant: &Vessel<H>,
+        x: &[L; 6],
+        trig: Trig<L>,
+        a: [L; 3],
+        dt: f64,
+        water: Water<'_>,
+    ) -> Option<([L; 6], Trig<L>, [L; 3], u32)> {
+        let torque = self.torque_lanes(x, trig, a);
+        let (tau, saturated) = self.limits.saturate_lanes(torque)?;
+        let next = plant.rk4_lanes(x, trig, &tau, dt, water)?;
+        let (next_trig, ok) = trig.advanced_small(next[2] - x[2]);
+        ok.then_some((next, next_trig, tau, saturated))
     }
 
     /// The fixed current estimate this controller was built with (m/s).
@@ -190,29 +273,42 @@ impl<H: Hydrodynamics> ComputedTorque<H> {
         estimate: [f64; 2],
     ) -> [L; 3] {
         let (u, v, r) = (state[3], state[4], state[5]);
-        let [bx, by] = trig.to_body([a[0], a[1]]);
+        let [bx, by] = trig.body([a[0], a[1]]);
         // ν̇_d = R(ψ)ᵀa − S(r)ν, with S(r)ν = [−r v, r u, 0] written out.
         let nu_dot_d = [bx + r * v, by - r * u, a[2]];
         let (acc, nu_r) = if estimate == [0.0, 0.0] {
             (nu_dot_d, [u, v, r])
         } else {
             // ν_r = ν − ν̂_c, ν̇_r,d = ν̇_d + S(r)ν̂_c.
-            let [cu, cv] = trig.to_body(estimate.map(L::splat));
+            let [cu, cv] = trig.body(estimate.map(L::splat));
             (
                 [nu_dot_d[0] - r * cv, nu_dot_d[1] + r * cu, nu_dot_d[2]],
                 [u - cu, v - cv, r],
             )
         };
         let m = self.model.mass_times_lanes(acc);
-        let f = self.model.model().forces_lanes(nu_r);
+        let f = forces_lanes(self.model.model(), nu_r);
         std::array::from_fn(|k| m[k] - f[k])
     }
 }
 
+/// One vessel's held-command step ([`ComputedTorque::held_steps`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HeldStep {
+    /// The state after the step, `[x, y, ψ, u, v, r]`.
+    pub x: [f64; 6],
+    /// Its heading's trig, advanced from the step's start.
+    pub trig: Trig,
+    /// The forces applied over the step, after saturation (N, N, N·m).
+    pub tau: [f64; 3],
+    /// Whether any component was clipped.
+    pub saturated: bool,
+}
+
 /// The velocity loop `a = k_v (u − η̇)` (1/s) for first-order commands.
 #[inline]
-pub fn velocity_loop<const P: usize, L: Lanes>(k_v: f64, u: [L; P], eta_dot: [L; P]) -> [L; P] {
-    std::array::from_fn(|k| L::splat(k_v) * (u[k] - eta_dot[k]))
+pub fn velocity_loop<const P: usize>(k_v: f64, u: [f64; P], eta_dot: [f64; P]) -> [f64; P] {
+    std::array::from_fn(|k| k_v * (u[k] - eta_dot[k]))
 }
 
 #[cfg(test)]
@@ -306,6 +402,101 @@ mod tests {
         let got = earth_accel(&plant, &x, cmd.tau, [0.0, 0.0]);
         let drag = 35.4 * 1.5 * 1.5 / (2234.5 + 141.9);
         assert!((got[0] - (0.024 + 0.2 * drag)).abs() < 1e-12, "{got:?}");
+    }
+
+    /// `held_steps` equals, vehicle by vehicle, the one-vehicle pieces it
+    /// stands for (`forces_at`, `Vessel::rk4_at`, `Trig::advanced`), bit for
+    /// bit: in SIMD lanes (`G = GROUP`) and one at a time (`G = 3`), for a
+    /// model with its own lane arithmetic (INFANTE) and one evaluated per
+    /// lane (`FossenParams`).
+    fn held_steps_are_the_one_vehicle_steps<H: Hydrodynamics>(model: H) {
+        let limits = ActuatorLimits::new([2000.0; 3]).unwrap();
+        let ct = ComputedTorque::new(model.clone(), limits, [0.1, -0.05]).unwrap();
+        let plant = Vessel::new(model).unwrap();
+        let x = [
+            [0.0, 0.0, 0.3, 2.0, 0.5, 0.2],
+            [5.0, 1.0, -1.0, 0.3, 1.0, -0.1],
+            [0.0, 9.0, 2.0, 0.0, 0.0, 0.0],
+            [-3.0, 2.0, 3.1, 1.5, -0.2, 0.05],
+        ];
+        // The third command saturates every thruster.
+        let a = [
+            [0.05, -0.02, 0.01],
+            [0.0, 0.01, 0.0],
+            [50.0, -30.0, 10.0],
+            [0.0; 3],
+        ];
+        let (dt, water) = (0.02, Water::uniform([0.15, -0.05]));
+        let one = |k: usize| {
+            let trig = Trig::of(x[k][2]);
+            let f = ct.forces_at(&x[k], trig, a[k]);
+            let next = plant.rk4_at(&x[k], trig, &f.tau, dt, water);
+            HeldStep {
+                x: next,
+                trig: trig.advanced(next[2] - x[k][2]),
+                tau: f.tau,
+                saturated: f.saturated,
+            }
+        };
+        let trig = x.map(|s| Trig::of(s[2]));
+        let four = ct
+            .held_steps(
+                &plant,
+                [&x[0], &x[1], &x[2], &x[3]],
+                trig,
+                [&a[0], &a[1], &a[2], &a[3]],
+                dt,
+                water,
+            )
+            .expect("an ordinary group");
+        let three = ct
+            .held_steps(
+                &plant,
+                [&x[1], &x[2], &x[3]],
+                [trig[1], trig[2], trig[3]],
+                [&a[1], &a[2], &a[3]],
+                dt,
+                water,
+            )
+            .expect("an ordinary group");
+        for k in 0..4 {
+            assert_eq!(four[k], one(k), "vehicle {k} of four");
+        }
+        for k in 0..3 {
+            assert_eq!(three[k], one(k + 1), "vehicle {k} of three");
+        }
+        assert!(four[2].saturated && !four[0].saturated);
+        // A force that is not finite leaves the common path.
+        let nan = [f64::NAN, 0.0, 0.0];
+        let off = ct.held_steps(
+            &plant,
+            [&x[0], &x[1], &x[2], &x[3]],
+            trig,
+            [&a[0], &nan, &a[2], &a[3]],
+            dt,
+            water,
+        );
+        assert!(off.is_none());
+    }
+
+    #[test]
+    fn held_steps_in_lanes_and_alone_are_bit_identical() {
+        held_steps_are_the_one_vehicle_steps(InfanteParams::default());
+        held_steps_are_the_one_vehicle_steps(crate::FossenParams {
+            m: 100.0,
+            iz: 50.0,
+            xg: 0.3,
+            x_udot: -10.0,
+            y_vdot: -60.0,
+            y_rdot: -5.0,
+            n_rdot: -20.0,
+            x_u: -5.0,
+            y_v: -20.0,
+            n_r: -10.0,
+            x_uu: -2.0,
+            y_vv: -30.0,
+            n_rr: -8.0,
+        });
     }
 
     #[test]

@@ -328,7 +328,7 @@ impl CurrentField for Current {
 /// The water one integration step runs in: a [`Current`] seen from the
 /// step's start time `t` at the fleet's depth, or a uniform velocity.
 /// Each RK4 stage asks it for the current where that stage puts the
-/// vehicle ([`Water::stage`]).
+/// vehicle ([`Water::at`], [`Water::at_depth`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Water<'a> {
     field: Option<&'a Current>,
@@ -407,7 +407,7 @@ impl<'a> Water<'a> {
     /// [`Water::at_depth`] for one vehicle per lane (each lane's value is
     /// `at_depth` of that vehicle, bit for bit).
     #[inline(always)]
-    pub fn at_depth_lanes<L: Lanes>(&self, x: L, y: L, z: L, offset: f64) -> [L; 2] {
+    pub(crate) fn at_depth_lanes<L: Lanes>(&self, x: L, y: L, z: L, offset: f64) -> [L; 2] {
         match self.field {
             None => self.uniform.map(L::splat),
             Some(f) => {
@@ -424,7 +424,7 @@ impl<'a> Water<'a> {
     /// into the step, or `None` in still water (the models' cheaper path).
     /// A uniform current gives every lane the same value.
     #[inline(always)]
-    pub fn stage<L: Lanes>(&self, x: L, y: L, offset: f64) -> Option<[L; 2]> {
+    pub(crate) fn stage<L: Lanes>(&self, x: L, y: L, offset: f64) -> Option<[L; 2]> {
         match self.field {
             None if self.uniform == [0.0, 0.0] => None,
             None => Some(self.uniform.map(L::splat)),

@@ -32,26 +32,38 @@
 //! tested.)
 
 use crate::current::Water;
+use crate::infante::InfanteParams;
 use crate::kinematics::{rotation, skew, to_body, Trig};
 use crate::lanes::Lanes;
+use crate::rk4;
 use crate::{HydroError, Vehicle};
 use nalgebra::{Matrix3, Vector3};
 
-/// A 3-DOF hydrodynamic model: mass matrix and non-input forces.
-pub trait Hydrodynamics: Send + Sync + Clone + core::fmt::Debug {
+/// A 3-DOF hydrodynamic model: mass matrix and non-input forces (two
+/// required methods, in plain `f64`).
+///
+/// The built-in models are also evaluated four vehicles at a time in SIMD
+/// lanes inside this crate (INFANTE by its own arithmetic written over
+/// lanes; any other model by calling [`Hydrodynamics::forces`] once per
+/// lane), with the same results bit for bit; a model author need do
+/// nothing for that.
+pub trait Hydrodynamics: Send + Sync + Clone + core::fmt::Debug + 'static {
     /// `M = M_RB + M_A` (body frame, symmetric positive definite).
     fn mass(&self) -> Matrix3<f64>;
     /// `f(ν) = −C(ν)ν − D(ν)ν`: Coriolis, centripetal and damping forces
     /// (N, N, N·m) at body velocity `ν` (relative to the water).
     fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64>;
+}
 
-    /// `f(ν)` for one vehicle per lane. Must equal [`Hydrodynamics::forces`]
-    /// lane by lane, bit for bit; the default calls it once per lane, and
-    /// models on the hot path (INFANTE) write their arithmetic once,
-    /// generically, and derive `forces` from this.
-    #[inline(always)]
-    fn forces_lanes<L: Lanes>(&self, nu: [L; 3]) -> [L; 3] {
-        L::map3(nu, |n| self.forces(&Vector3::from(n)).into())
+/// `f(ν)` of `model` for one vehicle per lane: INFANTE's forces are written
+/// over lanes ([`InfanteParams::forces_lanes`]); any other model's
+/// [`Hydrodynamics::forces`] is called once per lane. The choice is made
+/// at compile time (the `TypeId`s of a monomorphised `H` are constants).
+#[inline(always)]
+pub(crate) fn forces_lanes<H: Hydrodynamics, L: Lanes>(model: &H, nu: [L; 3]) -> [L; 3] {
+    match (model as &dyn core::any::Any).downcast_ref::<InfanteParams>() {
+        Some(infante) => infante.forces_lanes(nu),
+        None => L::map3(nu, |n| model.forces(&Vector3::from(n)).into()),
     }
 }
 
@@ -116,7 +128,7 @@ impl<H: Hydrodynamics> Vessel<H> {
 
     /// `M v`, one vehicle per lane.
     #[inline(always)]
-    pub fn mass_times_lanes<L: Lanes>(&self, v: [L; 3]) -> [L; 3] {
+    pub(crate) fn mass_times_lanes<L: Lanes>(&self, v: [L; 3]) -> [L; 3] {
         match &self.diagonal {
             Some((d, _)) => std::array::from_fn(|k| L::splat(d[k]) * v[k]),
             None => mat_vec(&self.mass, v),
@@ -125,7 +137,7 @@ impl<H: Hydrodynamics> Vessel<H> {
 
     /// `M⁻¹ v`, one vehicle per lane.
     #[inline(always)]
-    pub fn mass_inv_times_lanes<L: Lanes>(&self, v: [L; 3]) -> [L; 3] {
+    pub(crate) fn mass_inv_times_lanes<L: Lanes>(&self, v: [L; 3]) -> [L; 3] {
         match &self.diagonal {
             Some((_, d)) => std::array::from_fn(|k| L::splat(d[k]) * v[k]),
             None => mat_vec(&self.mass_inv, v),
@@ -182,7 +194,7 @@ impl<H: Hydrodynamics> Vessel<H> {
     /// (earth frame, per lane) given where the state is (`None`: still
     /// water).
     #[inline(always)]
-    pub fn derivative_lanes<L: Lanes>(
+    pub(crate) fn derivative_lanes<L: Lanes>(
         &self,
         x: &[L; 6],
         trig: Trig<L>,
@@ -192,40 +204,23 @@ impl<H: Hydrodynamics> Vessel<H> {
         let (u, v, r) = (x[3], x[4], x[5]);
         let nd = if let Some(current) = current {
             // ν_r = ν − ν_c, ν̇ = ν̇_r − S(r)ν_c with S(r)ν_c = [−r c_v, r c_u, 0].
-            let [cu, cv] = trig.to_body(current);
-            let f = self.model.forces_lanes([u - cu, v - cv, r]);
+            let [cu, cv] = trig.body(current);
+            let f = forces_lanes(&self.model, [u - cu, v - cv, r]);
             let d = self.mass_inv_times_lanes(std::array::from_fn(|k| f[k] + tau[k]));
             [d[0] + r * cv, d[1] - r * cu, d[2]]
         } else {
-            let f = self.model.forces_lanes([u, v, r]);
+            let f = forces_lanes(&self.model, [u, v, r]);
             self.mass_inv_times_lanes(std::array::from_fn(|k| f[k] + tau[k]))
         };
-        let [xd, yd] = trig.to_earth([u, v]);
+        let [xd, yd] = trig.earth([u, v]);
         [xd, yd, r, nd[0], nd[1], nd[2]]
     }
 
-    /// One RK4 stage: the derivative at `x + c·k`, whose heading's trig is
-    /// `trig` advanced by `c·k_ψ` (by `advance`, which also says whether the
-    /// increment was in its range), in the current where and when (`c`
-    /// seconds into the step) the stage puts the vehicle.
-    #[inline(always)]
-    fn stage<L: Lanes>(
-        &self,
-        x: &[L; 6],
-        k: &[L; 6],
-        c: f64,
-        (trig, tau, water): (Trig<L>, &[L; 3], Water<'_>),
-        advance: impl Fn(&Trig<L>, L) -> (Trig<L>, bool),
-    ) -> ([L; 6], bool) {
-        let cl = L::splat(c);
-        let (t, ok) = advance(&trig, cl * k[2]);
-        let s: [L; 6] = std::array::from_fn(|i| x[i] + cl * k[i]);
-        let current = water.stage(s[0], s[1], c);
-        (self.derivative_lanes(&s, t, tau, current), ok)
-    }
-
-    /// The four stages and the update, with whether every stage's heading
-    /// increment was in `advance`'s range.
+    /// The RK4 step ([`rk4`](crate::rk4())) with `τ` held, each stage in
+    /// the current where and when (`c` seconds into the step) it puts the
+    /// vehicle, its heading's trig `trig` advanced by `c·k_ψ` (by
+    /// `advance`, which also says whether the increment was in its range);
+    /// with whether every stage's increment was.
     #[inline(always)]
     fn rk4_stages<L: Lanes>(
         &self,
@@ -234,18 +229,27 @@ impl<H: Hydrodynamics> Vessel<H> {
         tau: &[L; 3],
         dt: f64,
         water: Water<'_>,
-        advance: impl Fn(&Trig<L>, L) -> (Trig<L>, bool) + Copy,
+        advance: impl Fn(&Trig<L>, L) -> (Trig<L>, bool),
     ) -> ([L; 6], bool) {
-        let (half, full) = (0.5 * dt, dt);
-        let at = (trig, tau, water);
-        let k1 = self.derivative_lanes(x, trig, tau, water.stage(x[0], x[1], 0.0));
-        let (k2, ok2) = self.stage(x, &k1, half, at, advance);
-        let (k3, ok3) = self.stage(x, &k2, half, at, advance);
-        let (k4, ok4) = self.stage(x, &k3, full, at, advance);
-        (
-            rk4_combine(x, &k1, &k2, &k3, &k4, L::splat(dt / 6.0)),
-            ok2 & ok3 & ok4,
-        )
+        let mut ok = true;
+        let next = rk4::step(
+            x,
+            dt,
+            #[inline(always)]
+            |c, s, k| {
+                let t = match k {
+                    None => trig,
+                    Some(k) => {
+                        let (t, in_range) = advance(&trig, L::splat(c) * k[2]);
+                        ok &= in_range;
+                        t
+                    }
+                };
+                let current = water.stage(s[0], s[1], c);
+                self.derivative_lanes(s, t, tau, current)
+            },
+        );
+        (next, ok)
     }
 
     /// One classical RK4 step of length `dt` with `τ` held, from state `x`
@@ -278,7 +282,7 @@ impl<H: Hydrodynamics> Vessel<H> {
     /// `rk4_at`). Each lane's result is bit-identical to `rk4_at` on that
     /// vehicle (same operations in the same order; tested).
     #[inline(always)]
-    pub fn rk4_lanes<L: Lanes>(
+    pub(crate) fn rk4_lanes<L: Lanes>(
         &self,
         x: &[L; 6],
         trig: Trig<L>,
@@ -307,20 +311,6 @@ impl<H: Hydrodynamics> Vessel<H> {
         self.rk4_stages(x, trig, tau, dt, water, |t, d| (t.advanced(d), true))
             .0
     }
-}
-
-/// `x + w (k₁ + 2k₂ + 2k₃ + k₄)`, the RK4 update (`w = dt/6`).
-#[inline(always)]
-fn rk4_combine<L: Lanes>(
-    x: &[L; 6],
-    k1: &[L; 6],
-    k2: &[L; 6],
-    k3: &[L; 6],
-    k4: &[L; 6],
-    w: L,
-) -> [L; 6] {
-    let two = L::splat(2.0);
-    std::array::from_fn(|i| x[i] + w * (k1[i] + two * k2[i] + two * k3[i] + k4[i]))
 }
 
 impl<H: Hydrodynamics> Vehicle for Vessel<H> {

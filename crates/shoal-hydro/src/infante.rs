@@ -174,9 +174,14 @@ impl Hydrodynamics for InfanteParams {
     fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64> {
         self.forces_lanes([nu[0], nu[1], nu[2]]).into()
     }
+}
 
+impl InfanteParams {
+    /// [`Hydrodynamics::forces`] for one vehicle per lane: the arithmetic
+    /// written once, `forces` its one-lane case (so the two agree bit for
+    /// bit).
     #[inline(always)]
-    fn forces_lanes<L: Lanes>(&self, [u, v, r]: [L; 3]) -> [L; 3] {
+    pub(crate) fn forces_lanes<L: Lanes>(&self, [u, v, r]: [L; 3]) -> [L; 3] {
         let c = L::splat;
         // Each product of two velocities once; the rigid-body terms `±m v r`,
         // `∓m u r` folded into the coefficients of `v r` and `u r`.

@@ -27,7 +27,7 @@ pub fn to_body(psi: f64, c: [f64; 2]) -> Vector3<f64> {
 
 /// `sin ψ`, `cos ψ` of a heading, carried along so that integrators and
 /// controllers need not call `sin_cos` again for the same angle. `T` is
-/// `f64` for one vehicle or a [`Lanes`] vector for several side by side.
+/// `f64` (inside this crate also a SIMD vector, one vehicle per lane).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trig<T = f64> {
     /// `sin ψ`.
@@ -50,6 +50,13 @@ fn libm_sin_cos(x: f64) -> (f64, f64) {
 /// are below `4.6e-17`, under half an ulp of a unit-size result.
 pub const TAYLOR_LIMIT: f64 = 1.0 / 64.0;
 
+/// The trig of heading 0 (north).
+impl Default for Trig {
+    fn default() -> Self {
+        Self { sin: 0.0, cos: 1.0 }
+    }
+}
+
 impl Trig {
     /// `sin ψ`, `cos ψ` by libm.
     #[inline]
@@ -71,12 +78,24 @@ impl Trig {
             _ => self.rotated(libm_sin_cos(delta)),
         }
     }
+
+    /// `R(ψ) [b_x, b_y]`: a planar body-frame vector in the earth frame.
+    #[inline(always)]
+    pub fn to_earth(&self, b: [f64; 2]) -> [f64; 2] {
+        self.earth(b)
+    }
+
+    /// `R(ψ)ᵀ [c_x, c_y]`: a planar earth-frame vector in the body frame.
+    #[inline(always)]
+    pub fn to_body(&self, c: [f64; 2]) -> [f64; 2] {
+        self.body(c)
+    }
 }
 
 impl<L: Lanes> Trig<L> {
     /// Lane `k` (one vehicle's trig).
     #[inline(always)]
-    pub fn lane(&self, k: usize) -> Trig {
+    pub(crate) fn lane(&self, k: usize) -> Trig {
         Trig {
             sin: self.sin.lane(k),
             cos: self.cos.lane(k),
@@ -88,7 +107,7 @@ impl<L: Lanes> Trig<L> {
     /// `advanced`). Branch-free, so hot loops can test once for several
     /// increments.
     #[inline(always)]
-    pub fn advanced_small(&self, delta: L) -> (Self, bool) {
+    pub(crate) fn advanced_small(&self, delta: L) -> (Self, bool) {
         // Horner in δ² with the coefficients as constants (no divisions).
         let c = L::splat;
         let d2 = delta * delta;
@@ -105,18 +124,18 @@ impl<L: Lanes> Trig<L> {
         }
     }
 
-    /// `R(ψ) [b_x, b_y]`: a planar body-frame vector in the earth frame.
+    /// [`Trig::to_earth`] per lane.
     #[inline(always)]
-    pub fn to_earth(&self, b: [L; 2]) -> [L; 2] {
+    pub(crate) fn earth(&self, b: [L; 2]) -> [L; 2] {
         [
             self.cos * b[0] - self.sin * b[1],
             self.sin * b[0] + self.cos * b[1],
         ]
     }
 
-    /// `R(ψ)ᵀ [c_x, c_y]`: a planar earth-frame vector in the body frame.
+    /// [`Trig::to_body`] per lane.
     #[inline(always)]
-    pub fn to_body(&self, c: [L; 2]) -> [L; 2] {
+    pub(crate) fn body(&self, c: [L; 2]) -> [L; 2] {
         [
             self.cos * c[0] + self.sin * c[1],
             -self.sin * c[0] + self.cos * c[1],

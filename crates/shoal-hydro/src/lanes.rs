@@ -21,9 +21,12 @@
 //! x86-64 without AVX an `f64x4` is two SSE2 registers; with AVX, one.
 
 use core::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
-pub use wide::f64x4;
+pub(crate) use wide::f64x4;
 
-/// Numbers that carry one vehicle's value per lane.
+/// Numbers that carry one vehicle's value per lane. Public in a
+/// crate-private module, so nameable inside the crate only (a bound on the
+/// generic impls of the public `Trig<L>` and `Attitude<L>`, whose methods
+/// are crate-private).
 pub trait Lanes:
     Copy
     + Add<Output = Self>
@@ -208,13 +211,13 @@ impl Lanes for f64x4 {
 
 /// Four vehicles' `N`-vectors, one vehicle per lane.
 #[inline(always)]
-pub fn pack<const N: usize>(rows: [&[f64; N]; 4]) -> [f64x4; N] {
+pub(crate) fn pack<const N: usize>(rows: [&[f64; N]; 4]) -> [f64x4; N] {
     std::array::from_fn(|i| f64x4::new([rows[0][i], rows[1][i], rows[2][i], rows[3][i]]))
 }
 
 /// The inverse of [`pack`].
 #[inline(always)]
-pub fn unpack<const N: usize>(v: &[f64x4; N]) -> [[f64; N]; 4] {
+pub(crate) fn unpack<const N: usize>(v: &[f64x4; N]) -> [[f64; N]; 4] {
     std::array::from_fn(|k| std::array::from_fn(|i| v[i].as_array()[k]))
 }
 

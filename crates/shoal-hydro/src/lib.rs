@@ -26,12 +26,19 @@
 //! * [`control`]: actuator limits and saturation, the controller side's
 //!   inverse dynamics (computed torque) with its own — possibly mismatched —
 //!   model, and the velocity loop for first-order commands;
-//! * [`lanes`]: the number types the vessel arithmetic is generic over, one
-//!   vehicle (`f64`) or four side by side in SIMD lanes, bit-identical.
+//! * [`rk4`](mod@rk4): the one RK4 step every integrator here and in the
+//!   engine uses.
 //!
 //! Every model implements [`Vehicle`]: a state layout, an input, and the
 //! state derivative given that input and a constant earth-frame ocean
-//! current. Integration (RK4 at `dt`) belongs to the engine.
+//! current. The engine chooses the step `dt` and what is held over it.
+//!
+//! **Groups of vehicles.** The vessel and REMUS 100 steps also come for
+//! [`GROUP`] vehicles at once ([`ComputedTorque::held_steps`],
+//! [`Remus100::rk4_group`]): inside this crate their arithmetic runs in
+//! SIMD lanes, one vehicle per lane, bit-identical to one at a time. The
+//! lane types are private to the crate; a model author implements
+//! [`Hydrodynamics`] or [`Vehicle`] in plain `f64` and never sees them.
 //!
 //! Units are SI throughout: m, s, rad, kg, N, N·m.
 
@@ -43,20 +50,28 @@ pub mod fossen;
 pub mod guidance;
 pub mod infante;
 pub mod kinematics;
-pub mod lanes;
+pub(crate) mod lanes;
 pub mod pilot;
 pub mod point;
 pub mod remus;
+pub mod rk4;
 
 pub use control::{ActuatorLimits, ComputedTorque};
 pub use current::{Current, CurrentField, Water};
 pub use estimator::DvlEstimator;
 pub use fossen::{FossenParams, Hydrodynamics, Vessel};
 pub use infante::InfanteParams;
-pub use lanes::Lanes;
 pub use pilot::{Pilot, PilotGains};
 pub use point::{DoubleIntegrator, SingleIntegrator};
 pub use remus::{Remus100, Remus100Params};
+pub use rk4::rk4;
+
+/// Vehicles stepped together by the grouped steps
+/// ([`ComputedTorque::held_steps`], [`Remus100::rk4_group`]): one per lane
+/// of a four-wide SIMD vector (`f64x4`; two SSE2 registers on x86-64
+/// without AVX, one with it). A group of any other size is stepped one
+/// vehicle at a time, with the same results.
+pub const GROUP: usize = 4;
 
 /// A vehicle model: state layout and dynamics (one required method).
 pub trait Vehicle: Send + Sync {
@@ -79,15 +94,7 @@ pub(crate) fn plain_rk4<const N: usize, V: Vehicle<State = [f64; N], Input = [f6
     dt: f64,
     current: [f64; 2],
 ) -> [f64; N] {
-    let f = |s: &[f64; N]| v.derivative(s, &tau, current);
-    let add = |a: &[f64; N], b: &[f64; N], k: f64| -> [f64; N] {
-        std::array::from_fn(|i| a[i] + k * b[i])
-    };
-    let k1 = f(&x);
-    let k2 = f(&add(&x, &k1, dt / 2.0));
-    let k3 = f(&add(&x, &k2, dt / 2.0));
-    let k4 = f(&add(&x, &k3, dt));
-    std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    rk4(&x, dt, |_, s, _| v.derivative(s, &tau, current))
 }
 
 /// Why a vehicle parameter set is unusable.

@@ -51,9 +51,9 @@
 //! the water, and its cross-flow integral sums 21 strips of width `L/20`
 //! (both ends included).
 //!
-//! The derivative is written once over [`Lanes`]
-//! ([`Remus100::derivative_lanes`]): one vehicle, or four in SIMD lanes with
-//! the model's branches as selects, each lane bit-identical to the one
+//! The derivative is written once over the crate's lane types: one
+//! vehicle, or four in SIMD lanes ([`Remus100::rk4_group`]) with the
+//! model's branches as selects, each lane bit-identical to the one
 //! vehicle's. One edge differs from libm: the angle of attack at the origin
 //! of the x–z plane (`u_r = w_r = 0`) is taken as 0.
 //!
@@ -557,7 +557,7 @@ impl Remus100 {
     /// step measured 3–5 % faster than four inlined copies (instruction
     /// cache and register pressure), for one vehicle and for four.
     #[inline(never)]
-    pub fn derivative_lanes<L: Lanes>(
+    pub(crate) fn derivative_lanes<L: Lanes>(
         &self,
         x: &[L; 15],
         u: &[L; 3],
@@ -649,7 +649,8 @@ impl Remus100 {
 /// kinematics, the current's rotation and the restoring forces share, so
 /// that a caller stepping many vehicles can carry them from step to step
 /// ([`Attitude::advanced`]) instead of calling libm in every RK4 stage.
-/// `L` is `f64` for one vehicle or a [`Lanes`] vector for several.
+/// `L` is `f64` (inside this crate also a SIMD vector, one vehicle per
+/// lane).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Attitude<L = f64> {
     /// Roll.
@@ -691,7 +692,7 @@ impl Attitude {
 
     /// Four vehicles' attitudes, one per lane.
     #[inline(always)]
-    pub fn pack(a: [&Attitude; 4]) -> Attitude<f64x4> {
+    pub(crate) fn pack(a: [&Attitude; 4]) -> Attitude<f64x4> {
         let t = |f: fn(&Attitude) -> f64| f64x4::new(a.map(f));
         Attitude {
             phi: Trig {
@@ -715,21 +716,11 @@ impl<L: Lanes> Attitude<L> {
     /// ([`Trig::advanced_small`]), with whether every increment of every
     /// lane was in its range (`false`: the result is meaningless).
     #[inline(always)]
-    pub fn advanced_small(&self, d: [L; 3]) -> (Self, bool) {
+    pub(crate) fn advanced_small(&self, d: [L; 3]) -> (Self, bool) {
         let (phi, a) = self.phi.advanced_small(d[0]);
         let (theta, b) = self.theta.advanced_small(d[1]);
         let (psi, c) = self.psi.advanced_small(d[2]);
         (Self { phi, theta, psi }, a & b & c)
-    }
-
-    /// Lane `k` (one vehicle's attitude).
-    #[inline(always)]
-    pub fn lane(&self, k: usize) -> Attitude {
-        Attitude {
-            phi: self.phi.lane(k),
-            theta: self.theta.lane(k),
-            psi: self.psi.lane(k),
-        }
     }
 }
 
@@ -790,5 +781,6 @@ impl crate::Vehicle for Remus100 {
     }
 }
 
+mod step;
 #[cfg(test)]
 mod tests;

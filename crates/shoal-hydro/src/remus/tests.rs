@@ -556,3 +556,57 @@ fn parameters_that_cannot_make_a_vehicle_are_refused() {
     };
     assert!(Remus100::new(unstable).is_err());
 }
+
+/// `rk4_group` equals `rk4_at` vehicle by vehicle, bit for bit, in SIMD
+/// lanes (`G = GROUP`) and one at a time (`G = 2`), on the common path and
+/// when one vehicle turns beyond the Taylor range (the group then falls
+/// back), in a current that varies with depth (each lane its own).
+#[test]
+fn grouped_rk4_is_each_vehicle_s_own_step() {
+    use crate::current::{Current, Part, Profile, Shear};
+    use crate::Water;
+    let m = Remus100::new(Remus100Params::default()).unwrap();
+    let field = Current::new(vec![Part::Shear(Shear {
+        surface: [0.3, -0.1],
+        water_depth: 80.0,
+        profile: Profile::Linear,
+    })])
+    .unwrap();
+    let mut x = [[0.0; 15]; 4];
+    for (k, s) in x.iter_mut().enumerate() {
+        s[0] = 10.0 * k as f64;
+        s[2] = 20.0 + 3.0 * k as f64;
+        s[5] = 0.7 * k as f64;
+        s[6] = 1.5;
+        s[11] = 0.1;
+        s[14] = 1200.0;
+    }
+    let u = [
+        [0.1, 0.0, 1300.0],
+        [-0.2, 0.1, 1000.0],
+        [0.0, -0.1, 1500.0],
+        [0.3, 0.3, 0.0],
+    ];
+    let dt = 0.05;
+    for turn in [0.1, 4.0] {
+        x[1][11] = turn;
+        let a = x.map(|s| Attitude::of_state(&s));
+        let w = Water::of(&field, 12.0, 0.0);
+        let four = m.rk4_group(
+            [&x[0], &x[1], &x[2], &x[3]],
+            [&u[0], &u[1], &u[2], &u[3]],
+            [&a[0], &a[1], &a[2], &a[3]],
+            dt,
+            w,
+        );
+        let two = m.rk4_group([&x[2], &x[1]], [&u[2], &u[1]], [&a[2], &a[1]], dt, w);
+        for k in 0..4 {
+            assert_eq!(
+                four[k],
+                m.rk4_at(&x[k], &u[k], &a[k], dt, w),
+                "vehicle {k}, r = {turn}"
+            );
+        }
+        assert_eq!(two, [four[2], four[1]]);
+    }
+}

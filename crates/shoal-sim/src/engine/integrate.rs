@@ -4,10 +4,10 @@
 //! sample the same pass writes the next broadcasts; on a fused sample it
 //! first computes each follower's new command ([`PreStep`]).
 //!
-//! Plants that step in SIMD lanes ([`Plant::STEPS_IN_LANES`]) go four at a
-//! time, the others in pairs; either way each follower's arithmetic is the
-//! one-at-a-time result bit for bit, and the groups do not depend on the
-//! thread count.
+//! Followers step in groups of [`Plant::GROUP`] ([`Plant::step_group`]:
+//! four in SIMD lanes for vessels and torpedoes, pairs for point masses);
+//! either way each follower's arithmetic is the one-at-a-time result bit
+//! for bit, and the groups do not depend on the thread count.
 
 use super::world::Slot;
 use super::Engine;
@@ -60,24 +60,6 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         self.account(i, slot, s, act, k);
     }
 
-    /// [`Engine::integrate`] for followers `i` and `i + 1`, for plants that
-    /// do not step in lanes: the same results as one at a time, but the two
-    /// dependency chains side by side let the processor overlap them (and
-    /// this exact shape measured fastest for the double integrator).
-    #[inline]
-    fn integrate_pair(&self, i: usize, slots: [&mut Slot<Pl::State, P>; 2], k: &StepConsts<'_, P>) {
-        let [a, b] = slots;
-        let [(sa, aa), (sb, ab)] = self.plant.step_pair(
-            [&a.state, &b.state],
-            [&a.held, &b.held],
-            k.first_order,
-            k.dt,
-            k.water,
-        );
-        self.account(i, a, sa, aa, k);
-        self.account(i + 1, b, sb, ab, k);
-    }
-
     /// [`Engine::integrate_all`] for one follower (fleets smaller than a
     /// group, and the last followers).
     #[inline(always)]
@@ -100,8 +82,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
     /// A plant step over the whole fleet: `pre.apply(i, slot)` first (on a
     /// fused sample, each follower's new command; otherwise nothing), the
     /// plant step and the metrics, and the next broadcasts when
-    /// `next_sample` — in groups of four for plants that step in SIMD lanes
-    /// ([`Plant::STEPS_IN_LANES`]), in pairs otherwise.
+    /// `next_sample` — in groups of [`Plant::GROUP`].
     #[inline(always)]
     pub(super) fn integrate_all(
         &self,
@@ -112,52 +93,61 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         next_sample: bool,
         par: bool,
     ) {
-        if Pl::STEPS_IN_LANES {
-            each_group_mut2::<4, _, _>(
-                slots,
-                msgs_next,
-                par,
-                |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
-                |i, group, next| {
-                    let [a, b, c, d] = group;
-                    pre.apply(i, a);
-                    pre.apply(i + 1, b);
-                    pre.apply(i + 2, c);
-                    pre.apply(i + 3, d);
-                    let [(sa, aa), (sb, ab), (sc, ac), (sd, ad)] = self.plant.step_quad(
-                        [&a.state, &b.state, &c.state, &d.state],
-                        [&a.held, &b.held, &c.held, &d.held],
-                        k.first_order,
-                        k.dt,
-                        k.water,
-                    );
-                    self.account(i, a, sa, aa, k);
-                    self.account(i + 1, b, sb, ab, k);
-                    self.account(i + 2, c, sc, ac, k);
-                    self.account(i + 3, d, sd, ad, k);
-                    if next_sample {
-                        let [na, nb, nc, nd] = next;
-                        *na = self.message(i, &a.state, &k.form);
-                        *nb = self.message(i + 1, &b.state, &k.form);
-                        *nc = self.message(i + 2, &c.state, &k.form);
-                        *nd = self.message(i + 3, &d.state, &k.form);
-                    }
-                },
-            );
-            return;
+        const {
+            assert!(
+                matches!(Pl::GROUP, 1 | 2 | 4 | 8),
+                "Plant::GROUP must be 1, 2, 4 or 8"
+            )
+        };
+        let pass = (slots, msgs_next, pre, k, next_sample, par);
+        match Pl::GROUP {
+            1 => self.integrate_groups::<1>(pass),
+            2 => self.integrate_groups::<2>(pass),
+            4 => self.integrate_groups::<4>(pass),
+            _ => self.integrate_groups::<8>(pass),
         }
-        each_group_mut2::<2, _, _>(
+    }
+
+    /// [`Engine::integrate_all`] in groups of `G` ([`Plant::step_group`]),
+    /// the last `len % G` followers one at a time.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn integrate_groups<const G: usize>(
+        &self,
+        (slots, msgs_next, pre, k, next_sample, par): (
+            &mut [Slot<Pl::State, P>],
+            &mut [Message<P>],
+            &impl PreStep<Pl::State, P>,
+            &StepConsts<'_, P>,
+            bool,
+            bool,
+        ),
+    ) {
+        each_group_mut2::<G, _, _>(
             slots,
             msgs_next,
             par,
             |i, slot, next| self.integrate_one(i, slot, next, pre, k, next_sample),
-            |i, [a, b], [na, nb]| {
-                pre.apply(i, a);
-                pre.apply(i + 1, b);
-                self.integrate_pair(i, [a, b], k);
+            // Index loops over `0..G` (unrolled; the arrays' iterators by
+            // value measured slower here).
+            |i, group, next| {
+                for j in 0..G {
+                    pre.apply(i + j, group[j]);
+                }
+                let out = self.plant.step_group::<G>(
+                    std::array::from_fn(|j| &group[j].state),
+                    std::array::from_fn(|j| &group[j].held),
+                    k.first_order,
+                    k.dt,
+                    k.water,
+                );
+                for j in 0..G {
+                    self.account(i + j, group[j], out[j].0, out[j].1, k);
+                }
                 if next_sample {
-                    *na = self.message(i, &a.state, &k.form);
-                    *nb = self.message(i + 1, &b.state, &k.form);
+                    for j in 0..G {
+                        *next[j] = self.message(i + j, &group[j].state, &k.form);
+                    }
                 }
             },
         );

@@ -16,8 +16,9 @@
 //! law's computed torque is evaluated at the start of each step `dt` and
 //! held over it, as a thruster controller running at rate `1/dt` does.
 //! Vessels carry their heading's sine and cosine in [`VesselState`], so a
-//! step needs no libm call in the common case (see [`Trig`]), and
-//! [`Plant::step_quad`] steps four of them side by side in SIMD lanes.
+//! step needs no libm call in the common case (see [`Trig`]), and step
+//! [`shoal_hydro::GROUP`] at a time ([`Plant::step_group`]), which
+//! shoal-hydro runs in SIMD lanes behind its grouped steps.
 
 use crate::SimError;
 
@@ -27,28 +28,8 @@ mod torpedo;
 use shoal_consensus::{Order, Third};
 use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand};
 use shoal_hydro::kinematics::Trig;
-use shoal_hydro::lanes::{f64x4, pack, unpack, Lanes};
-use shoal_hydro::{DvlEstimator, Hydrodynamics, SingleIntegrator, Vehicle, Vessel, Water};
+use shoal_hydro::{rk4, DvlEstimator, Hydrodynamics, SingleIntegrator, Vehicle, Vessel, Water};
 pub use torpedo::{Torpedo, TorpedoState};
-
-/// Arithmetic RK4 needs on a state.
-pub trait StateVec: Copy + Send + Sync + std::fmt::Debug {
-    /// `self + k · other`.
-    fn axpy(&self, k: f64, other: &Self) -> Self;
-    /// Whether every component is finite.
-    fn is_finite(&self) -> bool;
-}
-
-impl<const N: usize> StateVec for [f64; N] {
-    #[inline]
-    fn axpy(&self, k: f64, other: &Self) -> Self {
-        std::array::from_fn(|i| self[i] + k * other[i])
-    }
-    #[inline]
-    fn is_finite(&self) -> bool {
-        self.iter().all(|v| v.is_finite())
-    }
-}
 
 /// What the engine needs of a plant state besides copying it.
 pub trait PlantState: Copy + Send + Sync + std::fmt::Debug + Default {
@@ -56,10 +37,14 @@ pub trait PlantState: Copy + Send + Sync + std::fmt::Debug + Default {
     fn is_finite(&self) -> bool;
 }
 
-impl PlantState for [f64; 4] {
+/// Point-mass states `[position, velocity]`.
+impl<const N: usize> PlantState for [f64; N]
+where
+    [f64; N]: Default,
+{
     #[inline]
     fn is_finite(&self) -> bool {
-        StateVec::is_finite(self)
+        self.iter().all(|v| v.is_finite())
     }
 }
 
@@ -158,33 +143,8 @@ impl Default for VesselState {
 impl PlantState for VesselState {
     #[inline]
     fn is_finite(&self) -> bool {
-        StateVec::is_finite(&self.x)
+        self.x.is_finite()
     }
-}
-
-/// One classical RK4 step of `v` from `x` with the input held, each stage
-/// in the current `current(state, offset)` gives where the stage's state is,
-/// `offset` seconds into the step.
-#[inline]
-pub fn rk4<V: Vehicle>(
-    v: &V,
-    x: &V::State,
-    u: &V::Input,
-    dt: f64,
-    current: impl Fn(&V::State, f64) -> [f64; 2],
-) -> V::State
-where
-    V::State: StateVec,
-{
-    let k1 = v.derivative(x, u, current(x, 0.0));
-    let x2 = x.axpy(0.5 * dt, &k1);
-    let k2 = v.derivative(&x2, u, current(&x2, 0.5 * dt));
-    let x3 = x.axpy(0.5 * dt, &k2);
-    let k3 = v.derivative(&x3, u, current(&x3, 0.5 * dt));
-    let x4 = x.axpy(dt, &k3);
-    let k4 = v.derivative(&x4, u, current(&x4, dt));
-    let s = k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4);
-    x.axpy(dt / 6.0, &s)
 }
 
 /// What the actuators did over one step.
@@ -234,44 +194,44 @@ pub trait Plant<const P: usize>: Sync {
         water: Water<'_>,
     ) -> (Self::State, Actuation);
 
-    /// Whether [`Plant::step_quad`] is faster than four [`Plant::step`]s
-    /// (it runs them in SIMD lanes); the engine then steps followers four
-    /// at a time, otherwise in pairs ([`Plant::step_pair`]).
-    const STEPS_IN_LANES: bool = false;
+    /// Followers the engine steps together ([`Plant::step_group`]): 1, 2,
+    /// 4 or 8 (other values do not compile). The default, 2, lets the
+    /// processor overlap two followers' dependency chains (measured fastest
+    /// for the double integrator); vessels and torpedoes take
+    /// [`shoal_hydro::GROUP`], the width of hydro's SIMD lanes.
+    const GROUP: usize = 2;
 
-    /// Two independent [`Plant::step`]s (the engine's pairs for plants that
-    /// do not step in lanes). Must equal two calls to `step` bit for bit.
-    #[inline]
-    fn step_pair(
+    /// `G` independent [`Plant::step`]s; the engine calls it with
+    /// `G =` [`Plant::GROUP`] (and fleets smaller than a group take
+    /// `step`). Must equal `G` calls to `step` bit for bit, which the
+    /// default makes.
+    #[inline(always)]
+    fn step_group<const G: usize>(
         &self,
-        s: [&Self::State; 2],
-        cmd: [&[f64; P]; 2],
+        s: [&Self::State; G],
+        cmd: [&[f64; P]; G],
         first_order: bool,
         dt: f64,
         water: Water<'_>,
-    ) -> [(Self::State, Actuation); 2] {
-        [
-            self.step(s[0], cmd[0], first_order, dt, water),
-            self.step(s[1], cmd[1], first_order, dt, water),
-        ]
+    ) -> [(Self::State, Actuation); G] {
+        each(
+            #[inline(always)]
+            |k| self.step(s[k], cmd[k], first_order, dt, water),
+        )
     }
+}
 
-    /// Four independent [`Plant::step`]s. Must equal four calls to `step`
-    /// bit for bit; plants whose step is one long chain of dependent
-    /// operations (vessels: computed torque, then four RK4 stages) override
-    /// it to run the four in the lanes of SIMD vectors.
-    #[inline]
-    fn step_quad(
-        &self,
-        s: [&Self::State; 4],
-        cmd: [&[f64; P]; 4],
-        first_order: bool,
-        dt: f64,
-        water: Water<'_>,
-    ) -> [(Self::State, Actuation); 4] {
-        let one = |k: usize| self.step(s[k], cmd[k], first_order, dt, water);
-        [one(0), one(1), one(2), one(3)]
+/// `[f(0), …, f(G − 1)]` by a plain loop over a default-filled array. For
+/// an `f` as large as a plant step, `std::array::from_fn` leaves its
+/// per-element closure out of line (measured: +30 % instructions for a
+/// double-integrator swarm); this loop is unrolled and inlined.
+#[inline(always)]
+pub(crate) fn each<T: Copy + Default, const G: usize>(mut f: impl FnMut(usize) -> T) -> [T; G] {
+    let mut out = [T::default(); G];
+    for k in 0..G {
+        out[k] = f(k);
     }
+    out
 }
 
 fn norm<const N: usize>(v: &[f64; N]) -> f64 {
@@ -310,9 +270,12 @@ impl Plant<2> for PointMass1 {
         dt: f64,
         water: Water<'_>,
     ) -> ([f64; 4], Actuation) {
-        let p = rk4(&SingleIntegrator, &[s[0], s[1]], cmd, dt, |q, o| {
-            water.at(q[0], q[1], o)
-        });
+        let p = rk4(
+            &[s[0], s[1]],
+            dt,
+            #[inline(always)]
+            |o, q, _| SingleIntegrator.derivative(q, cmd, water.at(q[0], q[1], o)),
+        );
         // The velocity applied over the step: the command plus the current
         // (its mean over the step where the current varies).
         let vel = match water.constant() {
@@ -436,7 +399,7 @@ pub struct Marine<H: Hydrodynamics> {
 
 impl<H: Hydrodynamics> Plant<3> for Marine<H> {
     type State = VesselState;
-    const STEPS_IN_LANES: bool = true;
+    const GROUP: usize = shoal_hydro::GROUP;
     fn state_at(&self, pos: [f64; 3], vel: [f64; 3]) -> VesselState {
         let [u, v] = Trig::of(pos[2]).to_body([vel[0], vel[1]]);
         VesselState::new([pos[0], pos[1], pos[2], u, v, vel[2]])
@@ -475,72 +438,46 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
             actuation(&f),
         )
     }
-    #[inline]
-    fn step_quad(
+    /// A second-order command held over the step without an on-board
+    /// estimator goes through hydro's grouped step
+    /// ([`ComputedTorque::held_steps`]); the rest one vessel at a time.
+    #[inline(always)]
+    fn step_group<const G: usize>(
         &self,
-        s: [&VesselState; 4],
-        cmd: [&[f64; 3]; 4],
+        s: [&VesselState; G],
+        cmd: [&[f64; 3]; G],
         first: bool,
         dt: f64,
         water: Water<'_>,
-    ) -> [(VesselState, Actuation); 4] {
-        // First-order commands take the coupled step one vessel at a time,
-        // and so do vessels that estimate the current on board.
-        match (!first && self.estimator.is_none())
-            .then(|| self.step_lanes(s, cmd, dt, water))
-            .flatten()
-        {
-            Some(out) => out,
-            None => {
-                let one = |k: usize| self.step(s[k], cmd[k], first, dt, water);
-                [one(0), one(1), one(2), one(3)]
-            }
+    ) -> [(VesselState, Actuation); G] {
+        let held = if !first && self.estimator.is_none() {
+            let (x, trig) = (s.map(|s| &s.x), s.map(|s| s.trig));
+            self.controller
+                .held_steps(&self.plant, x, trig, cmd, dt, water)
+        } else {
+            None
+        };
+        match held {
+            Some(out) => each(
+                #[inline(always)]
+                |k| {
+                    let h = &out[k];
+                    let act = Actuation {
+                        effort: effort(&h.tau),
+                        saturated: h.saturated,
+                    };
+                    (s[k].stepped_to(h.x, h.trig, h.tau), act)
+                },
+            ),
+            None => each(
+                #[inline(always)]
+                |k| self.step(s[k], cmd[k], first, dt, water),
+            ),
         }
     }
 }
 
 impl<H: Hydrodynamics> Marine<H> {
-    /// [`Plant::step`] for four vessels in SIMD lanes, on the common path
-    /// only: `None` if a force is not finite or a heading turns beyond the
-    /// Taylor range of [`Trig::advanced`] in some lane (then step each on
-    /// its own). The same generic arithmetic as `step`, so each vessel's
-    /// result is bit-identical to its own step (tested).
-    #[inline(always)]
-    fn step_lanes(
-        &self,
-        s: [&VesselState; 4],
-        cmd: [&[f64; 3]; 4],
-        dt: f64,
-        water: Water<'_>,
-    ) -> Option<[(VesselState, Actuation); 4]> {
-        let x = pack(s.map(|s| &s.x));
-        let trig = Trig {
-            sin: f64x4::new(s.map(|s| s.trig.sin)),
-            cos: f64x4::new(s.map(|s| s.trig.cos)),
-        };
-        let a = pack(cmd);
-        let torque = self.controller.torque_lanes(&x, trig, a);
-        let (tau, saturated) = self.controller.limits().saturate_lanes(torque)?;
-        let next = self.plant.rk4_lanes(&x, trig, &tau, dt, water)?;
-        let (next_trig, ok) = trig.advanced_small(next[2] - x[2]);
-        if !ok {
-            return None;
-        }
-        let effort = effort(&tau);
-        let (next, tau) = (unpack(&next), unpack(&tau));
-        let out = |k: usize| {
-            let state = s[k].stepped_to(next[k], next_trig.lane(k), tau[k]);
-            let act = Actuation {
-                effort: effort.lane(k),
-                saturated: saturated & (1 << k) != 0,
-            };
-            (state, act)
-        };
-        // Written out rather than `array::from_fn`, whose closure LLVM
-        // left out of line here.
-        Some([out(0), out(1), out(2), out(3)])
-    }
-
     /// A first-order command `u` through the velocity loop, integrated
     /// with the vessel: every RK4 stage recomputes the loop's acceleration
     /// `k_v(u − η̇)` and the computed torque (saturated) from the stage's
@@ -554,25 +491,29 @@ impl<H: Hydrodynamics> Marine<H> {
         dt: f64,
         water: Water<'_>,
     ) -> (VesselState, Actuation) {
-        let stage = |x: &[f64; 6], trig: Trig, offset: f64| {
-            let [xd, yd] = trig.to_earth([x[3], x[4]]);
-            let a = velocity_loop(self.k_v, *u, [xd, yd, x[5]]);
-            let f = match self.estimator {
-                None => self.controller.forces_at(x, trig, a),
-                Some(_) => self.controller.forces_with(x, trig, a, s.estimate),
-            };
-            let current = water.at(x[0], x[1], offset);
-            (self.plant.derivative_at(x, trig, &f.tau, current), f)
-        };
-        let x0 = &s.x;
-        let (k1, f1) = stage(x0, s.trig, 0.0);
-        let x2 = x0.axpy(0.5 * dt, &k1);
-        let (k2, f2) = stage(&x2, Trig::of(x2[2]), 0.5 * dt);
-        let x3 = x0.axpy(0.5 * dt, &k2);
-        let (k3, f3) = stage(&x3, Trig::of(x3[2]), 0.5 * dt);
-        let x4 = x0.axpy(dt, &k3);
-        let (k4, f4) = stage(&x4, Trig::of(x4[2]), dt);
-        let next = x0.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+        let (mut forces, mut n) = ([ForceCommand::default(); 4], 0);
+        let next = rk4(
+            &s.x,
+            dt,
+            #[inline(always)]
+            |offset, x, k| {
+                let trig = match k {
+                    None => s.trig,
+                    Some(_) => Trig::of(x[2]),
+                };
+                let [xd, yd] = trig.to_earth([x[3], x[4]]);
+                let a = velocity_loop(self.k_v, *u, [xd, yd, x[5]]);
+                let f = match self.estimator {
+                    None => self.controller.forces_at(x, trig, a),
+                    Some(_) => self.controller.forces_with(x, trig, a, s.estimate),
+                };
+                forces[n] = f;
+                n += 1;
+                let current = water.at(x[0], x[1], offset);
+                self.plant.derivative_at(x, trig, &f.tau, current)
+            },
+        );
+        let [f1, f2, f3, f4] = forces;
         let tau: [f64; 3] = std::array::from_fn(|c| {
             (f1.tau[c] + 2.0 * f2.tau[c] + 2.0 * f3.tau[c] + f4.tau[c]) / 6.0
         });
@@ -609,9 +550,9 @@ fn actuation(f: &ForceCommand) -> Actuation {
     }
 }
 
-/// `‖τ‖` (N), per lane.
+/// `‖τ‖` (N).
 #[inline(always)]
-fn effort<L: Lanes>(tau: &[L; 3]) -> L {
+fn effort(tau: &[f64; 3]) -> f64 {
     (tau[0] * tau[0] + tau[1] * tau[1] + tau[2] * tau[2]).sqrt()
 }
 

@@ -8,19 +8,12 @@
 //! its own velocity feedback, does not feel it: docs/theory.md §4); the
 //! vertical coordinate has none.
 
-use super::{norm, Actuation, Plant, PlantState, PointMass1, PointMass2, StateVec};
+use super::{norm, Actuation, Plant, PointMass1, PointMass2};
 use shoal_consensus::{Order, Third};
 use shoal_hydro::control::velocity_loop;
-use shoal_hydro::Water;
+use shoal_hydro::{rk4, Water};
 
 use crate::SimError;
-
-impl PlantState for [f64; 6] {
-    #[inline]
-    fn is_finite(&self) -> bool {
-        StateVec::is_finite(self)
-    }
-}
 
 /// `[x, y, z, ẋ, ẏ, ż]` from a pose and a velocity.
 #[inline]
@@ -58,16 +51,16 @@ impl Plant<3> for PointMass1 {
         water: Water<'_>,
     ) -> ([f64; 6], Actuation) {
         // RK4 on `η̇ = u + V_c(x, y, z, t)` (u held).
-        let f = |q: &[f64; 3], o: f64| {
-            let c = water.at_depth(q[0], q[1], q[2], o);
-            [cmd[0] + c[0], cmd[1] + c[1], cmd[2]]
-        };
         let x: [f64; 3] = [s[0], s[1], s[2]];
-        let k1 = f(&x, 0.0);
-        let k2 = f(&x.axpy(0.5 * dt, &k1), 0.5 * dt);
-        let k3 = f(&x.axpy(0.5 * dt, &k2), 0.5 * dt);
-        let k4 = f(&x.axpy(dt, &k3), dt);
-        let p = x.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+        let p = rk4(
+            &x,
+            dt,
+            #[inline(always)]
+            |o, q, _| {
+                let c = water.at_depth(q[0], q[1], q[2], o);
+                [cmd[0] + c[0], cmd[1] + c[1], cmd[2]]
+            },
+        );
         let vel = match water.constant() {
             Some(c) => [cmd[0] + c[0], cmd[1] + c[1], cmd[2]],
             None => std::array::from_fn(|k| (p[k] - x[k]) / dt),

@@ -46,11 +46,7 @@ fn the_velocity_loop_is_integrated_with_the_plant_not_held() {
     let mut fine = [x0[0], x0[1], v0[0], v0[1]];
     let h = 1e-4;
     for _ in 0..10_000 {
-        let k1 = coupled(&fine);
-        let k2 = coupled(&fine.axpy(0.5 * h, &k1));
-        let k3 = coupled(&fine.axpy(0.5 * h, &k2));
-        let k4 = coupled(&fine.axpy(h, &k3));
-        fine = fine.axpy(h / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+        fine = rk4(&fine, h, |_, x, _| coupled(x));
     }
     let mut s = p.state_at(x0, v0);
     let mut held = s;
@@ -75,8 +71,8 @@ fn double_integrator_step_equals_rk4() {
     let s = [1.5, -2.0, 0.3, 0.7];
     let a = [0.2, -0.4];
     let fast = p.step(&s, &a, false, 0.05, Water::STILL).0;
-    let slow = rk4(&shoal_hydro::DoubleIntegrator, &s, &a, 0.05, |_, _| {
-        [0.0, 0.0]
+    let slow = rk4(&s, 0.05, |_, x, _| {
+        shoal_hydro::DoubleIntegrator.derivative(x, &a, [0.0, 0.0])
     });
     for k in 0..4 {
         assert!((fast[k] - slow[k]).abs() < 1e-15, "{fast:?} vs {slow:?}");
@@ -110,7 +106,7 @@ fn marine_step_is_computed_torque_then_rk4_and_keeps_its_trig() {
         s = m.step(&s, &cmd, false, dt, Water::uniform(cur)).0;
         // The same arithmetic from the plain pieces: libm trig, generic RK4.
         let tau = m.controller.forces(&x, cmd).tau;
-        x = rk4(&m.plant, &x, &tau, dt, |_, _| cur);
+        x = rk4(&x, dt, |_, y, _| m.plant.derivative(y, &tau, cur));
         let exact = Trig::of(s.coords()[2]);
         assert!((s.trig().sin - exact.sin).abs() < 1e-13);
         assert!((s.trig().cos - exact.cos).abs() < 1e-13);
@@ -120,10 +116,14 @@ fn marine_step_is_computed_torque_then_rk4_and_keeps_its_trig() {
         let still = m.state_at([0.0, 9.0, 2.0], [0.0, 0.0, 0.0]);
         let group = [&s, &other, &still, &s];
         let cmds = [&cmd, &[0.0, 0.01, 0.0], &[5.0, -3.0, 1.0], &[0.0; 3]];
-        // (second-order commands by the lanes, not the fallback)
-        assert!(m.step_lanes(group, cmds, dt, Water::uniform(cur)).is_some());
+        // (second-order commands by hydro's grouped step, not the fallback)
+        let (xs, trigs) = (group.map(|s| s.coords()), group.map(|s| s.trig()));
+        let held = m
+            .controller
+            .held_steps(&m.plant, xs, trigs, cmds, dt, Water::uniform(cur));
+        assert!(held.is_some());
         for first in [false, true] {
-            let quad = m.step_quad(group, cmds, first, dt, Water::uniform(cur));
+            let quad = m.step_group(group, cmds, first, dt, Water::uniform(cur));
             for k in 0..4 {
                 assert_eq!(
                     quad[k],

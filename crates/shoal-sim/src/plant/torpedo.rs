@@ -9,10 +9,10 @@
 //! dynamics, each stage in the current where and when (and at the depth)
 //! the stage puts the vehicle.
 //!
-//! Four torpedoes step together ([`Plant::step_quad`]): their guidance and
-//! autopilots one at a time, their RK4 integrations side by side in SIMD
-//! lanes (the model's derivative is written over
-//! [`Lanes`](shoal_hydro::Lanes)), bit-identical to four single steps.
+//! [`shoal_hydro::GROUP`] torpedoes step together ([`Plant::step_group`]):
+//! their guidance and autopilots one at a time, their RK4 integrations
+//! together ([`Remus100::rk4_group`], side by side in SIMD lanes inside
+//! shoal-hydro), bit-identical to single steps.
 //!
 //! The autopilots run at the engine's `dt` (their control rate); the
 //! consensus command changes every `h`. The theorems hold for the
@@ -23,10 +23,9 @@
 //! there), sensor noise (the autopilots read the true state), DVL bottom
 //! lock.
 
-use super::{Actuation, Plant, PlantState, StateVec};
+use super::{each, Actuation, Plant, PlantState};
 use shoal_consensus::Third;
 use shoal_hydro::guidance::ReferenceModel;
-use shoal_hydro::lanes::{pack, unpack, Lanes};
 use shoal_hydro::remus::{ground_velocity, Attitude};
 use shoal_hydro::{DvlEstimator, Pilot, PilotGains, Remus100, Water};
 
@@ -112,14 +111,14 @@ impl Default for TorpedoState {
 impl PlantState for TorpedoState {
     #[inline]
     fn is_finite(&self) -> bool {
-        StateVec::is_finite(&self.x)
+        self.x.is_finite()
     }
 }
 
 impl Plant<3> for Torpedo {
     type State = TorpedoState;
     const THIRD: Third = Third::Depth;
-    const STEPS_IN_LANES: bool = true;
+    const GROUP: usize = shoal_hydro::GROUP;
 
     /// At `pos`, moving with `vel` (over ground): heading along the
     /// horizontal velocity (north when it is zero), level, surge at its
@@ -176,49 +175,37 @@ impl Plant<3> for Torpedo {
         water: Water<'_>,
     ) -> (TorpedoState, Actuation) {
         let c = self.command(s, cmd, first_order, dt);
-        let x = match self.rk4(&s.x, &c.u, &s.attitude, dt, water, |a, d| {
-            a.advanced_small(d)
-        }) {
-            (x, true) => x,
-            _ => self.rk4_large_turn(s, &c.u, dt, water),
-        };
+        let x = self.model.rk4_at(&s.x, &c.u, &s.attitude, dt, water);
         self.finish(s, &c, &x, dt, water)
     }
 
-    /// Four torpedoes: guidance and autopilots one at a time (their state
-    /// machines branch), then the four RK4 integrations side by side in
-    /// SIMD lanes, then each vehicle's bookkeeping. Bit-identical to four
-    /// [`Plant::step`]s (tested).
+    /// Guidance and autopilots one vehicle at a time (their state machines
+    /// branch), then the RK4 integrations together
+    /// ([`Remus100::rk4_group`]), then each vehicle's bookkeeping.
+    /// Bit-identical to `G` [`Plant::step`]s (tested).
     #[inline]
-    fn step_quad(
+    fn step_group<const G: usize>(
         &self,
-        s: [&TorpedoState; 4],
-        cmd: [&[f64; 3]; 4],
+        s: [&TorpedoState; G],
+        cmd: [&[f64; 3]; G],
         first_order: bool,
         dt: f64,
         water: Water<'_>,
-    ) -> [(TorpedoState, Actuation); 4] {
-        let c = |k: usize| self.command(s[k], cmd[k], first_order, dt);
-        let commanded = [c(0), c(1), c(2), c(3)];
-        let x = pack(s.map(|s| &s.x));
-        let u = pack([
-            &commanded[0].u,
-            &commanded[1].u,
-            &commanded[2].u,
-            &commanded[3].u,
-        ]);
-        let a0 = Attitude::pack(s.map(|s| &s.attitude));
-        let next = match self.rk4(&x, &u, &a0, dt, water, |a, d| a.advanced_small(d)) {
-            (next, true) => unpack(&next),
-            // A stage turned some vehicle beyond the Taylor range: each
-            // one on its own (as `step` would).
-            _ => {
-                let one = |k: usize| self.rk4_large_turn(s[k], &commanded[k].u, dt, water);
-                [one(0), one(1), one(2), one(3)]
-            }
-        };
-        let f = |k: usize| self.finish(s[k], &commanded[k], &next[k], dt, water);
-        [f(0), f(1), f(2), f(3)]
+    ) -> [(TorpedoState, Actuation); G] {
+        // A loop rather than `array::from_fn`, whose per-element closure
+        // stays out of line for a body this size.
+        let mut commanded = [Commanded::of(s[0]); G];
+        for k in 0..G {
+            commanded[k] = self.command(s[k], cmd[k], first_order, dt);
+        }
+        let u = std::array::from_fn(|k| &commanded[k].u);
+        let next = self
+            .model
+            .rk4_group(s.map(|s| &s.x), u, s.map(|s| &s.attitude), dt, water);
+        each(
+            #[inline(always)]
+            |k| self.finish(s[k], &commanded[k], &next[k], dt, water),
+        )
     }
 }
 
@@ -247,64 +234,6 @@ impl Torpedo {
             reference,
             u,
         }
-    }
-
-    /// RK4 of the 15 states from `x` (attitude `a0`) with `u` held, one
-    /// vehicle or a lane each, each stage in the current where and when
-    /// (and at the depth) the stage puts the vehicle, each stage's
-    /// attitude from the step's start by `advance` (angle addition), with
-    /// whether every increment was in `advance`'s range.
-    #[inline(always)]
-    fn rk4<L: Lanes>(
-        &self,
-        x: &[L; 15],
-        u: &[L; 3],
-        a0: &Attitude<L>,
-        dt: f64,
-        water: Water<'_>,
-        advance: impl Fn(&Attitude<L>, [L; 3]) -> (Attitude<L>, bool),
-    ) -> ([L; 15], bool) {
-        let m = &self.model;
-        let c = L::splat;
-        let at = |y: &[L; 15], o: f64| water.at_depth_lanes(y[0], y[1], y[2], o);
-        let rel = |y: &[L; 15]| advance(a0, [y[3] - x[3], y[4] - x[4], y[5] - x[5]]);
-        let axpy = |a: &[L; 15], k: L, b: &[L; 15]| -> [L; 15] {
-            let mut out = *a;
-            for (o, b) in out.iter_mut().zip(b) {
-                *o = *o + k * *b;
-            }
-            out
-        };
-        let k1 = m.derivative_lanes(x, u, at(x, 0.0), a0);
-        let x2 = axpy(x, c(0.5 * dt), &k1);
-        let (a2, ok2) = rel(&x2);
-        let k2 = m.derivative_lanes(&x2, u, at(&x2, 0.5 * dt), &a2);
-        let x3 = axpy(x, c(0.5 * dt), &k2);
-        let (a3, ok3) = rel(&x3);
-        let k3 = m.derivative_lanes(&x3, u, at(&x3, 0.5 * dt), &a3);
-        let x4 = axpy(x, c(dt), &k3);
-        let (a4, ok4) = rel(&x4);
-        let k4 = m.derivative_lanes(&x4, u, at(&x4, dt), &a4);
-        let sum = axpy(&axpy(&axpy(&k1, c(2.0), &k2), c(2.0), &k3), c(1.0), &k4);
-        (axpy(x, c(dt / 6.0), &sum), ok2 & ok3 & ok4)
-    }
-
-    /// [`Torpedo::rk4`] of one vehicle when a stage's attitude increment
-    /// leaves the Taylor range (libm for that angle, as
-    /// [`Attitude::advanced`] does).
-    #[cold]
-    #[inline(never)]
-    fn rk4_large_turn(
-        &self,
-        s: &TorpedoState,
-        u: &[f64; 3],
-        dt: f64,
-        water: Water<'_>,
-    ) -> [f64; 15] {
-        self.rk4(&s.x, u, &s.attitude, dt, water, |a, d| {
-            (a.advanced(d), true)
-        })
-        .0
     }
 
     /// The step's last part: the state after the step from `s` — the new
@@ -370,6 +299,17 @@ struct Commanded {
     pilot: Pilot,
     reference: ReferenceModel,
     u: [f64; 3],
+}
+
+impl Commanded {
+    /// `s`'s pilot and reference model, no commands (a placeholder).
+    fn of(s: &TorpedoState) -> Self {
+        Self {
+            pilot: s.pilot,
+            reference: s.reference,
+            u: [0.0; 3],
+        }
+    }
 }
 
 #[cfg(test)]
@@ -440,7 +380,7 @@ mod tests {
                         let w = Water::of(field, k as f64 * dt, 0.0);
                         let one: [(TorpedoState, Actuation); 4] =
                             std::array::from_fn(|i| t.step(&s[i], &cmds[i], first_order, dt, w));
-                        let quad = t.step_quad(
+                        let quad = t.step_group(
                             [&s[0], &s[1], &s[2], &s[3]],
                             [&cmds[0], &cmds[1], &cmds[2], &cmds[3]],
                             first_order,
@@ -452,8 +392,9 @@ mod tests {
                             assert_eq!(quad[i].1.effort.to_bits(), one[i].1.effort.to_bits());
                             assert_eq!(quad[i].1.saturated, one[i].1.saturated);
                         }
-                        let (a0, d) = (&s[1].attitude, [0.0, 0.0, s[1].x[11] * 0.5 * dt]);
-                        large_turns += usize::from(!a0.advanced_small(d).1);
+                        // A first stage's yaw increment beyond the Taylor range.
+                        let d = s[1].x[11] * 0.5 * dt;
+                        large_turns += usize::from(d.abs() > shoal_hydro::kinematics::TAYLOR_LIMIT);
                         s = one.map(|o| o.0);
                     }
                     assert!(s.iter().all(|v| v.is_finite()));
@@ -477,12 +418,7 @@ mod tests {
         for _ in 0..300 {
             s = t.step(&s, &cmd, true, dt, Water::STILL).0;
             let u = pilot.command(&t.gains, &x, cmd, dt);
-            let f = |y: &[f64; 15]| t.model.derivative(y, &u, [0.0, 0.0]);
-            let k1 = f(&x);
-            let k2 = f(&x.axpy(0.5 * dt, &k1));
-            let k3 = f(&x.axpy(0.5 * dt, &k2));
-            let k4 = f(&x.axpy(dt, &k3));
-            x = x.axpy(dt / 6.0, &k1.axpy(2.0, &k2).axpy(2.0, &k3).axpy(1.0, &k4));
+            x = shoal_hydro::rk4(&x, dt, |_, y, _| t.model.derivative(y, &u, [0.0, 0.0]));
         }
         for (a, b) in s.coords().iter().zip(&x) {
             assert!(
