@@ -5,7 +5,8 @@
 //! (`shoal-graph`, `shoal-hydro`, `shoal-consensus`, `shoal-sim`) do the work.
 //!
 //! Exit codes: 0 success (run completed / every condition holds), 1 a run
-//! diverged / a condition fails, 2 bad input.
+//! diverged / a condition fails, 2 bad input, 130 stopped by SIGINT
+//! (Ctrl-C) or SIGTERM.
 
 use clap::{Parser, Subcommand};
 use shoal::input::InputError;
@@ -225,13 +226,29 @@ fn scenarios_in(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// A flag Ctrl-C sets: sweeps and tunings stop at the next run or
-/// candidate and keep what they have.
+/// The exit code of a command stopped by SIGINT or SIGTERM (128 + SIGINT,
+/// as shells report an interrupted command).
+const INTERRUPTED: u8 = 130;
+
+/// A flag the first SIGINT (Ctrl-C) or SIGTERM sets: a run stops within
+/// [`shoal_sim::STOP_LATENCY`] and keeps what it recorded, sweeps and
+/// tunings stop at the next run or candidate and keep what they have. A
+/// second signal exits at once (130).
 fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
     let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = interrupted.clone();
-    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, std::sync::atomic::Ordering::Relaxed) {
+            std::process::exit(INTERRUPTED.into());
+        }
+    });
     interrupted
+}
+
+/// For commands with nothing to keep (`check`): SIGINT or SIGTERM exits at
+/// once (130), even where the shell started us ignoring SIGINT.
+fn exit_on_interrupt() {
+    let _ = ctrlc::set_handler(|| std::process::exit(INTERRUPTED.into()));
 }
 
 /// The exit code of a sweep or tuning that failed: 2 when the request or
@@ -300,8 +317,21 @@ fn main() -> ExitCode {
                 plots: !no_plots,
                 animate,
                 quiet,
+                stop: Some(interrupt_flag()),
             };
             match shoal::run(&sc, &opts) {
+                Ok(r) if r.summary.stopped() => {
+                    if quiet {
+                        eprintln!(
+                            "interrupted at t = {:.3} s: partial outputs in {}/",
+                            r.summary.t_end,
+                            r.out.display()
+                        );
+                    } else {
+                        eprint!("{}", shoal::text_summary(&sc, &r));
+                    }
+                    ExitCode::from(INTERRUPTED)
+                }
                 Ok(r) => {
                     if !quiet {
                         emit(&shoal::text_summary(&sc, &r));
@@ -323,6 +353,7 @@ fn main() -> ExitCode {
             json,
             set,
         } => {
+            exit_on_interrupt();
             let sc = match load(&scenario, &set, None) {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),

@@ -3,7 +3,10 @@
 //!
 //! Outputs are written into `DIR.incomplete/` and renamed to `DIR/` only
 //! when everything has been written, so a directory named `DIR` is always
-//! complete (an interrupted run leaves only the `.incomplete` one).
+//! complete. A run stopped by [`RunOptions::stop`] (the CLI's Ctrl-C or
+//! SIGTERM) keeps what it recorded in `DIR.incomplete/`: the time series up
+//! to the time reached and a `summary.json` whose outcome is `interrupted`
+//! and `complete` false (no plots).
 
 use crate::check;
 use crate::laws::{LawSet, RunnerLaw, UseLaw};
@@ -19,6 +22,8 @@ use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write as _};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 pub use timeseries::Series;
 use timeseries::{header, Columns, Recorder, ROWS_PER_TASK};
@@ -36,6 +41,10 @@ pub struct RunOptions {
     pub animate: bool,
     /// No progress bar, no text summary.
     pub quiet: bool,
+    /// Set to `true` to stop the run (seen within
+    /// [`shoal_sim::STOP_LATENCY`]): the outputs so far stay in
+    /// `DIR.incomplete/`, the summary marked interrupted.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// What a run produced.
@@ -45,8 +54,10 @@ pub struct RunResult {
     pub summary: Summary,
     /// `summary.json` as written, `per_agent` aside (streamed to the file).
     pub json: Value,
-    /// Where the outputs are.
+    /// Where the outputs are (`DIR.incomplete/` for a stopped run).
     pub out: PathBuf,
+    /// Whether plots were drawn there.
+    pub plots: bool,
 }
 
 /// Most agents drawn in plots (a swarm's plots show the first ones).
@@ -105,6 +116,7 @@ fn go<const P: usize, L: Law<P>, Pl: Plant<P>>(
     plant: Pl,
     rec: &mut Recorder,
     quiet: bool,
+    stop: Option<&AtomicBool>,
 ) -> anyhow::Result<Summary>
 where
     Recorder: Observer<P>,
@@ -121,7 +133,8 @@ where
     let total = engine.total_steps();
     let mut progress = Progress::new(total, quiet);
     let every = (total / 500).max(1);
-    let s = engine.run_with_progress(&mut world, rec, every, |k| progress.update(k));
+    let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+    let s = engine.run_until(&mut world, rec, every, |k| progress.update(k), stopped);
     progress.finish();
     Ok(s)
 }
@@ -132,6 +145,7 @@ struct RunOn<'a, R> {
     sc: &'a Scenario,
     rec: &'a mut Recorder,
     quiet: bool,
+    stop: Option<&'a AtomicBool>,
     registry: PhantomData<R>,
 }
 
@@ -143,6 +157,7 @@ impl<R: Registry> UseLaw for RunOn<'_, R> {
             law,
             rec: self.rec,
             quiet: self.quiet,
+            stop: self.stop,
         };
         match R::Vehicles::with(&self.sc.vehicle, fly) {
             Ok(out) => out?,
@@ -160,15 +175,16 @@ struct Fly<'a, L> {
     law: L,
     rec: &'a mut Recorder,
     quiet: bool,
+    stop: Option<&'a AtomicBool>,
 }
 
 impl<L: RunnerLaw> UsePlant for Fly<'_, L> {
     type Out = anyhow::Result<Summary>;
     fn with2<Pl: Plant<2>>(self, plant: Pl) -> Self::Out {
-        go(self.sc, self.law, plant, self.rec, self.quiet)
+        go(self.sc, self.law, plant, self.rec, self.quiet, self.stop)
     }
     fn with3<Pl: Plant<3>>(self, plant: Pl) -> Self::Out {
-        go(self.sc, self.law, plant, self.rec, self.quiet)
+        go(self.sc, self.law, plant, self.rec, self.quiet, self.stop)
     }
 }
 
@@ -181,7 +197,7 @@ pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
 /// [`simulate`] with the laws and vehicles of registry `R` (the one the
 /// scenario was read with).
 pub fn simulate_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Summary> {
-    dispatch::<R>(sc, &mut Recorder::none(), true)
+    dispatch::<R>(sc, &mut Recorder::none(), true, None)
 }
 
 /// A run held in memory: the engine's summary, `summary.json`'s object
@@ -208,7 +224,7 @@ pub fn record_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Recorded> {
         water: Columns::of(sc),
         ..Recorder::none()
     };
-    let summary = dispatch::<R>(sc, &mut rec, true)?;
+    let summary = dispatch::<R>(sc, &mut rec, true, None)?;
     let mut json = summary_json(sc, &summary, &conditions);
     json["per_agent"] = summary
         .per_agent
@@ -229,11 +245,13 @@ fn dispatch<R: Registry>(
     sc: &Scenario,
     rec: &mut Recorder,
     quiet: bool,
+    stop: Option<&AtomicBool>,
 ) -> anyhow::Result<Summary> {
     let run = RunOn::<R> {
         sc,
         rec,
         quiet,
+        stop,
         registry: PhantomData,
     };
     match R::Laws::with(&sc.law, run) {
@@ -269,6 +287,7 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
             true,
             json!({"status": "diverged", "t": t, "agent": agent + 1, "reason": reason}),
         ),
+        Outcome::Stopped { t } => (false, json!({"status": "interrupted", "t": t})),
     };
     let tr = s.tracking();
     outcome["settled"] = json!(tr.settled);
@@ -299,7 +318,7 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
         "outcome": outcome,
         "metrics": metrics,
         "conditions": conditions,
-        "complete": true,
+        "complete": !s.stopped(),
     });
     // Laws whose theorem gives an exponential bound (law B) report it.
     if !conditions["k2"].is_null() {
@@ -485,7 +504,7 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
             d
         }),
     };
-    let summary = dispatch::<R>(sc, &mut rec, opts.quiet)?;
+    let summary = dispatch::<R>(sc, &mut rec, opts.quiet, opts.stop.as_deref())?;
     if let Some(e) = rec.error.take() {
         return Err(e).context("writing timeseries.csv");
     }
@@ -494,6 +513,19 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
         .expect("writer present")
         .flush()
         .context("writing timeseries.csv")?;
+    if summary.stopped() {
+        // What was recorded stays where it is, said to be partial; no plots.
+        let mut json = summary_json(sc, &summary, &conditions);
+        json["run_wall_time_s"] = json!(started.elapsed().as_secs_f64());
+        write_summary(&staging.join("summary.json"), &json, &summary.per_agent)
+            .context("writing summary.json")?;
+        return Ok(RunResult {
+            summary,
+            json,
+            out: staging,
+            plots: false,
+        });
+    }
     if let Some(plot) = &rec.plot {
         plots::write_all(&staging, sc, plot, &checked, opts.animate)
             .map_err(|e| anyhow::anyhow!("drawing plots: {e}"))?;
@@ -514,6 +546,7 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
         summary,
         json,
         out: opts.out.clone(),
+        plots: opts.plots,
     })
 }
 
@@ -567,6 +600,14 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
                 t,
                 "outcome    DIVERGED at t = {when:.3} s (follower {}): {reason}",
                 agent + 1
+            );
+        }
+        Outcome::Stopped { t: when } => {
+            let _ = writeln!(
+                t,
+                "outcome    INTERRUPTED at t = {when:.3} s of {:.3} s: partial outputs in {}",
+                sc.config.duration,
+                r.out.display()
             );
         }
     }
@@ -639,8 +680,9 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
     }
     let _ = writeln!(
         t,
-        "outputs    {}/ (timeseries.csv, summary.json, plots)",
-        r.out.display()
+        "outputs    {}/ (timeseries.csv, summary.json{})",
+        r.out.display(),
+        if r.plots { ", plots" } else { "" }
     );
     t
 }

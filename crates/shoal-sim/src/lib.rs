@@ -33,6 +33,7 @@ pub mod plant;
 pub use channel::{Channel, ChannelConfig, PacketStats};
 pub use engine::{
     AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
+    STOP_LATENCY,
 };
 pub use filter::{CommandFilter, FilterInput, FilterStats, Filtered, RateLimit};
 pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary, Tracking};

@@ -146,6 +146,12 @@ pub enum Outcome {
         /// Why.
         reason: String,
     },
+    /// Stopped by the caller ([`Engine::run_until`](crate::Engine::run_until):
+    /// an interrupt) before the end; the metrics cover `[0, t]`.
+    Stopped {
+        /// Time reached (s).
+        t: f64,
+    },
 }
 
 /// What a run achieved besides ending: whether the formation settled, and
@@ -238,6 +244,11 @@ impl Summary {
     /// Whether the run diverged.
     pub fn diverged(&self) -> bool {
         matches!(self.outcome, Outcome::Diverged { .. })
+    }
+
+    /// Whether the caller stopped the run before its end.
+    pub fn stopped(&self) -> bool {
+        matches!(self.outcome, Outcome::Stopped { .. })
     }
 }
 

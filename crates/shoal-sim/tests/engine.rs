@@ -489,7 +489,7 @@ fn divergence_stops_the_run_without_non_finite_output() {
                 "{reason}"
             );
         }
-        Outcome::Completed => panic!("should diverge"),
+        other => panic!("should diverge: {other:?}"),
     }
     assert!(rec.all_finite, "a recorded frame held a non-finite value");
     assert!(s.overall.rms_error.is_finite() || s.overall.rms_error.is_infinite());
@@ -571,6 +571,57 @@ fn advance_takes_the_steps_asked_and_stops_at_the_end() {
     while e.step(&mut v, &mut ()) {}
     let (a, b) = (e.summary(&w, 1.0), e.summary(&v, 1.0));
     assert_eq!(a, b);
+}
+
+#[test]
+fn a_stopped_run_reports_the_time_reached_and_the_same_numbers() {
+    let e = Engine::new(
+        ring_law_b(),
+        PointMass2::default(),
+        Box::new(ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [1.0, 0.0],
+        }),
+        Formation::None,
+        TopologySpec::Fixed(ring()),
+        SimConfig {
+            duration: 1e6,
+            dt: 0.01,
+            h: 0.05,
+            ..SimConfig::default()
+        },
+    )
+    .unwrap();
+    let init: Vec<([f64; 2], [f64; 2])> = (0..5).map(|k| ([k as f64, 0.0], [0.0, 0.0])).collect();
+    let mut w = e.world(&init).unwrap();
+    // Stop at the fifth time the engine asks (chunks of 1, 2, 4, … steps
+    // while they are quick).
+    let asked = std::cell::Cell::new(0);
+    let mut progress_calls = 0;
+    let s = e.run_until(
+        &mut w,
+        &mut (),
+        10,
+        |_| progress_calls += 1,
+        || {
+            asked.set(asked.get() + 1);
+            asked.get() >= 5
+        },
+    );
+    assert_eq!(asked.get(), 5);
+    assert!(s.stopped() && !s.diverged());
+    assert_eq!(s.outcome, Outcome::Stopped { t: s.t_end });
+    assert!(s.steps >= 5 && s.steps < e.total_steps(), "{}", s.steps);
+    assert!(progress_calls >= 1);
+    // The engine will not go on after a stop.
+    assert!(!e.step(&mut w, &mut ()));
+    // The same numbers as taking those steps in one go.
+    let mut v = e.world(&init).unwrap();
+    assert!(e.advance(&mut v, &mut (), s.steps));
+    let whole = e.summary(&v, 1.0);
+    assert_eq!(whole.t_end, s.t_end);
+    assert_eq!(whole.overall, s.overall);
+    assert_eq!(whole.per_agent, s.per_agent);
 }
 
 /// A new channel effect is one `Stage` implementation: a TDMA schedule in

@@ -54,6 +54,7 @@ mod world;
 pub use crate::parallel::PARALLEL_THRESHOLD;
 pub use config::{SimConfig, TopologySpec};
 pub use frame::{AgentRecord, Frame, Observer};
+pub use run::STOP_LATENCY;
 pub use world::{TopologyState, World};
 
 use crate::filter::CommandFilter;

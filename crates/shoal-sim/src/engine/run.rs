@@ -13,6 +13,12 @@ use crate::metrics::{self, AgentAcc, Outcome, Summary};
 use crate::plant::{Plant, PlantState};
 use crate::TopologyState;
 use shoal_consensus::{Law, Order};
+
+/// Wall time each chunk of steps of [`Engine::run_until`] aims at: how long
+/// a caller's `stop` may wait to be seen (0.1 s, well inside the second a
+/// person at Ctrl-C expects; long enough that the chunks' bookkeeping and,
+/// for large fleets, their hand-off to the thread pool cost nothing).
+pub const STOP_LATENCY: std::time::Duration = std::time::Duration::from_millis(100);
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -161,7 +167,27 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         w: &mut World<Pl::State, P>,
         obs: &mut O,
         every: u64,
+        progress: impl FnMut(u64),
+    ) -> Summary
+    where
+        Pl::State: Send,
+    {
+        self.run_until(w, obs, every, progress, || false)
+    }
+
+    /// [`Engine::run_with_progress`] that also asks `stop()` between chunks
+    /// of steps, each sized to take about [`STOP_LATENCY`] of wall time
+    /// whatever the fleet (so a caller's interrupt is seen within about
+    /// that long). A run stopped before its end has
+    /// [`Outcome::Stopped`], and its summary covers the time reached. The
+    /// chunking changes no result: the steps are the same steps.
+    pub fn run_until<O: Observer<P> + Send>(
+        &self,
+        w: &mut World<Pl::State, P>,
+        obs: &mut O,
+        every: u64,
         mut progress: impl FnMut(u64),
+        stop: impl Fn() -> bool,
     ) -> Summary
     where
         Pl::State: Send,
@@ -169,8 +195,29 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         let every = every.max(1);
         let started = Instant::now();
         let record_before = w.recording.record_time;
-        while self.advance(w, obs, every - w.clock.steps % every) {
-            progress(w.clock.steps);
+        let mut chunk = 1u64;
+        loop {
+            let n = chunk.min(every - w.clock.steps % every);
+            let t0 = Instant::now();
+            let more = self.advance(w, obs, n);
+            // Toward STOP_LATENCY per chunk: double while well under it,
+            // halve when over.
+            let took = t0.elapsed();
+            if took < STOP_LATENCY / 4 {
+                chunk = chunk.saturating_mul(2);
+            } else if took > STOP_LATENCY {
+                chunk = (chunk / 2).max(1);
+            }
+            if !more {
+                break;
+            }
+            if w.clock.steps % every == 0 {
+                progress(w.clock.steps);
+            }
+            if stop() {
+                w.outcome = Outcome::Stopped { t: w.clock.t };
+                break;
+            }
         }
         progress(w.clock.steps);
         let wall =
