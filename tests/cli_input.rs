@@ -57,6 +57,19 @@ fn mistakes() -> Vec<(&'static str, String, &'static str, &'static str)> {
             "dt = 0.03",
         ),
         (
+            "record interval between two steps",
+            GOOD.replace("h = 0.1", "h = 0.1
+record_interval = 0.015"),
+            "time.record_interval",
+            "record_interval = 0.015",
+        ),
+        (
+            "h longer than the run",
+            GOOD.replace("duration = 10.0", "duration = 0.05"),
+            "time.h",
+            "h = 0.1",
+        ),
+        (
             "n inconsistent",
             GOOD.replace("[followers]", "[followers]\nn = 4"),
             "followers.n",

@@ -511,7 +511,8 @@ fn zoh_instability_is_reproduced_by_simulation() {
         duration: 400.0,
         dt: h / 10.0,
         h,
-        record_interval: 1.0,
+        // A whole number of steps near 1 s.
+        record_interval: (1.0 / h).round().max(1.0) * h,
         divergence_bound: 1e5,
         ..SimConfig::default()
     };

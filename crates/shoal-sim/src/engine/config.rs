@@ -118,10 +118,35 @@ impl SimConfig {
                 ),
             );
         }
+        if c.h > c.duration {
+            return bad(
+                "h",
+                format!(
+                    "h = {} s is longer than the duration {} s: no control sample after t = 0",
+                    c.h, c.duration
+                ),
+            );
+        }
         if c.record_interval < c.dt * (1.0 - 1e-9) {
             return bad(
                 "record_interval",
                 format!("{} s is shorter than dt = {} s", c.record_interval, c.dt),
+            );
+        }
+        // Records are taken every whole number of steps: a record interval
+        // between two would be rounded silently.
+        let every_f = c.record_interval / c.dt;
+        let every = every_f.round();
+        if (every_f - every).abs() > 1e-9 * every_f {
+            return bad(
+                "record_interval",
+                format!(
+                    "{} s is not a whole number of steps dt = {} s (records are taken every k steps): use {} or {}",
+                    c.record_interval,
+                    c.dt,
+                    every_f.floor().max(1.0) * c.dt,
+                    every_f.ceil() * c.dt
+                ),
             );
         }
         c.channel.validate()?;
