@@ -16,6 +16,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use size::check_size;
+pub use size::MAX_RUNS;
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SweepFile {
@@ -135,6 +138,9 @@ impl Sweep {
         if f.axis.is_empty() {
             return Err(l.err("axis", "a sweep needs at least one [[axis]]"));
         }
+        // Sizes first, before anything proportional to them is allocated
+        // (or every axis value loaded as a scenario).
+        check_size(&l, &f)?;
         let mut axes = Vec::new();
         for (k, a) in f.axis.iter().enumerate() {
             let field = format!("axis.{k}");
@@ -783,5 +789,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
 }
 
 mod figures;
+mod size;
 #[cfg(test)]
 mod tests;

@@ -378,3 +378,76 @@ fn a_directory_of_shards_merges_and_a_dry_run_writes_nothing() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("with --jobs 3"), "{text}");
 }
+
+/// `shoal sweep` with its address space capped at 4 GB (`ulimit -v`),
+/// from the workspace root.
+#[cfg(unix)]
+fn sweep_capped(file: &Path, extra: &str) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 4194304; exec \"$0\" sweep \"$1\" --quiet --no-plots {extra}"
+        ))
+        .arg(env!("CARGO_BIN_EXE_shoal"))
+        .arg(file)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+#[cfg(unix)]
+#[test]
+fn huge_sweeps_are_refused_by_their_count_before_anything_is_built() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = sweep_file(tmp.path(), 10.0, 1);
+    let text = std::fs::read_to_string(&f).unwrap();
+    let range = "start = 0.1\nstop = 0.3\nsteps = 1000000000";
+    let cases = [
+        // A mistyped count on one axis.
+        (
+            text.replace("values = [0.1, 0.3]", range),
+            "axis.1.steps",
+            "steps = 1000000000",
+            "1000000000 values",
+        ),
+        // A grid each of whose axes is fine, but not their product.
+        (
+            text.replace(
+                "values = [1.0, 2.0, 3.0]",
+                "start = 1.0\nstop = 3.0\nsteps = 2000",
+            )
+            .replace(
+                "values = [0.1, 0.3]",
+                "start = 0.1\nstop = 0.3\nsteps = 1000",
+            ),
+            "axis.1.steps",
+            "steps = 1000",
+            "2000000 runs",
+        ),
+        // Seeds.
+        (
+            text.replace("seeds = 1", "seeds = 1000000000"),
+            "seeds",
+            "seeds = 1000000000",
+            "6000000000 runs",
+        ),
+    ];
+    for (bad, field, marker, count) in cases {
+        std::fs::write(&f, &bad).unwrap();
+        for extra in ["", "--dry-run"] {
+            let o = sweep_capped(&f, extra);
+            let err = String::from_utf8_lossy(&o.stderr).into_owned();
+            assert_eq!(o.status.code(), Some(2), "{field} {extra}: {err}");
+            let line = bad.lines().position(|l| l.contains(marker)).unwrap() + 1;
+            assert!(
+                err.contains(&format!("s.toml:{line}:")),
+                "line {line}: {err}"
+            );
+            assert!(err.contains(field) && err.contains(count), "{err}");
+            assert!(
+                err.contains("GB to list them") && err.contains("at most 1000000"),
+                "{err}"
+            );
+        }
+    }
+}
