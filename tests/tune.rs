@@ -223,6 +223,11 @@ fn bad_tune_requests_exit_2_naming_the_option() {
         ),
         (vec!["--objective", "0*rms_error"], "must be finite and > 0"),
         (vec!["--seeds", "0"], "--seeds must be at least 1"),
+        // Once an allocation of 8 GB and an abort (exit 134).
+        (
+            vec!["--seeds", "1000000000"],
+            "--seeds 1000000000 is more than 10000",
+        ),
     ] {
         let mut a = vec!["tune", "paper/fig7", "--quiet"];
         a.extend(args);

@@ -144,6 +144,11 @@ impl Tuned {
     }
 }
 
+/// Most seeds per candidate (`--seeds`): each candidate is simulated once
+/// per seed, so ten thousand is already a day's tuning for most scenarios;
+/// past it the count is a mistake, refused before anything is allocated.
+pub const MAX_SEEDS: usize = 10_000;
+
 /// CMA-ES's default population for `dim` variables, `4 + ⌊3 ln dim⌋`.
 pub fn population(dim: usize) -> usize {
     4 + (3.0 * (dim as f64).ln()).floor() as usize
@@ -167,6 +172,14 @@ pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow
     }
     if opts.seeds == 0 {
         return Err(BadRequest("--seeds must be at least 1".into()).into());
+    }
+    if opts.seeds > MAX_SEEDS {
+        return Err(BadRequest(format!(
+            "--seeds {} is more than {MAX_SEEDS}: every candidate is simulated once per seed (and the list alone would take {:.1} GB)",
+            opts.seeds,
+            (opts.seeds * std::mem::size_of::<Option<u64>>()) as f64 / 1e9
+        ))
+        .into());
     }
     let seeds: Vec<Option<u64>> = if opts.seeds == 1 {
         vec![None]
