@@ -482,21 +482,7 @@ mod tests {
     #[test]
     fn held_steps_in_lanes_and_alone_are_bit_identical() {
         held_steps_are_the_one_vehicle_steps(InfanteParams::default());
-        held_steps_are_the_one_vehicle_steps(crate::FossenParams {
-            m: 100.0,
-            iz: 50.0,
-            xg: 0.3,
-            x_udot: -10.0,
-            y_vdot: -60.0,
-            y_rdot: -5.0,
-            n_rdot: -20.0,
-            x_u: -5.0,
-            y_v: -20.0,
-            n_r: -10.0,
-            x_uu: -2.0,
-            y_vv: -30.0,
-            n_rr: -8.0,
-        });
+        held_steps_are_the_one_vehicle_steps(crate::fossen::tests::sample());
     }
 
     #[test]

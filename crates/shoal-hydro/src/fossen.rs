@@ -492,11 +492,13 @@ impl Hydrodynamics for FossenParams {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn sample() -> FossenParams {
+    /// A small vessel with every coefficient set (`x_g ≠ 0`, so `M` is
+    /// not diagonal); the other modules' tests use it too.
+    pub(crate) fn sample() -> FossenParams {
         FossenParams {
             m: 100.0,
             iz: 50.0,

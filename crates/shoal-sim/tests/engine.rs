@@ -539,8 +539,10 @@ fn max_error_includes_the_initial_error_and_settling_needs_the_band_at_the_end()
     assert_eq!(s.overall.max_error, e0);
 }
 
-#[test]
-fn advance_takes_the_steps_asked_and_stops_at_the_end() {
+/// Law B on the ring, double integrators behind a leader at 1 m/s, for
+/// `duration` seconds (dt = 0.01 s, h = 0.05 s), and where the followers
+/// start.
+fn ring_engine(duration: f64) -> (Engine<2, LawB, PointMass2>, Vec<([f64; 2], [f64; 2])>) {
     let e = Engine::new(
         ring_law_b(),
         PointMass2::default(),
@@ -551,14 +553,20 @@ fn advance_takes_the_steps_asked_and_stops_at_the_end() {
         Formation::None,
         TopologySpec::Fixed(ring()),
         SimConfig {
-            duration: 1.0,
+            duration,
             dt: 0.01,
             h: 0.05,
             ..SimConfig::default()
         },
     )
     .unwrap();
-    let init: Vec<([f64; 2], [f64; 2])> = (0..5).map(|k| ([k as f64, 0.0], [0.0, 0.0])).collect();
+    let init = (0..5).map(|k| ([k as f64, 0.0], [0.0, 0.0])).collect();
+    (e, init)
+}
+
+#[test]
+fn advance_takes_the_steps_asked_and_stops_at_the_end() {
+    let (e, init) = ring_engine(1.0);
     let mut w = e.world(&init).unwrap();
     assert!(e.advance(&mut w, &mut (), 37));
     assert_eq!(w.steps(), 37);
@@ -575,24 +583,7 @@ fn advance_takes_the_steps_asked_and_stops_at_the_end() {
 
 #[test]
 fn a_stopped_run_reports_the_time_reached_and_the_same_numbers() {
-    let e = Engine::new(
-        ring_law_b(),
-        PointMass2::default(),
-        Box::new(ConstantVelocity {
-            start: [0.0, 0.0],
-            vel: [1.0, 0.0],
-        }),
-        Formation::None,
-        TopologySpec::Fixed(ring()),
-        SimConfig {
-            duration: 1e6,
-            dt: 0.01,
-            h: 0.05,
-            ..SimConfig::default()
-        },
-    )
-    .unwrap();
-    let init: Vec<([f64; 2], [f64; 2])> = (0..5).map(|k| ([k as f64, 0.0], [0.0, 0.0])).collect();
+    let (e, init) = ring_engine(1e6);
     let mut w = e.world(&init).unwrap();
     // Stop at the fifth time the engine asks (chunks of 1, 2, 4, … steps
     // while they are quick).
