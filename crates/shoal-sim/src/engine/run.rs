@@ -13,14 +13,14 @@ use crate::metrics::{self, AgentAcc, Outcome, Summary};
 use crate::plant::{Plant, PlantState};
 use crate::TopologyState;
 use shoal_consensus::{Law, Order};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 /// Wall time each chunk of steps of [`Engine::run_until`] aims at: how long
 /// a caller's `stop` may wait to be seen (0.1 s, well inside the second a
 /// person at Ctrl-C expects; long enough that the chunks' bookkeeping and,
 /// for large fleets, their hand-off to the thread pool cost nothing).
 pub const STOP_LATENCY: std::time::Duration = std::time::Duration::from_millis(100);
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
     /// Advances the world by one plant step `dt` (taking a control sample
