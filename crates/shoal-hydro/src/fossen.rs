@@ -32,7 +32,6 @@
 //! tested.)
 
 use crate::current::Water;
-use crate::infante::InfanteParams;
 use crate::kinematics::{rotation, skew, to_body, Trig};
 use crate::lanes::Lanes;
 use crate::rk4;
@@ -42,27 +41,86 @@ use nalgebra::{Matrix3, Vector3};
 /// A 3-DOF hydrodynamic model: mass matrix and non-input forces (two
 /// required methods, in plain `f64`).
 ///
-/// The built-in models are also evaluated four vehicles at a time in SIMD
-/// lanes inside this crate (INFANTE by its own arithmetic written over
-/// lanes; any other model by calling [`Hydrodynamics::forces`] once per
-/// lane), with the same results bit for bit; a model author need do
-/// nothing for that.
-pub trait Hydrodynamics: Send + Sync + Clone + core::fmt::Debug + 'static {
+/// A model whose forces have the quadratic form of [`QuadraticForces`]
+/// (INFANTE's) says so ([`Hydrodynamics::quadratic`]): this crate then
+/// evaluates them for four vehicles at a time in SIMD lanes; any other
+/// model's [`Hydrodynamics::forces`] is called once per lane. The results
+/// are the same bit for bit either way; a model author need do nothing.
+pub trait Hydrodynamics: Send + Sync + Clone + core::fmt::Debug {
     /// `M = M_RB + M_A` (body frame, symmetric positive definite).
     fn mass(&self) -> Matrix3<f64>;
     /// `f(ν) = −C(ν)ν − D(ν)ν`: Coriolis, centripetal and damping forces
     /// (N, N, N·m) at body velocity `ν` (relative to the water).
     fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64>;
+    /// The forces as a [`QuadraticForces`], when they have that form
+    /// (`None`, the default, otherwise). A model that returns one must
+    /// compute [`Hydrodynamics::forces`] through it
+    /// ([`QuadraticForces::forces`]), so that the two agree bit for bit.
+    #[inline(always)]
+    fn quadratic(&self) -> Option<QuadraticForces> {
+        None
+    }
 }
 
-/// `f(ν)` of `model` for one vehicle per lane: INFANTE's forces are written
-/// over lanes ([`InfanteParams::forces_lanes`]); any other model's
-/// [`Hydrodynamics::forces`] is called once per lane. The choice is made
-/// at compile time (the `TypeId`s of a monomorphised `H` are constants).
+/// Body forces quadratic in the velocities, in INFANTE's form (the paper's
+/// Table 1, rigid-body Coriolis terms folded in; N, N, N·m):
+///
+/// ```text
+/// X = vr·v r + uu·u|u|
+/// Y = ur·u r + vv·v|v| + uv·u v
+/// N = n_rr·r|r| + n_vv·v|v| + n_uv·u v + n_ur·u r
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuadraticForces {
+    /// Surge, `v r` (kg/rad).
+    pub vr: f64,
+    /// Surge, `u|u|` (kg/m).
+    pub uu: f64,
+    /// Sway, `u r` (kg/rad).
+    pub ur: f64,
+    /// Sway, `v|v|` (kg/m).
+    pub vv: f64,
+    /// Sway, `u v` (kg/m).
+    pub uv: f64,
+    /// Yaw, `r|r|` (kg·m²/rad²).
+    pub n_rr: f64,
+    /// Yaw, `v|v|` (kg).
+    pub n_vv: f64,
+    /// Yaw, `u v` (kg).
+    pub n_uv: f64,
+    /// Yaw, `u r` (kg·m/rad).
+    pub n_ur: f64,
+}
+
+impl QuadraticForces {
+    /// `f(ν)` at body velocity `ν`.
+    #[inline]
+    pub fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64> {
+        self.lanes([nu[0], nu[1], nu[2]]).into()
+    }
+
+    /// [`QuadraticForces::forces`] for one vehicle per lane: the arithmetic
+    /// written once (each product of two velocities once).
+    #[inline(always)]
+    pub(crate) fn lanes<L: Lanes>(&self, [u, v, r]: [L; 3]) -> [L; 3] {
+        let c = L::splat;
+        let (vr, ur, uv) = (v * r, u * r, u * v);
+        let (uu, vv, rr) = (u * u.abs(), v * v.abs(), r * r.abs());
+        [
+            c(self.vr) * vr + c(self.uu) * uu,
+            c(self.ur) * ur + c(self.vv) * vv + c(self.uv) * uv,
+            c(self.n_rr) * rr + c(self.n_vv) * vv + c(self.n_uv) * uv + c(self.n_ur) * ur,
+        ]
+    }
+}
+
+/// `f(ν)` of `model` for one vehicle per lane: its [`QuadraticForces`] in
+/// lanes when it has them, else [`Hydrodynamics::forces`] once per lane
+/// (for a given `H` the choice folds at compile time).
 #[inline(always)]
 pub(crate) fn forces_lanes<H: Hydrodynamics, L: Lanes>(model: &H, nu: [L; 3]) -> [L; 3] {
-    match (model as &dyn core::any::Any).downcast_ref::<InfanteParams>() {
-        Some(infante) => infante.forces_lanes(nu),
+    match model.quadratic() {
+        Some(q) => q.lanes(nu),
         None => L::map3(nu, |n| model.forces(&Vector3::from(n)).into()),
     }
 }

@@ -31,8 +31,7 @@
 //! [`InfanteParams::default_limits`].
 
 use crate::control::ActuatorLimits;
-use crate::fossen::Hydrodynamics;
-use crate::lanes::Lanes;
+use crate::fossen::{Hydrodynamics, QuadraticForces};
 use crate::HydroError;
 use nalgebra::{Matrix3, Vector3};
 
@@ -172,26 +171,31 @@ impl Hydrodynamics for InfanteParams {
 
     #[inline]
     fn forces(&self, nu: &Vector3<f64>) -> Vector3<f64> {
-        self.forces_lanes([nu[0], nu[1], nu[2]]).into()
+        self.quadratic_forces().forces(nu)
+    }
+
+    #[inline(always)]
+    fn quadratic(&self) -> Option<QuadraticForces> {
+        Some(self.quadratic_forces())
     }
 }
 
 impl InfanteParams {
-    /// [`Hydrodynamics::forces`] for one vehicle per lane: the arithmetic
-    /// written once, `forces` its one-lane case (so the two agree bit for
-    /// bit).
+    /// The forces in quadratic form, the rigid-body terms `±m v r`,
+    /// `∓m u r` folded into the coefficients of `v r` and `u r`.
     #[inline(always)]
-    pub(crate) fn forces_lanes<L: Lanes>(&self, [u, v, r]: [L; 3]) -> [L; 3] {
-        let c = L::splat;
-        // Each product of two velocities once; the rigid-body terms `±m v r`,
-        // `∓m u r` folded into the coefficients of `v r` and `u r`.
-        let (vr, ur, uv) = (v * r, u * r, u * v);
-        let (uu, vv, rr) = (u * u.abs(), v * v.abs(), r * r.abs());
-        [
-            c(self.m + self.x_vr) * vr + c(self.x_uu) * uu,
-            c(self.y_ur - self.m) * ur + c(self.y_vv) * vv + c(self.y_uv) * uv,
-            c(self.n_rr) * rr + c(self.n_vv) * vv + c(self.n_uv) * uv + c(self.n_ur) * ur,
-        ]
+    pub fn quadratic_forces(&self) -> QuadraticForces {
+        QuadraticForces {
+            vr: self.m + self.x_vr,
+            uu: self.x_uu,
+            ur: self.y_ur - self.m,
+            vv: self.y_vv,
+            uv: self.y_uv,
+            n_rr: self.n_rr,
+            n_vv: self.n_vv,
+            n_uv: self.n_uv,
+            n_ur: self.n_ur,
+        }
     }
 }
 
@@ -242,7 +246,7 @@ mod tests {
             use crate::lanes::{f64x4, pack, unpack};
             let p = InfanteParams::default();
             let rows = nu.map(|(u, v, r)| [u, v, r]);
-            let got = unpack(&p.forces_lanes::<f64x4>(pack([&rows[0], &rows[1], &rows[2], &rows[3]])));
+            let got = unpack(&p.quadratic_forces().lanes::<f64x4>(pack([&rows[0], &rows[1], &rows[2], &rows[3]])));
             for k in 0..4 {
                 let want = p.forces(&Vector3::from(rows[k]));
                 prop_assert_eq!(got[k], [want[0], want[1], want[2]]);

@@ -59,7 +59,7 @@ pub mod rk4;
 pub use control::{ActuatorLimits, ComputedTorque};
 pub use current::{Current, CurrentField, Water};
 pub use estimator::DvlEstimator;
-pub use fossen::{FossenParams, Hydrodynamics, Vessel};
+pub use fossen::{FossenParams, Hydrodynamics, QuadraticForces, Vessel};
 pub use infante::InfanteParams;
 pub use pilot::{Pilot, PilotGains};
 pub use point::{DoubleIntegrator, SingleIntegrator};
