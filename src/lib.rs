@@ -30,6 +30,7 @@ pub mod currents;
 pub mod input;
 pub mod laws;
 mod limits;
+mod neighbourhoods;
 mod overrides;
 mod plots;
 pub mod registry;

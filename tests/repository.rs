@@ -43,50 +43,67 @@ fn no_source_file_is_over_800_lines() {
     assert!(long.is_empty(), "over {MAX_LINES} lines: {long:?}");
 }
 
-/// The names of the built-in laws and vehicles the runner's code may use
-/// only in their declarations (`src/laws/`, `src/vehicles/`): the concrete
-/// types and the names files give.
-const DECLARED: &[&str] = &[
-    "LawF",
-    "LawA",
-    "LawB",
-    "LawS",
-    "LawC",
-    "PointMass1",
-    "PointMass2",
-    "Marine",
-    "Torpedo",
-    "InfanteParams",
-    "FossenParams",
-    "Remus100",
-    "PilotGains",
-    "\"single_integrator\"",
-    "\"double_integrator\"",
-    "\"infante\"",
-    "\"fossen\"",
-    "\"remus100\"",
+/// The names the runner's code may use only in their declarations: the
+/// built-in laws' and vehicles' concrete types and the names files give
+/// (`src/laws/`, `src/vehicles/`), and the neighbourhood rules' variants
+/// and topology types (`src/neighbourhoods/`).
+const DECLARED: &[(&str, &[&str])] = &[
+    ("src/laws", &["LawF", "LawA", "LawB", "LawS", "LawC"]),
+    (
+        "src/vehicles",
+        &[
+            "PointMass1",
+            "PointMass2",
+            "Marine",
+            "Torpedo",
+            "InfanteParams",
+            "FossenParams",
+            "Remus100",
+            "PilotGains",
+            "\"single_integrator\"",
+            "\"double_integrator\"",
+            "\"infante\"",
+            "\"fossen\"",
+            "\"remus100\"",
+        ],
+    ),
+    (
+        "src/neighbourhoods",
+        &[
+            "Neighbourhood::Fixed",
+            "Neighbourhood::Radius",
+            "Neighbourhood::Maintained",
+            "TopologySpec::Fixed",
+            "TopologySpec::Radius",
+            "TopologySpec::Maintained",
+            "RadiusNeighbours",
+            "MaintainedEdges",
+        ],
+    ),
 ];
 
 #[test]
-fn laws_and_vehicles_are_named_only_by_their_declarations() {
+fn laws_vehicles_and_rules_are_named_only_by_their_declarations() {
     let mut files = Vec::new();
     rust_files(&root().join("src"), &mut files);
-    let declared = |p: &Path| {
-        p.starts_with(root().join("src/laws")) || p.starts_with(root().join("src/vehicles"))
-    };
     let mut found = Vec::new();
-    for p in files.iter().filter(|p| !declared(p)) {
+    for p in &files {
         let text = std::fs::read_to_string(p).unwrap();
-        for (k, line) in text.lines().enumerate() {
-            let code = line.split("//").next().unwrap_or("");
-            for name in DECLARED {
-                let hit = code.match_indices(name).any(|(i, _)| {
-                    // Whole words only (`LawB` but not `LawBSpec`).
-                    let after = code[i + name.len()..].chars().next();
-                    !after.is_some_and(|c| c.is_alphanumeric() || c == '_')
-                });
-                if hit {
-                    found.push(format!("{}:{}: {name}", p.display(), k + 1));
+        for (dir, names) in DECLARED {
+            if p.starts_with(root().join(dir)) {
+                continue;
+            }
+            for (k, line) in text.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                for name in *names {
+                    let hit = code.match_indices(name).any(|(i, _)| {
+                        // Whole words only (`LawB` but not `LawBSpec`).
+                        let after = code[i + name.len()..].chars().next();
+                        !after.is_some_and(|c| c.is_alphanumeric() || c == '_')
+                    });
+                    if hit {
+                        found.push(format!("{}:{}: {name}", p.display(), k + 1));
+                    }
                 }
             }
         }
@@ -98,6 +115,8 @@ fn laws_and_vehicles_are_named_only_by_their_declarations() {
     // The check can fail: the declarations themselves name them.
     let law_b = std::fs::read_to_string(root().join("src/laws/b.rs")).unwrap();
     assert!(law_b.contains("LawB"));
+    let radius = std::fs::read_to_string(root().join("src/neighbourhoods/radius.rs")).unwrap();
+    assert!(radius.contains("Neighbourhood::Radius"));
 }
 
 /// The top-level directories of the repository a path may start with.

@@ -2,7 +2,7 @@
 
 use crate::scenario::Scenario;
 use serde_json::{json, Value};
-use shoal_consensus::{num, CheckInput, InitialError, Neighbourhood, Report};
+use shoal_consensus::{num, CheckInput, InitialError, Report};
 use shoal_sim::feasibility::{Feasibility, AXES};
 
 mod practical;
@@ -237,7 +237,7 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
             .join("  "),
         sc.config.h
     );
-    let which = if sc.law.neighbourhood() != Neighbourhood::Fixed {
+    let which = if sc.law.neighbourhood().is_switching() {
         "M^(0)"
     } else {
         "M"

@@ -22,11 +22,12 @@ pub use sweep_panels::{Heat, Line};
 pub use tune_panel::Convergence;
 
 use crate::check::Check;
+use crate::neighbourhoods::Margin;
 use crate::scenario::Scenario;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use shoal_consensus::{Neighbourhood, Order};
+use shoal_consensus::Order;
 use std::path::Path;
 use std::sync::Once;
 
@@ -182,20 +183,12 @@ pub fn write_all(
             },
         )?;
     }
-    let conn = match sc.law.neighbourhood() {
-        Neighbourhood::Radius => Some((
-            &d.lambda,
-            "lambda_min(M^(t)) (law S connectivity)",
-            "lambda_min",
-        )),
-        Neighbourhood::Maintained => Some((
-            &d.slack,
-            "minimum slack R - d over maintained edges (law C)",
-            "R - d (m)",
-        )),
-        Neighbourhood::Fixed => None,
-    };
-    if let Some((e, title, ylabel)) = conn {
+    if let Some(p) = crate::neighbourhoods::of(sc.law.neighbourhood()).panel() {
+        let e = match p.margin {
+            Margin::LambdaMin => &d.lambda,
+            Margin::Slack => &d.slack,
+        };
+        let (title, ylabel) = (p.title, p.ylabel);
         if !e.points().is_empty() {
             save(
                 dir,

@@ -9,16 +9,15 @@ use super::current::current;
 use super::schema::{self, FileSpec, FollowersSpec, GraphSpec, LeaderSpec, Tag};
 use super::{Leader, LeaderPath, Scenario};
 use crate::input::{finite2, locate, nonneg, pos, refuse, InputError, Locator};
-use crate::laws::Weights;
 use crate::registry::Readers;
 use serde::de::IntoDeserializer;
 use serde::Deserialize;
 use shoal_consensus::trajectory::{
     self, Circle, ConstantVelocity, Sinusoid, SpeedProfile, WaypointPath,
 };
-use shoal_consensus::{Formation, Neighbourhood};
+use shoal_consensus::Formation;
 use shoal_graph::{generators, Edge, Graph};
-use shoal_sim::{SimConfig, SimError, TopologySpec};
+use shoal_sim::{SimConfig, SimError};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
@@ -171,65 +170,20 @@ pub(super) fn build(
     let raw: Vec<[f64; 2]> = initial.iter().map(|(p, _)| [p[0], p[1]]).collect();
     let l0 = l0_state.pos;
     // Graph / topology: the law's neighbourhood rule decides.
-    let (topology, graph) = match law.neighbourhood() {
-        Neighbourhood::Radius | Neighbourhood::Maintained => {
-            if graph_spec.is_some() {
-                return Err(l.err(
-                    "graph",
-                    format!(
-                        "law {} builds its graph from law.radius (sensing radius); remove the [graph] table",
-                        law.name()
-                    ),
-                ));
-            }
-            let Weights { b, b0, hysteresis } = law.weights;
-            if law.neighbourhood() == Neighbourhood::Radius {
-                let mut rn = shoal_consensus::RadiusNeighbours::new(law.radius, b, b0);
-                rn.update(&raw, l0);
-                let g = rn.graph().map_err(|e| l.err("law.radius", e.to_string()))?;
-                (
-                    TopologySpec::Radius {
-                        radius: law.radius,
-                        b,
-                        b0,
-                    },
-                    g,
-                )
-            } else {
-                let me = shoal_consensus::MaintainedEdges::initial(
-                    &raw, l0, law.radius, hysteresis, b, b0,
-                );
-                let g = me
-                    .graph(&raw, l0)
-                    .map_err(|e| l.err("law.radius", e.to_string()))?;
-                (
-                    TopologySpec::Maintained {
-                        radius: law.radius,
-                        hysteresis,
-                        b0: b,
-                        b0_leader: b0,
-                    },
-                    g,
-                )
-            }
-        }
-        Neighbourhood::Fixed => {
-            let g = graph_spec.as_ref().ok_or_else(|| {
-                l.err("graph", format!("law {} needs a [graph] table", law.name()))
-            })?;
-            let g = graph(l, g, &raw, l0, f.seed.unwrap_or(0))?;
-            (TopologySpec::Fixed(g.clone()), g)
-        }
-    };
+    let rule = crate::neighbourhoods::of(law.neighbourhood());
+    let seed = f.seed.unwrap_or(0);
+    let (topology, graph) = rule.start(&crate::neighbourhoods::Start {
+        l,
+        law: &law,
+        raw: &raw,
+        leader: l0,
+        has_graph: graph_spec.is_some(),
+        graph: &|| graph_spec.as_ref().map(|g| graph(l, g, &raw, l0, seed)),
+    })?;
     let cwl = graph.components_without_leader();
     if !cwl.is_empty() {
-        let field = if law.neighbourhood().is_switching() {
-            "law.radius"
-        } else {
-            "graph"
-        };
         return Err(l.err(
-            field,
+            rule.graph_field(),
             format!(
                 "followers (1-based) in components that cannot reach the leader: {}; M is singular and no theorem applies",
                 shoal_graph::format_components(&cwl)

@@ -22,7 +22,6 @@
 
 use crate::scenario::Scenario;
 use shoal_consensus::{Report, SignFn};
-use shoal_sim::TopologySpec;
 
 /// Significant digits of a tuned gain (what `tuned.toml` holds).
 pub const SIGNIFICANT: usize = 3;
@@ -222,14 +221,8 @@ impl Space {
                 hi: 10.0 * start.max(band).max(chatter),
             });
         }
-        let topology = match sc.topology {
-            TopologySpec::Radius { b, b0, .. } => Some((b, b0)),
-            TopologySpec::Maintained {
-                b0, b0_leader: bl, ..
-            } => Some((b0, bl)),
-            TopologySpec::Fixed(_) => None,
-        };
-        if let Some((b, b0)) = topology {
+        let rule = crate::neighbourhoods::of(sc.topology.rule());
+        if let Some((b, b0)) = rule.weights(&sc.topology) {
             if wanted("b") && sc.law.tunes_weight("b") {
                 // The follower weight may matter far less than the
                 // leader's (on fig7 the best b is ~10⁻⁴ of the file's).
