@@ -12,6 +12,7 @@
 //! | run it into a directory (`timeseries.csv`, `summary.json`, plots) | [`run()`] |
 //! | design gains | [`tune::tune`] |
 //! | sweep parameters and seeds | [`sweep::run`] |
+//! | see a run in 3-D (`replay.html`, one self-contained page) | [`replay`], or [`RunOptions::html`] |
 //!
 //! Every scenario mistake is an [`InputError`] naming the file, line and
 //! field. A program that adds laws, vehicle models, current fields or
@@ -34,6 +35,7 @@ mod neighbourhoods;
 mod overrides;
 mod plots;
 pub mod registry;
+mod replay;
 mod run;
 mod scenario;
 pub mod stages;
@@ -65,6 +67,13 @@ pub fn load(name: &str, overrides: &[String]) -> Result<Scenario, InputError> {
 /// `summary.json` (timing fields aside).
 pub fn record(sc: &Scenario) -> anyhow::Result<Recorded> {
     record_in::<registry::Builtin>(sc)
+}
+
+/// Writes `replay.html` into the run directory `dir` (from its
+/// `timeseries.csv` and `summary.json`) and returns its path: one page
+/// with its code and data inline, to open offline in any browser.
+pub fn replay(dir: &Path) -> anyhow::Result<PathBuf> {
+    replay::write(dir)
 }
 
 /// Where the bundled scenarios live: `./scenarios` if present, else the

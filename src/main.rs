@@ -46,6 +46,9 @@ enum Command {
         /// Also write an animated formation.gif.
         #[arg(long)]
         animate: bool,
+        /// Also write replay.html: the run in 3-D in one self-contained page.
+        #[arg(long)]
+        html: bool,
         /// No progress bar and no text summary.
         #[arg(long)]
         quiet: bool,
@@ -132,6 +135,12 @@ enum Command {
         /// No progress bar and no table.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Write replay.html (the run in 3-D, one self-contained page) for the
+    /// output directory of a finished run.
+    View {
+        /// A run's output directory (with timeseries.csv and summary.json).
+        dir: PathBuf,
     },
     /// Join the output directories of sweep shards.
     SweepMerge {
@@ -285,6 +294,7 @@ fn main() -> ExitCode {
             set,
             no_plots,
             animate,
+            html,
             quiet,
             max_output_gb,
         } => {
@@ -316,6 +326,7 @@ fn main() -> ExitCode {
                 out,
                 plots: !no_plots,
                 animate,
+                html,
                 quiet,
                 stop: Some(interrupt_flag()),
             };
@@ -514,6 +525,27 @@ fn main() -> ExitCode {
                 Err(e) => {
                     eprintln!("error: {}: {e:#}", sc.path.display());
                     failure_code(&e)
+                }
+            }
+        }
+        Command::View { dir } => {
+            for f in ["timeseries.csv", "summary.json"] {
+                if !dir.join(f).is_file() {
+                    eprintln!(
+                        "error: {}: not a run's output directory (no {f})",
+                        dir.display()
+                    );
+                    return ExitCode::from(2);
+                }
+            }
+            match shoal::replay(&dir) {
+                Ok(p) => {
+                    println!("wrote {}", p.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::from(2)
                 }
             }
         }

@@ -39,6 +39,8 @@ pub struct RunOptions {
     pub plots: bool,
     /// Also write `formation.gif`.
     pub animate: bool,
+    /// Also write `replay.html` (the run in 3-D, [`crate::replay`]).
+    pub html: bool,
     /// No progress bar, no text summary.
     pub quiet: bool,
     /// Set to `true` to stop the run (seen within
@@ -536,6 +538,9 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
     json["run_wall_time_s"] = json!(started.elapsed().as_secs_f64());
     write_summary(&staging.join("summary.json"), &json, &summary.per_agent)
         .context("writing summary.json")?;
+    if opts.html {
+        crate::replay::write(&staging)?;
+    }
     if opts.out.exists() {
         std::fs::remove_dir_all(&opts.out)
             .with_context(|| format!("replacing {}", opts.out.display()))?;

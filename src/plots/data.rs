@@ -200,6 +200,10 @@ pub struct PlotData {
     pub leader_depth: Envelope,
     /// 3-D runs: each follower's depth and its vertical error `e_z`.
     pub depth: Vec<[Envelope; 2]>,
+    /// 3-D runs: the leader's path in the x–z and y–z planes.
+    pub leader_sections: [PathEnvelope; 2],
+    /// 3-D runs: each follower's path in the x–z and y–z planes.
+    pub sections: Vec<[PathEnvelope; 2]>,
     /// Whether the third coordinate is a depth (set by the runner).
     pub spatial: bool,
     /// `‖x(t)‖`.
@@ -240,6 +244,8 @@ impl PlotData {
             moving_water: false,
             leader_depth: e(),
             depth: (0..n).map(|_| [e(), e()]).collect(),
+            leader_sections: [PathEnvelope::new(stride), PathEnvelope::new(stride)],
+            sections: vec![[PathEnvelope::new(stride), PathEnvelope::new(stride)]; n],
             spatial: false,
             norm_x: e(),
             lambda: e(),
@@ -260,13 +266,18 @@ impl PlotData {
         self.t_range = Some(self.t_range.map_or((t, t), |(a, _)| (a, t)));
         self.leader.push([f.leader_pos[0], f.leader_pos[1]]);
         if self.spatial && P == 3 {
-            self.leader_depth.push(t, f.leader_pos[2]);
+            let l = f.leader_pos;
+            self.leader_depth.push(t, l[2]);
+            self.leader_sections[0].push([l[0], l[2]]);
+            self.leader_sections[1].push([l[1], l[2]]);
         }
         for (i, a) in f.agents.iter().take(self.n).enumerate() {
             self.pos[i].push([a.pos[0], a.pos[1]]);
             if self.spatial && P == 3 {
                 self.depth[i][0].push(t, a.pos[2]);
                 self.depth[i][1].push(t, a.err[2]);
+                self.sections[i][0].push([a.pos[0], a.pos[2]]);
+                self.sections[i][1].push([a.pos[1], a.pos[2]]);
             }
             for c in 0..2 {
                 self.err[i][c].push(t, a.err[c]);

@@ -97,6 +97,7 @@ figure!(Single { e: &'a data::Envelope, title: &'a str, ylabel: &'a str }
 figure!(Forces { d: &'a PlotData } => |root, f| run_panels::forces(root, f.d));
 figure!(CurrentPanel { d: &'a PlotData } => |root, f| run_panels::current(root, f.d));
 figure!(DepthPanel { d: &'a PlotData } => |root, f| run_panels::depth(root, f.d));
+figure!(Sections { d: &'a PlotData } => |root, f| run_panels::sections(root, f.d));
 figure!(SweepLine { l: sweep_panels::Line<'a> } => |root, f| sweep_panels::line(root, &f.l));
 figure!(SweepHeat { h: sweep_panels::Heat<'a> } => |root, f| sweep_panels::heat(root, &f.h));
 figure!(ConvergencePanel { c: &'a tune_panel::Convergence<'a> }
@@ -205,6 +206,7 @@ pub fn write_all(
     }
     if d.spatial {
         save(dir, "depth", (1100, 900), &DepthPanel { d, _life: NO })?;
+        save(dir, "sections", (1100, 900), &Sections { d, _life: NO })?;
         if sc.vehicle.point_mass() {
             // Point masses have no actuators of their own.
         } else {

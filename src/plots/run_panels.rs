@@ -457,6 +457,13 @@ where
     for (i, s) in ez.iter().enumerate() {
         chart.draw_series(LineSeries::new(s.iter().copied(), color(i).stroke_width(1)))?;
     }
+    legend(&side, &auv_entries(d))?;
+    Ok(())
+}
+
+/// The legend of the 3-D panels: the leader dashed, the AUVs by number
+/// (or their count, for a swarm).
+fn auv_entries(d: &PlotData) -> Vec<Entry> {
     let mut entries = vec![Entry::new("leader", BLACK, Mark::Dashed)];
     if d.n <= LEGEND_MAX {
         entries
@@ -468,7 +475,52 @@ where
             Mark::Line,
         ));
     }
-    legend(&side, &entries)?;
+    entries
+}
+
+/// 3-D runs seen from the side: the paths in the x–z and y–z planes,
+/// depth down (the plan view's companions; the vertical scale is the
+/// depth range's own, not the horizontal one, as in any section).
+pub fn sections<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (main, side) = with_side(root, &format!("side views, depth down{}", drawn_note(d)))?;
+    let panels = main.split_evenly((2, 1));
+    for (k, (area, name)) in panels.iter().zip(["x", "y"]).enumerate() {
+        let paths: Vec<Vec<[f64; 2]>> = d.sections.iter().map(|s| s[k].points()).collect();
+        let lead = d.leader_sections[k].points();
+        let all = || paths.iter().flatten().chain(&lead);
+        let (xlo, xhi) = range(all().map(|p| p[0]));
+        let (zlo, zhi) = range(all().map(|p| p[1]));
+        let area = area.titled(&format!("{name}-z plane"), ("sans-serif", 15))?;
+        // Plotted as −z so that deeper is lower; the ticks say z.
+        let mut chart = chart_builder(&area).build_cartesian_2d(xlo..xhi, -zhi..-zlo)?;
+        let (xs, zs) = (xhi - xlo, zhi - zlo);
+        chart
+            .configure_mesh()
+            .x_desc(format!("{name} (m)"))
+            .y_desc("z (m, positive down)")
+            .x_label_formatter(&|v| tick_label(*v, xs))
+            .y_label_formatter(&|v| tick_label(-*v, zs))
+            .light_line_style(BLACK.mix(0.04))
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        for (i, path) in paths.iter().enumerate() {
+            // Two pixels: one-pixel lines along a grid line read as dots.
+            chart.draw_series(LineSeries::new(
+                path.iter().map(|p| (p[0], -p[1])),
+                color(i).stroke_width(2),
+            ))?;
+        }
+        chart.draw_series(DashedLineSeries::new(
+            lead.iter().map(|p| (p[0], -p[1])),
+            10,
+            6,
+            BLACK.stroke_width(1),
+        ))?;
+    }
+    legend(&side, &auv_entries(d))?;
     Ok(())
 }
 
