@@ -203,7 +203,34 @@ z = 25.0
         .lines()
         .next()
         .unwrap()
-        .ends_with(",ux,uy,uz,delta_r,delta_s,rpm,cx,cy,cx_est,cy_est"));
+        .ends_with(",ux,uy,uz,delta_r,delta_s,rpm,phi,theta,psi,cx,cy,cx_est,cy_est"));
+}
+
+#[test]
+fn the_time_series_carries_the_attitude_a_depth_change_needs() {
+    // remus/depth-change: the leader goes from 20 m to 30 m in 60 s heading
+    // east (+x) at 1.5 m/s. The followers pitch nose down to follow
+    // (theta < 0 in NED), keep their heading and barely roll.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("depth");
+    run("remus/depth-change", &out);
+    let rows = columns(&out, &["phi", "theta", "psi", "vz"]);
+    let descending: Vec<&(f64, Vec<f64>)> = rows.iter().filter(|(_, v)| v[3] > 0.1).collect();
+    assert!(!descending.is_empty(), "nobody descends");
+    for (t, v) in &descending {
+        assert!(
+            v[1] < -0.02,
+            "pitch {} at t = {t} while sinking at {} m/s",
+            v[1],
+            v[3]
+        );
+    }
+    let late: Vec<&(f64, Vec<f64>)> = rows.iter().filter(|(t, _)| *t > 300.0).collect();
+    assert!(!late.is_empty());
+    for (t, v) in late {
+        assert!(v[0].abs() < 0.05, "roll {} at t = {t}", v[0]);
+        assert!(v[2].abs() < 0.1, "heading {} at t = {t} (east is 0)", v[2]);
+    }
 }
 
 #[test]

@@ -80,6 +80,10 @@ fn check_against_series(dir: &Path, stride: usize, attitude: &str) {
             if let Some(c) = col("psi") {
                 assert_eq!(got[8], row[c] as f32, "psi of agent {a} at frame {f}");
             }
+            if let (Some(phi), Some(theta)) = (col("phi"), col("theta")) {
+                assert_eq!(got[6], row[phi] as f32, "phi of agent {a} at frame {f}");
+                assert_eq!(got[7], row[theta] as f32, "theta of agent {a} at frame {f}");
+            }
         }
     }
     // The error band: every record's worst follower error lies in its
@@ -200,7 +204,8 @@ fn a_spatial_replay_has_depth() {
     assert!(o.status.success(), "{}", text(&o));
     let d = embedded(&std::fs::read_to_string(out.join("replay.html")).unwrap());
     assert_eq!(d["spatial"], true);
-    check_against_series(&out, 1, "course");
+    // REMUS records its roll, pitch and yaw: the hulls are drawn with them.
+    check_against_series(&out, 1, "attitude");
     // Depth is positive down and the survey runs at 22–30 m.
     let v = frames(&d);
     let z_leader = v[2];

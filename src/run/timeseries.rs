@@ -107,13 +107,14 @@ pub(super) fn push_f(out: &mut Vec<u8>, v: f64) {
     }
 }
 
-/// Most CSV fields after `t, agent`: 18 for vessels, then the current and
-/// its estimate.
-const FIELDS: usize = 22;
+/// Most CSV fields after `t, agent`: 18 for vessels and torpedoes, a
+/// torpedo's attitude, then the current and its estimate.
+const FIELDS: usize = 25;
 
 /// Which columns the time series has: the third coordinate's (`psi` for
 /// vessels, `z` in 3-D), the actuators' (vessels' forces, REMUS's fins and
-/// rpm; none for point masses), the true current where each vehicle is
+/// rpm; none for point masses), REMUS's attitude `phi, theta, psi` (the
+/// virtual leader's: its path's course, roll 0), the true current where each vehicle is
 /// (when the scenario sets one, or a vehicle estimates it) and the on-board
 /// estimate (when the vehicles run an estimator).
 #[derive(Debug, Clone, Copy, Default)]
@@ -138,7 +139,13 @@ impl Columns {
     /// Position, velocity, error, velocity error, command (and actuator)
     /// fields per agent.
     fn motion(&self, p: usize) -> usize {
-        5 * p + if self.actuators { 3 } else { 0 }
+        5 * p + if self.actuators { 3 } else { 0 } + if self.attitude() { 3 } else { 0 }
+    }
+
+    /// Whether the rows carry `phi, theta, psi` (the torpedo: 3-D with
+    /// actuators).
+    fn attitude(&self) -> bool {
+        self.spatial && self.actuators
     }
 }
 
@@ -158,6 +165,9 @@ pub(super) fn agent_fields<const P: usize>(
         let blocks: [&[f64]; 6] = [&a.pos, &a.vel, &a.err, &a.verr, &a.cmd, &a.force];
         for (block, src) in blocks.into_iter().enumerate() {
             v[3 * block..3 * block + 3].copy_from_slice(&src[..3]);
+        }
+        if water.attitude() {
+            v[18..21].copy_from_slice(&a.attitude.unwrap_or([f64::NAN; 3]));
         }
         water.motion(3)
     };
@@ -179,6 +189,12 @@ fn leader_fields<const P: usize>(f: &Frame<'_, P>, water: Columns) -> ([f64; FIE
     let mut lead = [0.0; FIELDS];
     lead[..P].copy_from_slice(&f.leader_pos);
     lead[P..2 * P].copy_from_slice(&f.leader_vel);
+    if P == 3 && water.attitude() {
+        // The virtual leader's course: yaw and pitch of its velocity.
+        let v = &f.leader_vel;
+        let course = [0.0, (-v[2]).atan2(v[0].hypot(v[1])), v[1].atan2(v[0])];
+        lead[18..21].copy_from_slice(&course);
+    }
     let mut width = water.motion(P);
     for on in [water.current, water.estimate] {
         if on {
@@ -253,7 +269,7 @@ pub(super) fn header(p: usize, water: Columns) -> Vec<&'static str> {
     };
     if water.spatial && water.actuators {
         // REMUS: rudder and stern-plane commands (rad), propeller (rpm).
-        h.extend(["delta_r", "delta_s", "rpm"]);
+        h.extend(["delta_r", "delta_s", "rpm", "phi", "theta", "psi"]);
     }
     if water.current {
         h.extend(["cx", "cy"]);

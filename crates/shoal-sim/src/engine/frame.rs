@@ -20,6 +20,9 @@ pub struct AgentRecord<const P: usize> {
     pub current: [f64; 2],
     /// Its on-board estimate of the current, if it runs an estimator.
     pub estimate: Option<[f64; 2]>,
+    /// Its Euler angles `[φ, θ, ψ]` (rad), if the plant has a 3-D attitude
+    /// ([`crate::Plant::attitude`]).
+    pub attitude: Option<[f64; 3]>,
 }
 
 impl<const P: usize> Default for AgentRecord<P> {
@@ -33,6 +36,7 @@ impl<const P: usize> Default for AgentRecord<P> {
             force: [0.0; 3],
             current: [0.0; 2],
             estimate: None,
+            attitude: None,
         }
     }
 }

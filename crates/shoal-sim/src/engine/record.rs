@@ -43,6 +43,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                 force: self.plant.force(&slot.state),
                 current: water.at(pos[0], pos[1], 0.0),
                 estimate: self.plant.current_estimate(&slot.state),
+                attitude: self.plant.attitude(&slot.state),
             };
             rec.points.push([pos[0], pos[1]]);
         }

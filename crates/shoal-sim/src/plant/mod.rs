@@ -183,6 +183,12 @@ pub trait Plant<const P: usize>: Sync {
     fn current_estimate(&self, _s: &Self::State) -> Option<[f64; 2]> {
         None
     }
+    /// The Euler angles `[φ, θ, ψ]` (rad, zyx) of a plant with a 3-D
+    /// attitude (the torpedo); `None` for the others (a planar vessel's
+    /// heading is its pose's third coordinate).
+    fn attitude(&self, _s: &Self::State) -> Option<[f64; 3]> {
+        None
+    }
     /// Advances one step `dt` under the held command (a velocity for
     /// first-order laws, an acceleration otherwise).
     fn step(

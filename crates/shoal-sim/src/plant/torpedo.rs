@@ -165,6 +165,10 @@ impl Plant<3> for Torpedo {
         self.estimator.map(|_| s.estimate)
     }
 
+    fn attitude(&self, s: &TorpedoState) -> Option<[f64; 3]> {
+        Some([s.x[3], s.x[4], s.x[5]])
+    }
+
     #[inline]
     fn step(
         &self,
