@@ -110,11 +110,7 @@ fn console_messages(stderr: &[u8]) -> Vec<String> {
 
 /// The number of frames the page embeds.
 fn embedded_frames(page: &Path) -> u64 {
-    let text = std::fs::read_to_string(page).unwrap();
-    let open = r#"<script type="application/json" id="shoal-data">"#;
-    let start = text.find(open).unwrap() + open.len();
-    let end = start + text[start..].find("</script>").unwrap();
-    let d: Value = serde_json::from_str(&text[start..end]).unwrap();
+    let d = replay_data(&std::fs::read_to_string(page).unwrap());
     d["frames"]["count"].as_u64().unwrap()
 }
 
@@ -136,17 +132,9 @@ fn ink(png_path: &Path) -> f64 {
 
 fn replay_in_browser(scenario: &str) {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("run");
-    let o = shoal(&[
-        "run",
-        scenario,
-        "--html",
-        "--no-plots",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (o, _) = run_into(scenario, dir.path(), &["--html", "--no-plots"]);
     assert!(o.status.success(), "{scenario}: {}", text(&o));
+    let out = out_dir(dir.path(), scenario);
     let page = out.join("replay.html");
     let url = format!("file://{}", page.display());
     let profile = dir.path().join("profile");
@@ -186,8 +174,8 @@ fn replay_in_browser(scenario: &str) {
     assert!(inked > 0.01, "{scenario}: canvas {inked} inked");
     let ms = r["draw_ms_median"].as_f64().unwrap();
     eprintln!(
-        "{scenario}: {} frames of {} agents; a frame drawn in {ms:.1} ms (median of 15, max {:.1} ms) on a {:?} canvas",
-        r["frames"], r["agents"], r["draw_ms_max"].as_f64().unwrap(), r["canvas"]
+        "{scenario}: {} frames of {} agents; a frame drawn in {ms:.1} ms (median of 15, max {:.1} ms) on a {} x {} canvas",
+        r["frames"], r["agents"], r["draw_ms_max"].as_f64().unwrap(), r["canvas"][0], r["canvas"][1]
     );
     assert!(ms < SANE_FRAME_MS, "{scenario}: {ms} ms per frame");
 

@@ -9,14 +9,6 @@ use common::*;
 use serde_json::Value;
 use std::path::Path;
 
-/// The JSON object embedded in a page.
-fn embedded(page: &str) -> Value {
-    let open = r#"<script type="application/json" id="shoal-data">"#;
-    let start = page.find(open).expect("data element") + open.len();
-    let len = page[start..].find("</script>").expect("closed");
-    serde_json::from_str(&page[start..start + len]).expect("valid JSON")
-}
-
 /// The page's frames: `[frame][agent][field]` flattened, as f32.
 fn frames(d: &Value) -> Vec<f32> {
     let bytes = base64::engine::general_purpose::STANDARD
@@ -44,7 +36,7 @@ fn table(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 /// (as f32), and the error envelope holding every record's value.
 fn check_against_series(dir: &Path, stride: usize, attitude: &str) {
     let page = std::fs::read_to_string(dir.join("replay.html")).unwrap();
-    let d = embedded(&page);
+    let d = replay_data(&page);
     let (header, rows) = table(dir);
     let col = |n: &str| header.iter().position(|h| h == n);
     let agents = d["agents"].as_u64().unwrap() as usize;
@@ -120,17 +112,9 @@ fn check_against_series(dir: &Path, stride: usize, attitude: &str) {
 #[test]
 fn a_planar_replay_embeds_the_time_series() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("fig5");
-    let o = shoal(&[
-        "run",
-        "paper/fig5",
-        "--html",
-        "--no-plots",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (o, _) = run_into("paper/fig5", dir.path(), &["--html", "--no-plots"]);
     assert!(o.status.success(), "{}", text(&o));
+    let out = out_dir(dir.path(), "paper/fig5");
     check_against_series(&out, 1, "course");
     let page = std::fs::read_to_string(out.join("replay.html")).unwrap();
     // Self-contained: nothing to fetch.
@@ -145,39 +129,35 @@ fn frames_are_decimated_by_a_whole_stride_keeping_the_last() {
     // 1001 agents × 101 records × 9 numbers is over the 750 000 budget:
     // every second record, 0, 2, …, 100.
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("ring");
-    let o = shoal(&[
-        "run",
-        "bench/law-b-ring-1000",
-        "--html",
-        "--no-plots",
-        "--quiet",
-        "--set",
-        "time.duration=100",
-        "--set",
-        "time.record_interval=1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let ring = "bench/law-b-ring-1000";
+    let (o, _) = run_into(
+        ring,
+        dir.path(),
+        &[
+            "--html",
+            "--no-plots",
+            "--set",
+            "time.duration=100",
+            "--set",
+            "time.record_interval=1",
+        ],
+    );
     assert!(o.status.success(), "{}", text(&o));
+    let out = out_dir(dir.path(), ring);
     check_against_series(&out, 2, "course");
 }
 
 #[test]
 fn a_vessel_replay_carries_its_heading_and_view_rewrites_it() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("infante");
-    let o = shoal(&[
-        "run",
-        "infante/survey-law-b",
-        "--no-plots",
-        "--quiet",
-        "--set",
-        "time.duration=200",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let infante = "infante/survey-law-b";
+    let (o, _) = run_into(
+        infante,
+        dir.path(),
+        &["--no-plots", "--set", "time.duration=200"],
+    );
     assert!(o.status.success(), "{}", text(&o));
+    let out = out_dir(dir.path(), infante);
     assert!(!out.join("replay.html").exists());
     // `view` writes the page for a run made without --html.
     let o = shoal(&["view", out.to_str().unwrap()]);
@@ -189,20 +169,14 @@ fn a_vessel_replay_carries_its_heading_and_view_rewrites_it() {
 #[test]
 fn a_spatial_replay_has_depth() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("remus");
-    let o = shoal(&[
-        "run",
+    let (o, _) = run_into(
         "remus/survey",
-        "--html",
-        "--no-plots",
-        "--quiet",
-        "--set",
-        "time.duration=300",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+        dir.path(),
+        &["--html", "--no-plots", "--set", "time.duration=300"],
+    );
     assert!(o.status.success(), "{}", text(&o));
-    let d = embedded(&std::fs::read_to_string(out.join("replay.html")).unwrap());
+    let out = out_dir(dir.path(), "remus/survey");
+    let d = replay_data(&std::fs::read_to_string(out.join("replay.html")).unwrap());
     assert_eq!(d["spatial"], true);
     // REMUS records its roll, pitch and yaw: the hulls are drawn with them.
     check_against_series(&out, 1, "attitude");

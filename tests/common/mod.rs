@@ -154,3 +154,11 @@ gamma = 0.1
 kind = "constant_velocity"
 velocity = [1.0, 0.0]
 "#;
+
+/// The JSON object a `replay.html` page embeds (its data element).
+pub fn replay_data(page: &str) -> Value {
+    let open = r#"<script type="application/json" id="shoal-data">"#;
+    let start = page.find(open).expect("data element") + open.len();
+    let len = page[start..].find("</script>").expect("closed");
+    serde_json::from_str(&page[start..start + len]).expect("valid JSON")
+}
