@@ -12,7 +12,7 @@
 //! | run it into a directory (`timeseries.csv`, `summary.json`, plots) | [`run()`] |
 //! | design gains | [`tune::tune`] |
 //! | sweep parameters and seeds | [`sweep::run`] |
-//! | see a run in 3-D (`replay.html`, one self-contained page) | [`replay`], or [`RunOptions::html`] |
+//! | see a run in 3-D (`replay.html`, one self-contained page) | [`replay()`], or [`RunOptions::html`] |
 //!
 //! Every scenario mistake is an [`InputError`] naming the file, line and
 //! field. A program that adds laws, vehicle models, current fields or

@@ -39,7 +39,7 @@ pub struct RunOptions {
     pub plots: bool,
     /// Also write `formation.gif`.
     pub animate: bool,
-    /// Also write `replay.html` (the run in 3-D, [`crate::replay`]).
+    /// Also write `replay.html` (the run in 3-D, [`crate::replay()`]).
     pub html: bool,
     /// No progress bar, no text summary.
     pub quiet: bool,
