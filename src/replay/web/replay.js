@@ -38,6 +38,7 @@
       for (let k = 0; k < 3; k++) {
         const p = at(f, a, k);
         const q = p - at(f, a, EX + k); // formation point
+        if (!Number.isFinite(p) || !Number.isFinite(q)) continue; // a diverged run's last rows
         bounds.lo[k] = Math.min(bounds.lo[k], p, q);
         bounds.hi[k] = Math.max(bounds.hi[k], p, q);
       }
