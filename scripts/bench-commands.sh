@@ -26,7 +26,7 @@ for sc in "${list[@]}"; do
   # GNU time's last line (a first one says so when the exit code is not 0).
   read -r c_wall c_kb < <(tail -n1 "$tmp/c")
   read -r r_wall r_kb < <(tail -n1 "$tmp/r")
-  loop=$(sed -n 's/^  "wall_time_s": \([0-9.e+-]*\),\{0,1\}$/\1/p' "$tmp/out/summary.json")
+  loop=$(sed -n 's/^  "loop_wall_time_s": \([0-9.e+-]*\),\{0,1\}$/\1/p' "$tmp/out/summary.json")
   awk -v s="$sc" -v cw="$c_wall" -v ck="$c_kb" -v l="$loop" -v rw="$r_wall" -v rk="$r_kb" 'BEGIN {
     printf "| %s | %.2f s | %.0f MB | %.2f s | %.2f s | %.2f | %.0f MB |\n", s, cw, ck / 1024, l, rw, rw / l, rk / 1024
   }'

@@ -7,8 +7,8 @@
 # Runs each scenario under scenarios/ (not the sweeps) with --no-plots into a
 # temporary directory and prints one line per output file:
 #   <sha256>  <scenario>/<file>
-# `summary.json` is hashed with its timing fields (`wall_time_s`,
-# `run_wall_time_s`, `agent_steps_per_s`) removed; `timeseries.csv` as written. With --check the
+# `summary.json` is hashed with its timing fields (`loop_wall_time_s`,
+# `wall_time_s`, `run_wall_time_s`, `agent_steps_per_s`) removed; `timeseries.csv` as written. With --check the
 # digests are compared against FILE and every difference is listed; the exit
 # code is 1 if any differs. This is how a refactor shows that it changed no
 # result (docs/architecture.md, "Refactoring without changing results").
@@ -42,7 +42,7 @@ for f in $(find scenarios -name '*.toml' -not -path 'scenarios/sweeps/*' | sort)
     rc=$?
     if [ "$rc" -ne 1 ]; then cat "$tmp/err" >&2; exit "$rc"; fi
   }
-  grep -v -E '"(wall_time_s|run_wall_time_s|agent_steps_per_s)":' "$dir/summary.json" | sha256sum | sed "s|-\$|$name/summary.json|" >> "$out"
+  grep -v -E '"(loop_wall_time_s|wall_time_s|run_wall_time_s|agent_steps_per_s)":' "$dir/summary.json" | sha256sum | sed "s|-\$|$name/summary.json|" >> "$out"
   sha256sum < "$dir/timeseries.csv" | sed "s|-\$|$name/timeseries.csv|" >> "$out"
 done
 if [ -n "$check" ]; then

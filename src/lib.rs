@@ -8,6 +8,7 @@
 //! |---|---|
 //! | read a scenario (a path or a bundled name, with `--set`-style overrides) | [`load`], or [`Scenario::parse`] for text |
 //! | check it before running (docs/theory.md §6) | [`check()`] → [`Check`] ([`Check::json`], [`Check::text`]) |
+//! | estimate its wall time (a short pilot) | [`estimate`] → [`RunEstimate`] |
 //! | run it in memory | [`record`] → [`Recorded`]: the summary, `summary.json`'s object and the time series as contiguous columns ([`Series`]) |
 //! | run it into a directory (`timeseries.csv`, `summary.json`, plots) | [`run()`] |
 //! | design gains | [`tune::tune`] |
@@ -46,10 +47,13 @@ pub mod vehicles;
 
 pub use check::{check, Check};
 pub use input::InputError;
-pub use limits::DEFAULT_MAX_OUTPUT_BYTES;
+pub use limits::{
+    LoopEstimate, RunEstimate, DEFAULT_MAX_OUTPUT_BYTES, DEFAULT_MAX_WALL_S, PILOT,
+    WRITE_BYTES_PER_S,
+};
 pub use run::{
-    record_in, run, run_in, simulate, simulate_in, text_summary, Recorded, RunOptions, RunResult,
-    Series,
+    estimate, estimate_in, record_in, run, run_in, simulate, simulate_in, text_summary, Recorded,
+    RunOptions, RunResult, Series,
 };
 pub use scenario::Scenario;
 

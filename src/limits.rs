@@ -11,8 +11,18 @@
 //! * Output: `timeseries.csv` holds one row per recorded instant and agent
 //!   (leader included), about [`BYTES_PER_CSV_FIELD`] bytes per field;
 //!   `shoal run` refuses an estimate above
-//!   [`DEFAULT_MAX_OUTPUT_BYTES`] unless `--max-output-gb` raises it (or
+//!   [`DEFAULT_MAX_OUTPUT_BYTES`](crate::DEFAULT_MAX_OUTPUT_BYTES) unless `--max-output-gb` raises it (or
 //!   `time.record_interval` decimates). `shoal check` prints the estimate.
+//! * Wall time: `shoal run` refuses a run its own first
+//!   [`PILOT`](crate::PILOT) of loop time says will take longer than
+//!   [`DEFAULT_MAX_WALL_S`](crate::DEFAULT_MAX_WALL_S) unless `--max-hours` raises it; `shoal check`
+//!   runs that pilot alone and prints the estimate.
+
+/// A run estimated to take longer than this (s) is refused unless the user
+/// raises the limit: 1 h. Every bundled scenario takes under a minute; an
+/// hour is far more often a mistyped `time.duration` or `time.dt` than a
+/// run someone meant, and a run that is meant asks for it in one flag.
+pub const DEFAULT_MAX_WALL_S: f64 = 3600.0;
 
 /// Peak memory per follower (bytes): measured 2.1 kB for law B on a
 /// 10⁵-vehicle ring (209 MB peak resident), doubled for denser graphs,
@@ -23,8 +33,12 @@ pub const BYTES_PER_FOLLOWER: u64 = 4096;
 /// measured 16 B on the paper's figures (shortest round-trip decimals).
 pub const BYTES_PER_CSV_FIELD: u64 = 17;
 
+/// Rate `timeseries.csv` is written at (bytes/s): measured 80 MB/s on this
+/// project's 2-core machine (formatting included), for the estimates.
+pub const WRITE_BYTES_PER_S: f64 = 80e6;
+
 /// `timeseries.csv` larger than this (bytes) is refused unless the user
-/// raises the limit: 2 GB, about 25 s of writing at the measured 80 MB/s.
+/// raises the limit: 2 GB, about 25 s of writing at [`WRITE_BYTES_PER_S`](crate::WRITE_BYTES_PER_S).
 pub const DEFAULT_MAX_OUTPUT_BYTES: u64 = 2_000_000_000;
 
 /// What `timeseries.csv` will hold.
@@ -46,6 +60,76 @@ pub fn timeseries(n: usize, p: usize, duration: f64, record_interval: f64) -> Ou
     OutputEstimate {
         rows,
         bytes: rows * fields * BYTES_PER_CSV_FIELD as f64,
+    }
+}
+
+/// Loop time a run is timed over before its wall time is estimated: 0.3 s,
+/// three of the engine's chunks (enough for the chunk size to settle) and
+/// short enough to add nothing a person notices to `shoal check`.
+pub const PILOT: std::time::Duration = std::time::Duration::from_millis(300);
+
+/// What a pilot measured, and the whole loop's estimate from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopEstimate {
+    /// Steps taken when it was made (all of them when the run ended inside
+    /// the pilot).
+    pub steps: u64,
+    /// Steps of the whole run.
+    pub total: u64,
+    /// Wall time those steps took (s).
+    pub elapsed_s: f64,
+    /// The whole loop's estimated wall time (s).
+    pub loop_s: f64,
+}
+
+impl LoopEstimate {
+    pub(crate) fn of(steps: u64, total: u64, elapsed_s: f64) -> Self {
+        Self {
+            steps,
+            total,
+            elapsed_s,
+            loop_s: elapsed_s * total as f64 / steps.max(1) as f64,
+        }
+    }
+}
+
+/// `shoal check`'s estimate of a run's wall time ([`crate::estimate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunEstimate {
+    /// Building the engine and the fleet (s), measured.
+    pub setup_s: f64,
+    /// The pilot, and the loop's estimate from it.
+    pub pilot: LoopEstimate,
+    /// Simulated time the pilot reached (s).
+    pub reached_t: f64,
+    /// Whether the run diverged inside the pilot (the estimate is then the
+    /// time to the divergence, not to the end).
+    pub diverged: bool,
+    /// Writing `timeseries.csv` (s): its estimated size at
+    /// [`WRITE_BYTES_PER_S`](crate::WRITE_BYTES_PER_S).
+    pub write_s: f64,
+    /// `setup_s + pilot.loop_s + write_s` (s); the theorem check and the
+    /// plots come on top.
+    pub total_s: f64,
+}
+
+/// A wall time for people: seconds below two minutes, then minutes, then
+/// hours (three significant figures).
+pub fn duration_text(s: f64) -> String {
+    let three = |v: f64| {
+        let d = if v > 0.0 {
+            (2 - v.log10().floor() as i32).clamp(0, 6) as usize
+        } else {
+            0
+        };
+        format!("{v:.d$}")
+    };
+    if s < 120.0 {
+        format!("{} s", three(s))
+    } else if s < 7200.0 {
+        format!("{} min", three(s / 60.0))
+    } else {
+        format!("{} h", three(s / 3600.0))
     }
 }
 

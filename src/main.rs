@@ -56,6 +56,11 @@ enum Command {
         /// before running; `shoal check` prints the estimate).
         #[arg(long, value_name = "GB", default_value_t = shoal::DEFAULT_MAX_OUTPUT_BYTES as f64 / 1e9)]
         max_output_gb: f64,
+        /// Refuse a run estimated to take longer than this many hours (the
+        /// estimate is made from the run's first 0.3 s; `shoal check`
+        /// prints it). 0 or inf: no limit.
+        #[arg(long, value_name = "HOURS", default_value_t = shoal::DEFAULT_MAX_WALL_S / 3600.0)]
+        max_hours: f64,
     },
     /// Check a scenario's graph and gains against the theorems (docs/theory.md §6).
     Check {
@@ -67,6 +72,9 @@ enum Command {
         /// Override a field: --set law.beta=2.5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Do not time a pilot of the run (no run-time estimate).
+        #[arg(long)]
+        no_pilot: bool,
     },
     /// List the bundled scenarios.
     List,
@@ -129,6 +137,10 @@ enum Command {
         /// [default: all of the law's].
         #[arg(long, value_delimiter = ',')]
         gains: Option<Vec<String>>,
+        /// A gain's search range in its own unit, e.g. --bounds b=0.1:10
+        /// (repeatable; log scale; beta and gamma absolute, not relative).
+        #[arg(long = "bounds", value_name = "NAME=LO:HI")]
+        bounds: Vec<String>,
         /// Do not draw the convergence plot.
         #[arg(long)]
         no_plots: bool,
@@ -297,6 +309,7 @@ fn main() -> ExitCode {
             html,
             quiet,
             max_output_gb,
+            max_hours,
         } => {
             let sc = match load(&scenario, &set, seed) {
                 Ok(s) => s,
@@ -308,6 +321,12 @@ fn main() -> ExitCode {
             }
             if let Err(e) = sc.check_output_size(max_output_gb * 1e9) {
                 return bad_input(&e);
+            }
+            if !(max_hours >= 0.0) {
+                eprintln!(
+                    "error: --max-hours: must be a number of hours >= 0 (0 or inf: no limit)"
+                );
+                return ExitCode::from(2);
             }
             if animate && no_plots {
                 eprintln!("error: --animate draws formation.gif with the plots; it cannot be combined with --no-plots");
@@ -329,6 +348,8 @@ fn main() -> ExitCode {
                 html,
                 quiet,
                 stop: Some(interrupt_flag()),
+                max_wall_s: (max_hours > 0.0 && max_hours.is_finite())
+                    .then_some(max_hours * 3600.0),
             };
             match shoal::run(&sc, &opts) {
                 Ok(r) if r.summary.stopped() => {
@@ -363,13 +384,20 @@ fn main() -> ExitCode {
             scenario,
             json,
             set,
+            no_pilot,
         } => {
             exit_on_interrupt();
             let sc = match load(&scenario, &set, None) {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
-            match shoal::check(&sc) {
+            let checked = shoal::check(&sc).and_then(|mut c| {
+                if !no_pilot {
+                    c.run_time = Some(shoal::estimate(&sc)?);
+                }
+                Ok(c)
+            });
+            match checked {
                 Ok(c) => {
                     if json {
                         emit(
@@ -480,9 +508,20 @@ fn main() -> ExitCode {
             out,
             seed,
             gains,
+            bounds,
             no_plots,
             quiet,
         } => {
+            let mut parsed = Vec::new();
+            for b in &bounds {
+                match b.parse::<shoal::tune::Bound>() {
+                    Ok(v) => parsed.push(v),
+                    Err(m) => {
+                        eprintln!("error: --bounds {b}: {m}");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
             let sc = match load(&scenario, &[], None) {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
@@ -502,6 +541,7 @@ fn main() -> ExitCode {
                 out: out.unwrap_or_else(|| PathBuf::from("runs/tune").join(&sc.name)),
                 seed,
                 gains,
+                bounds: parsed,
                 quiet,
                 plots: !no_plots,
             };

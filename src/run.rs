@@ -10,6 +10,7 @@
 
 use crate::check;
 use crate::laws::{LawSet, RunnerLaw, UseLaw};
+use crate::limits::RunEstimate;
 use crate::plots::{self, PlotData};
 use crate::registry::{Builtin, Registry};
 use crate::scenario::Scenario;
@@ -22,13 +23,15 @@ use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write as _};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 pub use timeseries::Series;
 use timeseries::{header, Columns, Recorder, ROWS_PER_TASK};
+use watch::Watch;
 
 mod timeseries;
+mod watch;
 
 /// What `run` was asked to do.
 #[derive(Debug, Clone)]
@@ -47,6 +50,10 @@ pub struct RunOptions {
     /// [`shoal_sim::STOP_LATENCY`]): the outputs so far stay in
     /// `DIR.incomplete/`, the summary marked interrupted.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Refuse a run whose wall time, estimated from its first [`PILOT`](crate::PILOT) of
+    /// loop time, is above this many seconds (`None`: no limit). The run
+    /// is stopped there, its outputs removed, and an error says so.
+    pub max_wall_s: Option<f64>,
 }
 
 /// What a run produced.
@@ -118,7 +125,7 @@ fn go<const P: usize, L: Law<P>, Pl: Plant<P>>(
     plant: Pl,
     rec: &mut Recorder,
     quiet: bool,
-    stop: Option<&AtomicBool>,
+    watch: &Watch<'_>,
 ) -> anyhow::Result<Summary>
 where
     Recorder: Observer<P>,
@@ -135,8 +142,14 @@ where
     let total = engine.total_steps();
     let mut progress = Progress::new(total, quiet);
     let every = (total / 500).max(1);
-    let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
-    let s = engine.run_until(&mut world, rec, every, |k| progress.update(k), stopped);
+    watch.begin(total);
+    let s = engine.run_until(
+        &mut world,
+        rec,
+        every,
+        |k| progress.update(k),
+        |k| watch.stop(k),
+    );
     progress.finish();
     Ok(s)
 }
@@ -147,7 +160,7 @@ struct RunOn<'a, R> {
     sc: &'a Scenario,
     rec: &'a mut Recorder,
     quiet: bool,
-    stop: Option<&'a AtomicBool>,
+    watch: &'a Watch<'a>,
     registry: PhantomData<R>,
 }
 
@@ -159,7 +172,7 @@ impl<R: Registry> UseLaw for RunOn<'_, R> {
             law,
             rec: self.rec,
             quiet: self.quiet,
-            stop: self.stop,
+            watch: self.watch,
         };
         match R::Vehicles::with(&self.sc.vehicle, fly) {
             Ok(out) => out?,
@@ -177,16 +190,16 @@ struct Fly<'a, L> {
     law: L,
     rec: &'a mut Recorder,
     quiet: bool,
-    stop: Option<&'a AtomicBool>,
+    watch: &'a Watch<'a>,
 }
 
 impl<L: RunnerLaw> UsePlant for Fly<'_, L> {
     type Out = anyhow::Result<Summary>;
     fn with2<Pl: Plant<2>>(self, plant: Pl) -> Self::Out {
-        go(self.sc, self.law, plant, self.rec, self.quiet, self.stop)
+        go(self.sc, self.law, plant, self.rec, self.quiet, self.watch)
     }
     fn with3<Pl: Plant<3>>(self, plant: Pl) -> Self::Out {
-        go(self.sc, self.law, plant, self.rec, self.quiet, self.stop)
+        go(self.sc, self.law, plant, self.rec, self.quiet, self.watch)
     }
 }
 
@@ -199,7 +212,32 @@ pub fn simulate(sc: &Scenario) -> anyhow::Result<Summary> {
 /// [`simulate`] with the laws and vehicles of registry `R` (the one the
 /// scenario was read with).
 pub fn simulate_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Summary> {
-    dispatch::<R>(sc, &mut Recorder::none(), true, None)
+    dispatch::<R>(sc, &mut Recorder::none(), true, &Watch::run(None, None))
+}
+
+/// `shoal check`'s estimate of the run's wall time: the engine built and
+/// run for [`PILOT`](crate::PILOT) of loop time (or to its end, if sooner), nothing
+/// recorded.
+pub fn estimate(sc: &Scenario) -> anyhow::Result<RunEstimate> {
+    estimate_in::<Builtin>(sc)
+}
+
+/// [`estimate`] with the laws and vehicles of registry `R`.
+pub fn estimate_in<R: Registry>(sc: &Scenario) -> anyhow::Result<RunEstimate> {
+    let started = Instant::now();
+    let watch = Watch::pilot();
+    let s = dispatch::<R>(sc, &mut Recorder::none(), true, &watch)?;
+    let pilot = watch.estimate(s.steps).expect("begun");
+    let write_s = sc.output_estimate().bytes / crate::limits::WRITE_BYTES_PER_S;
+    let setup_s = (started.elapsed().as_secs_f64() - pilot.elapsed_s).max(0.0);
+    Ok(RunEstimate {
+        setup_s,
+        pilot,
+        reached_t: s.t_end,
+        diverged: s.diverged(),
+        write_s,
+        total_s: setup_s + pilot.loop_s + write_s,
+    })
 }
 
 /// A run held in memory: the engine's summary, `summary.json`'s object
@@ -226,7 +264,7 @@ pub fn record_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Recorded> {
         water: Columns::of(sc),
         ..Recorder::none()
     };
-    let summary = dispatch::<R>(sc, &mut rec, true, None)?;
+    let summary = dispatch::<R>(sc, &mut rec, true, &Watch::run(None, None))?;
     let mut json = summary_json(sc, &summary, &conditions);
     json["per_agent"] = summary
         .per_agent
@@ -247,13 +285,13 @@ fn dispatch<R: Registry>(
     sc: &Scenario,
     rec: &mut Recorder,
     quiet: bool,
-    stop: Option<&AtomicBool>,
+    watch: &Watch<'_>,
 ) -> anyhow::Result<Summary> {
     let run = RunOn::<R> {
         sc,
         rec,
         quiet,
-        stop,
+        watch,
         registry: PhantomData,
     };
     match R::Laws::with(&sc.law, run) {
@@ -294,6 +332,8 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     let tr = s.tracking();
     outcome["settled"] = json!(tr.settled);
     outcome["followers_outside_band"] = json!(tr.outside_band);
+    outcome["settle_after"] = json!(tr.settle_after);
+    outcome["strayed"] = json!(tr.strayed.map(|(i, t)| json!({"agent": i + 1, "t": t})));
     outcome["leader_lost_t"] = json!(tr.leader_lost_at);
     if let Some(r) = tr.leader_reachable_at_end {
         outcome["leader_reachable_at_end"] = json!(r);
@@ -314,7 +354,11 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
         "steps": s.steps,
         "samples": s.samples,
         "t_end": s.t_end,
-        "wall_time_s": s.wall_time_s,
+        "loop_wall_time_s": s.loop_wall_time_s,
+        // The same figure under its old name, kept for one release
+        // (docs/scenarios.md): it read as the run's time, which is
+        // `run_wall_time_s`.
+        "wall_time_s": s.loop_wall_time_s,
         "agent_steps_per_s": s.agent_steps_per_s,
         "diverged": diverged,
         "outcome": outcome,
@@ -506,7 +550,22 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
             d
         }),
     };
-    let summary = dispatch::<R>(sc, &mut rec, opts.quiet, opts.stop.as_deref())?;
+    let watch = Watch::run(opts.stop.as_deref(), opts.max_wall_s);
+    let summary = dispatch::<R>(sc, &mut rec, opts.quiet, &watch)?;
+    if watch.over_limit() {
+        drop(rec);
+        let _ = std::fs::remove_dir_all(&staging);
+        let e = watch.estimate(summary.steps).expect("judged");
+        // `shoal run` exits 2 for every error of a run (a refusal too).
+        anyhow::bail!(
+            "the run would take about {} (its first {} of {} steps took {}), beyond the limit of {}: shorten time.duration, take a larger time.dt, or raise the limit with --max-hours; nothing was written",
+            crate::limits::duration_text(e.loop_s),
+            crate::limits::count(e.steps as f64),
+            crate::limits::count(e.total as f64),
+            crate::limits::duration_text(e.elapsed_s),
+            crate::limits::duration_text(opts.max_wall_s.unwrap_or(f64::INFINITY)),
+        );
+    }
     if let Some(e) = rec.error.take() {
         return Err(e).context("writing timeseries.csv");
     }
@@ -534,7 +593,7 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
     }
     let mut json = summary_json(sc, &summary, &conditions);
     // The whole command's time (analysis, simulation, recording, outputs,
-    // plots; all but writing this file), beside the loop's `wall_time_s`.
+    // plots; all but writing this file), beside the loop's `loop_wall_time_s`.
     json["run_wall_time_s"] = json!(started.elapsed().as_secs_f64());
     write_summary(&staging.join("summary.json"), &json, &summary.per_agent)
         .context("writing summary.json")?;
@@ -620,17 +679,20 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
         t,
         "speed      {} steps in {:.3} s loop time ({:.3} s the whole run), {:.3e} agent-steps/s",
         s.steps,
-        s.wall_time_s,
+        s.loop_wall_time_s,
         j["run_wall_time_s"].as_f64().unwrap_or(f64::NAN),
         s.agent_steps_per_s
     );
     let o = &s.overall;
     let band = sc.config.settle_band;
-    // `settling_time` is absent when a follower ends outside the band or
-    // the run diverged.
-    let settled = match o.settling_time {
-        Some(ts) => format!("settled (band {band} m) by {ts:.2} s"),
-        None => format!("not settled (band {band} m)"),
+    // `settling_time` is absent when a follower ends outside the band, left
+    // it after the transient, or the run diverged.
+    let settled = match (o.settling_time, o.strayed_at, s.settle_after) {
+        (Some(ts), _, _) => format!("settled (band {band} m) by {ts:.2} s"),
+        (None, Some(ts), Some(after)) => format!(
+            "not settled (band {band} m: outside it at {ts:.2} s, after the first leg ended at {after:.2} s)"
+        ),
+        _ => format!("not settled (band {band} m)"),
     };
     let _ = writeln!(
         t,

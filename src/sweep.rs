@@ -16,6 +16,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+pub use merge::merge;
 use size::check_size;
 pub use size::MAX_RUNS;
 
@@ -107,7 +108,7 @@ pub struct RunRecord {
     /// Whether the run diverged.
     pub diverged: bool,
     /// Wall time of the simulation loop (s).
-    pub wall_time_s: f64,
+    pub loop_wall_time_s: f64,
 }
 
 fn fmt_value(v: &toml::Value) -> String {
@@ -381,25 +382,7 @@ pub struct DryRun {
     pub estimate_s: f64,
 }
 
-/// A wall time for people: seconds below two minutes, then minutes, then
-/// hours (three significant figures).
-pub fn duration_text(s: f64) -> String {
-    let three = |v: f64| {
-        let d = if v > 0.0 {
-            (2 - v.log10().floor() as i32).clamp(0, 6) as usize
-        } else {
-            0
-        };
-        format!("{v:.d$}")
-    };
-    if s < 120.0 {
-        format!("{} s", three(s))
-    } else if s < 7200.0 {
-        format!("{} min", three(s / 60.0))
-    } else {
-        format!("{} h", three(s / 3600.0))
-    }
-}
+pub use crate::limits::duration_text;
 
 /// Counts the shard's runs and times its first one; writes nothing.
 pub fn dry_run(
@@ -494,6 +477,9 @@ pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyh
         }
     }
     write_atomic(&man_path, &(serde_json::to_string_pretty(&man)? + "\n"))?;
+    if let Some(shard) = opts.shard {
+        merge::write_shard(&opts.out, shard)?;
+    }
     let mine: Vec<&RunSpec> = all
         .iter()
         .filter(|r| opts.shard.is_none_or(|(i, n)| r.index % n == i))
@@ -530,7 +516,7 @@ pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyh
                         seed: r.seed,
                         metrics: sweep.metrics.iter().map(|m| metric(m, &s)).collect(),
                         diverged: s.diverged(),
-                        wall_time_s: s.wall_time_s,
+                        loop_wall_time_s: s.loop_wall_time_s,
                     };
                     write_atomic(
                         &runs_dir.join(format!("{}.json", r.index)),
@@ -606,7 +592,13 @@ pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow:
     head.extend(keys.iter().map(|k| k.to_string()));
     head.push("seed".into());
     head.extend(sweep.metrics.iter().cloned());
-    head.extend(["diverged".into(), "wall_time_s".into()]);
+    // `wall_time_s` repeats `loop_wall_time_s` under its old name, kept for
+    // one release (docs/sweeps.md).
+    head.extend([
+        "diverged".into(),
+        "loop_wall_time_s".into(),
+        "wall_time_s".into(),
+    ]);
     res.push_str(&head.join(","));
     res.push('\n');
     for r in records {
@@ -615,7 +607,8 @@ pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow:
         row.push(r.seed.to_string());
         row.extend(r.metrics.iter().map(|m| fmt_opt(*m)));
         row.push(r.diverged.to_string());
-        row.push(format!("{}", r.wall_time_s));
+        row.push(format!("{}", r.loop_wall_time_s));
+        row.push(format!("{}", r.loop_wall_time_s));
         res.push_str(&row.join(","));
         res.push('\n');
     }
@@ -693,102 +686,8 @@ pub fn stats(v: &[f64]) -> [Option<f64>; 6] {
     ]
 }
 
-/// Joins shard directories: refuses overlapping or missing runs, then writes
-/// the tables into `out`.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
-    let mut manifest: Option<(serde_json::Value, PathBuf)> = None;
-    let mut all: BTreeMap<usize, (RunRecord, PathBuf)> = BTreeMap::new();
-    for d in dirs {
-        let m: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(d.join("sweep.json"))
-                .map_err(|e| anyhow::anyhow!("{}: no sweep.json ({e})", d.display()))?,
-        )?;
-        match &manifest {
-            None => manifest = Some((m, d.clone())),
-            Some((m0, d0)) if *m0 != m => {
-                anyhow::bail!("{} and {} hold different sweeps", d0.display(), d.display())
-            }
-            _ => {}
-        }
-        for r in read_records(d)? {
-            if let Some((_, other)) = all.get(&r.index) {
-                anyhow::bail!(
-                    "run {} appears in both {} and {}",
-                    r.index,
-                    other.display(),
-                    d.display()
-                );
-            }
-            all.insert(r.index, (r, d.clone()));
-        }
-    }
-    let (m, _) = manifest.ok_or_else(|| anyhow::anyhow!("no shard directories given"))?;
-    let total = m["total_runs"].as_u64().unwrap_or(0) as usize;
-    let missing: Vec<usize> = (0..total).filter(|i| !all.contains_key(i)).collect();
-    if !missing.is_empty() {
-        anyhow::bail!(
-            "{} of {total} runs are missing (first: {:?}); run the missing shards or --resume them",
-            missing.len(),
-            &missing[..missing.len().min(10)]
-        );
-    }
-    let sweep = Sweep {
-        name: m["sweep"].as_str().unwrap_or("sweep").to_string(),
-        path: PathBuf::new(),
-        base: PathBuf::from(m["base"].as_str().unwrap_or("")),
-        set: Vec::new(),
-        axes: m["axes"]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .map(|x| {
-                        (
-                            x["key"].as_str().unwrap_or("").to_string(),
-                            x["values"]
-                                .as_array()
-                                .map(|v| {
-                                    v.iter()
-                                        .filter_map(|s| s.as_str().map(String::from))
-                                        .collect()
-                                })
-                                .unwrap_or_default(),
-                        )
-                    })
-                    .collect()
-            })
-            .unwrap_or_default(),
-        seeds: m["seeds"]
-            .as_array()
-            .map(|a| a.iter().filter_map(|s| s.as_u64()).collect())
-            .unwrap_or_default(),
-        metrics: m["metrics"]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .filter_map(|s| s.as_str().map(String::from))
-                    .collect()
-            })
-            .unwrap_or_default(),
-    };
-    std::fs::create_dir_all(out.join("runs"))?;
-    write_atomic(
-        &out.join("sweep.json"),
-        &(serde_json::to_string_pretty(&m)? + "\n"),
-    )?;
-    let records: Vec<RunRecord> = all.into_values().map(|(r, _)| r).collect();
-    for r in &records {
-        write_atomic(
-            &out.join("runs").join(format!("{}.json", r.index)),
-            &serde_json::to_string(r)?,
-        )?;
-    }
-    write_tables(&sweep, out, &records)?;
-    figures::plots(out, &sweep, &records)
-        .map_err(|e| anyhow::anyhow!("drawing sweep plots: {e}"))?;
-    Ok(())
-}
-
 mod figures;
+mod merge;
 mod size;
 #[cfg(test)]
 mod tests;

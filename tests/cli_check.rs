@@ -208,3 +208,52 @@ fn the_boundary_layer_residual_estimate_is_within_a_factor_3_of_the_late_band() 
         "late band {band} m, estimate {est} m"
     );
 }
+
+#[test]
+fn check_estimates_the_run_time_from_a_pilot() {
+    // A run shorter than the pilot is timed whole.
+    let o = shoal(&["check", "paper/fig5", "--json"]);
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let e = &j["run_time_estimate"];
+    assert_eq!(e["whole_loop_timed"], true, "{e}");
+    assert_eq!(e["pilot_steps"], e["total_steps"]);
+    assert_eq!(e["pilot_steps"], 30000);
+    let f = |k: &str| e[k].as_f64().unwrap();
+    assert!((f("total_s") - (f("setup_s") + f("loop_s") + f("write_s"))).abs() < 1e-9);
+    assert!(f("write_s") > 0.0 && f("loop_s") > 0.0);
+    // A long one is timed over the pilot and scaled.
+    let o = shoal(&[
+        "check",
+        "paper/fig5",
+        "--json",
+        "--set",
+        "time.duration=1e5",
+        "--set",
+        "time.record_interval=100",
+    ]);
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let e = &j["run_time_estimate"];
+    let f = |k: &str| e[k].as_f64().unwrap();
+    assert_eq!(e["whole_loop_timed"], false, "{e}");
+    assert_eq!(e["total_steps"], 10_000_000);
+    assert!(f("pilot_steps") < 1e7 && f("pilot_s") >= 0.3, "{e}");
+    assert!(
+        (f("loop_s") - f("pilot_s") * 1e7 / f("pilot_steps")).abs() < 1e-6 * f("loop_s"),
+        "{e}"
+    );
+    assert!(f("pilot_reached_t") > 0.0 && f("pilot_reached_t") < 1e5);
+    // The text says it; --no-pilot leaves it out.
+    let o = shoal(&["check", "paper/fig5"]);
+    assert!(stdout(&o).contains("run time  about"), "{}", stdout(&o));
+    let o = shoal(&["check", "paper/fig5", "--no-pilot", "--json"]);
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(j.get("run_time_estimate").is_none());
+    // A run diverging inside the pilot says so.
+    let o = shoal(&["check", "paper/fig5-h0.3-unstable", "--json"]);
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(j["run_time_estimate"]["diverged_in_pilot"], true);
+    // summary.json's copy of the check holds no timing.
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, s) = run_into("paper/fig5", tmp.path(), &["--no-plots"]);
+    assert!(s.unwrap()["conditions"].get("run_time_estimate").is_none());
+}

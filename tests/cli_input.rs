@@ -64,6 +64,12 @@ record_interval = 0.015"),
             "record_interval = 0.015",
         ),
         (
+            "settle_after beyond the run",
+            GOOD.replace("[law]", "[metrics]\nsettle_after = 10.0\n\n[law]"),
+            "metrics.settle_after",
+            "settle_after = 10.0",
+        ),
+        (
             "h longer than the run",
             GOOD.replace("duration = 10.0", "duration = 0.05"),
             "time.h",

@@ -12,6 +12,7 @@ const SUMMARY_KEYS: &[&str] = &[
     "law",
     "n_followers",
     "steps",
+    "loop_wall_time_s",
     "wall_time_s",
     "run_wall_time_s",
     "agent_steps_per_s",
@@ -47,7 +48,11 @@ fn every_bundled_scenario_runs_and_writes_the_documented_outputs() {
             assert!(s.get(k).is_some(), "{sc}: summary.json lacks `{k}`");
         }
         // The whole command takes at least as long as its loop.
-        let (run, lp) = (&s["run_wall_time_s"], &s["wall_time_s"]);
+        let (run, lp) = (&s["run_wall_time_s"], &s["loop_wall_time_s"]);
+        assert_eq!(
+            s["wall_time_s"], s["loop_wall_time_s"],
+            "{sc}: the old name"
+        );
         assert!(
             run.as_f64().unwrap() >= lp.as_f64().unwrap(),
             "{sc}: {run} < {lp}"
@@ -548,4 +553,48 @@ fn listed_channel_stages_act_in_order_after_the_keys() {
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn a_run_estimated_over_the_wall_time_limit_is_refused_after_its_pilot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("long");
+    // fig5 for 10⁶ s: 10⁸ steps, seconds of loop; a limit of 0.01 s.
+    let o = shoal(&[
+        "run",
+        "paper/fig5",
+        "--set",
+        "time.duration=1e6",
+        "--set",
+        "time.record_interval=1000",
+        "--no-plots",
+        "--quiet",
+        "--max-hours",
+        "3e-6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("would take about") && e.contains("--max-hours") && e.contains("time.duration"),
+        "{e}"
+    );
+    assert!(!out.exists(), "nothing written");
+    assert!(
+        !tmp.path().join("long.incomplete").exists(),
+        "no partial outputs left"
+    );
+    // A bad limit is named.
+    let o = shoal(&["run", "paper/fig5", "--max-hours=-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--max-hours"), "{}", stderr(&o));
+    // Under the limit (and with none) the same command runs.
+    let (o, s) = run_into(
+        "paper/fig4",
+        tmp.path(),
+        &["--no-plots", "--max-hours", "0"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(s.unwrap()["complete"], true);
 }

@@ -301,3 +301,46 @@ fn the_remus_survey_holds_in_an_unknown_tide_with_its_dvl_estimate_and_breaks_wi
         "{t}"
     );
 }
+
+#[test]
+fn a_formation_that_strays_after_the_first_leg_has_not_settled() {
+    // remus/survey-tidal-unknown ends back on its points (the last leg runs
+    // with the tide) but strays hundreds of metres on the legs before: not
+    // settled, the follower and time named. With the current estimated
+    // (remus/survey-tidal-dvl) it holds the 5 m band after the first leg.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("unknown");
+    run("remus/survey-tidal-unknown", &out, &["--no-plots"]);
+    let s = json(&out.join("summary.json"));
+    let o = &s["outcome"];
+    assert_eq!(o["settled"], false, "{o}");
+    assert_eq!(o["followers_outside_band"], 0, "ends inside: {o}");
+    let after = o["settle_after"].as_f64().unwrap();
+    assert!(
+        (after - 300.0).abs() < 1e-6,
+        "the first leg: 450 m at 1.5 m/s"
+    );
+    let t = o["strayed"]["t"].as_f64().unwrap();
+    assert!(t > after + 1000.0, "{o}");
+    assert!(s["metrics"]["settling_time"].is_null());
+    let p = o["problems"][0].as_str().unwrap();
+    assert!(
+        p.contains("after the transient") && p.contains("5 m band"),
+        "{p}"
+    );
+    let out = tmp.path().join("dvl");
+    run("remus/survey-tidal-dvl", &out, &["--no-plots"]);
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["outcome"]["settled"], true, "{}", s["outcome"]);
+    assert!(s["metrics"]["settling_time"].as_f64().unwrap() < after);
+    assert!(s["outcome"]["strayed"].is_null());
+    // settle_after set in the file moves the window.
+    let out = tmp.path().join("late");
+    run(
+        "remus/survey-tidal-unknown",
+        &out,
+        &["--no-plots", "--set", "metrics.settle_after=2400"],
+    );
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["outcome"]["settled"], true, "{}", s["outcome"]);
+}

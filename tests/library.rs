@@ -11,7 +11,12 @@ use serde_json::Value;
 /// `summary.json` without the fields that time the run.
 fn untimed(mut v: Value) -> Value {
     let o = v.as_object_mut().unwrap();
-    for k in ["wall_time_s", "run_wall_time_s", "agent_steps_per_s"] {
+    for k in [
+        "loop_wall_time_s",
+        "wall_time_s",
+        "run_wall_time_s",
+        "agent_steps_per_s",
+    ] {
         o.remove(k);
     }
     v
@@ -68,9 +73,13 @@ fn same_as_the_cli(name: &str) {
     assert_eq!(rows, frames * agents, "{name}: rows");
     let written = untimed(common::json(&out.join("summary.json")));
     assert_eq!(untimed(r.json.clone()), written, "{name}: summary");
-    // `check` gives `check --json`.
+    // `check` gives `check --json` (its run-time estimate, a timing, is
+    // `shoal::estimate`'s and only the command line asks for it).
     let o = shoal(&["check", name, "--json"]);
-    let cli: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut cli: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let e = cli.as_object_mut().unwrap().remove("run_time_estimate");
+    let steps = (sc.config.duration / sc.config.dt).round() as u64;
+    assert!(e.is_some_and(|e| e["total_steps"] == steps), "{name}");
     assert_eq!(shoal::check(&sc).unwrap().json(&sc), cli, "{name}: check");
 }
 

@@ -94,18 +94,29 @@ fn the_fleet_goes_through_a_ten_metre_depth_change_without_overshoot() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("dc");
     run("remus/depth-change", &out);
-    // The change ends at t = 180 s; after it the leader is at 30 m, so
-    // e_z > 0 is depth beyond each follower's new depth.
+    // Overshoot: how far below its final depth a follower ever went, over
+    // the whole run (the descent included).
     let rows = columns(&out, &["z", "ez"]);
+    let t_end = rows.last().unwrap().0;
+    let finals: Vec<f64> = rows
+        .iter()
+        .filter(|(t, _)| *t == t_end)
+        .map(|(_, v)| v[0])
+        .collect();
+    // Rows are whole frames of the followers (the leader's left out).
+    let n = finals.len();
     let over = rows
         .iter()
-        .filter(|(t, _)| *t >= 180.0)
-        .map(|(_, v)| v[1])
+        .enumerate()
+        .map(|(k, (_, v))| v[0] - finals[k % n])
         .fold(f64::MIN, f64::max);
     assert!(over < 1.0, "overshoot {over} m");
-    assert!(over < 0.5, "overshoot {over} m (0.22 m measured)");
+    // The figure docs/theory.md §12 and the scenario's comment give.
+    assert!(
+        (over - 0.285).abs() < 0.005,
+        "overshoot {over} m (0.285 m documented)"
+    );
     // Every follower descended the full 10 m.
-    let t_end = rows.last().unwrap().0;
     for (_, v) in rows.iter().filter(|(t, _)| *t == t_end) {
         assert!(v[1].abs() < 0.05, "ends {} m off its depth", v[1]);
     }

@@ -30,17 +30,20 @@ fn sweep_file_dt(dir: &Path, duration: f64, seeds: usize, dt: f64) -> PathBuf {
     p
 }
 
-/// `results.csv` without its `wall_time_s` column (the one column that is
-/// not a function of the inputs).
+/// `results.csv` without its timing columns `loop_wall_time_s` and
+/// `wall_time_s` (the only ones that are not a function of the inputs).
 fn results(dir: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_time_s").unwrap();
+    let timing: Vec<usize> = ["loop_wall_time_s", "wall_time_s"]
+        .iter()
+        .map(|c| header.iter().position(|h| h == c).unwrap())
+        .collect();
     text.lines()
         .map(|l| {
             l.split(',')
                 .enumerate()
-                .filter(|(k, _)| *k != wall)
+                .filter(|(k, _)| !timing.contains(k))
                 .map(|(_, v)| v)
                 .collect::<Vec<_>>()
                 .join(",")

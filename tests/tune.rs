@@ -90,6 +90,8 @@ fn check_points_at_tune_when_a_run_is_not_expected_to_settle() {
 
 #[test]
 fn the_bundled_fig7_holds_the_tuned_gains() {
+    // The figures scenarios/paper/fig7.toml, README.md and docs/tuning.md
+    // give for it.
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("fig7");
     let c = shoal(&["check", "paper/fig7"]);
@@ -104,9 +106,105 @@ fn the_bundled_fig7_holds_the_tuned_gains() {
     ]);
     assert!(r.status.success());
     let s = json(&run.join("summary.json"));
-    assert!(s["metrics"]["final_error"].as_f64().unwrap() <= 5.0);
-    assert!(max_error_after(&run, 228.0) <= 8.0);
+    let m = |k: &str| s["metrics"][k].as_f64().unwrap();
+    assert!((m("rms_error") - 10.4).abs() < 0.05, "{}", m("rms_error"));
+    assert!(
+        (m("final_error") - 7.40).abs() < 0.005,
+        "{}",
+        m("final_error")
+    );
+    let late = max_error_after(&run, 228.0);
+    assert!((late - 12.9).abs() < 0.05, "last 72 s: {late}");
     assert_eq!(s["connectivity"]["breaks"].as_array().unwrap().len(), 0);
+    assert!((s["connectivity"]["min_slack"].as_f64().unwrap() - 245.0).abs() < 0.5);
+}
+
+#[test]
+fn tune_warns_of_leader_tracking_and_bounds_keep_the_coupling() {
+    // The fig7 retune: left free, b falls to ~1e-4 of b0 and tune says the
+    // law became leader tracking; with --bounds b=0.1:10 it stays in its box
+    // and reproduces the bundled paper/fig7 (same gains, bit for bit).
+    let tmp = tempfile::tempdir().unwrap();
+    let free = tmp.path().join("free");
+    let o = shoal(&[
+        "tune",
+        "paper/fig7-paper-gains",
+        "--budget",
+        "96",
+        "--out",
+        free.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j = json(&free.join("tune.json"));
+    let b = j["gains"][3]["tuned"].as_f64().unwrap();
+    assert_eq!(j["gains"][3]["name"], "b");
+    assert!(b < 1e-3, "b = {b}");
+    assert!(text(&o).contains("leader tracking"), "{}", text(&o));
+    assert!(j["warnings"][0].as_str().unwrap().contains("b/b0"));
+    // One unit per field: beta's box is absolute, its multiples apart.
+    let beta = &j["gains"][1];
+    assert_eq!(beta["name"], "beta");
+    let bmin = beta["relative"]["bound_of_file"].as_f64().unwrap();
+    for k in ["lo", "hi", "start"] {
+        let (abs, rel) = (
+            beta[k].as_f64().unwrap(),
+            beta["relative"][k].as_f64().unwrap(),
+        );
+        assert!(
+            (abs - rel * bmin).abs() < 1e-9 * abs,
+            "{k}: {abs} vs {rel} x {bmin}"
+        );
+    }
+    assert!(beta["file"].as_f64().unwrap() == 20.0 && bmin > 10.0 && bmin < 12.0);
+    // The header is rewritten, the original's kept below it.
+    let tuned = std::fs::read_to_string(free.join("tuned.toml")).unwrap();
+    assert!(tuned.starts_with("# Gains from `shoal tune`"), "{tuned}");
+    assert!(tuned.contains("# The original file's header follows"));
+    assert!(tuned.contains("description = \"Tuned by shoal tune (rms_error 45.1970 -> "));
+    assert!(tuned.contains("# Its description: \"Fig. 7 with the paper's gains"));
+    let kept = tmp.path().join("kept");
+    let o = shoal(&[
+        "tune",
+        "paper/fig7-paper-gains",
+        "--budget",
+        "600",
+        "--bounds",
+        "b=0.1:10",
+        "--out",
+        kept.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j = json(&kept.join("tune.json"));
+    assert!(
+        j["warnings"].as_array().unwrap().is_empty(),
+        "{}",
+        j["warnings"]
+    );
+    let tuned: Vec<f64> = j["gains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["tuned"].as_f64().unwrap())
+        .collect();
+    assert_eq!(tuned, [1.39, 12.8, 2170.0, 0.1], "paper/fig7's gains");
+    assert_eq!(
+        (j["gains"][3]["lo"].as_f64(), j["gains"][3]["hi"].as_f64()),
+        (Some(0.1), Some(10.0))
+    );
+    // Bad bounds name the option.
+    for bad in ["b=1", "b=2:1", "zeta=1:2"] {
+        let o = shoal(&[
+            "tune",
+            "paper/fig7-paper-gains",
+            "--bounds",
+            bad,
+            "--out",
+            tmp.path().join("x").to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", text(&o));
+        assert!(stderr(&o).contains("--bounds"), "{bad}: {}", stderr(&o));
+    }
 }
 
 /// fig5 with a lossy, noisy channel: every candidate's runs are random.

@@ -5,6 +5,7 @@ use serde_json::{json, Value};
 use shoal_consensus::{num, CheckInput, InitialError, Report};
 use shoal_sim::feasibility::{Feasibility, AXES};
 
+mod estimate;
 mod practical;
 use practical::{
     current_condition, current_report, feasibility, feasibility_condition, guided_current_report,
@@ -32,6 +33,10 @@ pub struct Check {
     /// Vehicles flown through guidance and autopilots (REMUS 100): what the
     /// conditions are about.
     pub vehicle_note: Option<String>,
+    /// The run's wall time from a pilot ([`crate::estimate`]), when
+    /// asked for (`shoal check` asks; the copy in `summary.json` does not,
+    /// so that a run's outputs do not hold a timing).
+    pub run_time: Option<crate::limits::RunEstimate>,
 }
 
 /// Runs the theorem check of the scenario's law.
@@ -93,6 +98,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         phi_a: b.phi_a,
         feasibility,
         settle_warnings,
+        run_time: None,
     })
 }
 
@@ -198,6 +204,9 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
     }
     if let Some(n) = &c.vehicle_note {
         v["vehicle_note"] = json!(n);
+    }
+    if let Some(e) = &c.run_time {
+        v["run_time_estimate"] = estimate::json(e);
     }
     // Only where a current is set (the keys would be null everywhere else).
     if let (Some(line), warning) = &c.current {
@@ -367,6 +376,9 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
         crate::limits::count(out.rows),
         crate::limits::bytes(out.bytes)
     );
+    if let Some(e) = &c.run_time {
+        let _ = writeln!(s, "run time  {}", estimate::text(e));
+    }
     let _ = writeln!(
         s,
         "verdict   {}",

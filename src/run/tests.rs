@@ -11,6 +11,7 @@ fn summary_json_is_what_serde_json_pretty_prints_for_the_whole_object() {
             max_error: 1e-9 * i as f64,
             final_error: if i % 5 == 0 { f64::NAN } else { 0.25 },
             settling_time: (i % 3 != 0).then_some(12.5),
+            strayed_at: None,
             effort: 1e6 + i as f64,
             chattering: if i % 7 == 0 { f64::INFINITY } else { 0.0 },
             saturation_time: -0.0,

@@ -208,6 +208,11 @@ pub(super) fn build(
         record_interval,
         divergence_bound: m.divergence_bound.unwrap_or(d.divergence_bound),
         settle_band: m.settle_band.unwrap_or(d.settle_band),
+        // The transient ends with the leader's first leg (a path of legs);
+        // a first leg longer than the run leaves none.
+        settle_after: m
+            .settle_after
+            .or_else(|| traj.first_leg_end().filter(|t| *t < duration)),
         current: match &f.environment.current {
             None => shoal_hydro::Current::still(),
             Some(v) => current(l, v, &readers.currents)?,
@@ -236,6 +241,7 @@ pub(super) fn build(
             Some("record_interval") => "time.record_interval",
             Some("divergence_bound") => "metrics.divergence_bound",
             Some("settle_band") => "metrics.settle_band",
+            Some("settle_after") => "metrics.settle_after",
             Some("depth") => "environment.depth",
             Some("connectivity_every") => "metrics.connectivity_every",
             Some(other) => other,

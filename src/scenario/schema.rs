@@ -99,6 +99,7 @@ pub(super) struct EnvironmentSpec {
 #[serde(deny_unknown_fields)]
 pub(super) struct MetricsSpec {
     pub settle_band: Option<f64>,
+    pub settle_after: Option<f64>,
     pub divergence_bound: Option<f64>,
     pub tolerance: Option<f64>,
     pub min_distance: Option<bool>,

@@ -20,6 +20,7 @@ mod space;
 
 pub use evaluate::Objective;
 pub use output::text;
+pub use space::{Bound, COUPLING_NEGLIGIBLE};
 
 use crate::sweep::BadRequest;
 use cmaes::{CMAESOptions, DVector, TerminationReason};
@@ -51,6 +52,8 @@ pub struct TuneOptions {
     pub seed: u64,
     /// The gains to search (`None`: all of the law's: `shoal tune --help`).
     pub gains: Option<Vec<String>>,
+    /// Search ranges set by the user (`--bounds`).
+    pub bounds: Vec<Bound>,
     /// No progress bar.
     pub quiet: bool,
     /// Draw the convergence plot.
@@ -127,6 +130,21 @@ impl Tuned {
             .collect()
     }
 
+    /// What to warn of in the tuned gains: a follower coupling so weak
+    /// beside the leader's (`b/b⁰` below [`COUPLING_NEGLIGIBLE`]) that the
+    /// law is leader tracking.
+    pub fn warnings(&self) -> Vec<String> {
+        let Some(best) = self.best().filter(|b| b.evaluation > 0) else {
+            return Vec::new();
+        };
+        match self.space.coupling(&best.eval.gains) {
+            Some(r) if r < COUPLING_NEGLIGIBLE => vec![format!(
+                "the tuned follower weight is b/b0 = {r:.3e} of the leader's: the neighbour terms are negligible and each follower tracks the leader alone (leader tracking, not consensus; law C's connectivity maintenance acts through b); to keep the coupling, bound it: --bounds b=LO:HI"
+            )],
+            _ => Vec::new(),
+        }
+    }
+
     /// The conditions every candidate `check` rejected failed (what no
     /// gain in the box satisfies), when none passed.
     pub fn always_failed(&self) -> Vec<String> {
@@ -160,7 +178,8 @@ pub fn population(dim: usize) -> usize {
 pub fn tune(path: &Path, opts: &TuneOptions, interrupted: &AtomicBool) -> anyhow::Result<Tuned> {
     let sc = crate::scenario::Scenario::load(path, &[])?;
     let report = crate::check::check(&sc)?.report;
-    let space = Space::new(&sc, &report, opts.gains.as_deref()).map_err(BadRequest)?;
+    let space =
+        Space::new(&sc, &report, opts.gains.as_deref(), &opts.bounds).map_err(BadRequest)?;
     let lambda = population(space.gains.len());
     if opts.budget < lambda {
         return Err(BadRequest(format!(

@@ -21,7 +21,9 @@ fn num(v: f64) -> String {
 }
 
 /// The original file `src` with the best candidate's gains (and, when ε
-/// was added, `sign = "boundary_layer"`), and a comment above `[law]`.
+/// was added, `sign = "boundary_layer"`), a new header saying where they
+/// came from (the old header kept below it, marked as the original's), and
+/// a `description` naming the tuning (the old one kept in the header).
 pub fn tuned_toml(
     src: &str,
     t: &Tuned,
@@ -72,26 +74,86 @@ pub fn tuned_toml(
         note.push_str(&format!("#   {}\n", changes.join(", ")));
         note.push_str(&format!("#   objective {before} -> {after}\n"));
     }
-    if let Some(law) = doc.get_mut("law").and_then(Item::as_table_mut) {
-        let old = law
-            .decor()
-            .prefix()
-            .and_then(|p| p.as_str())
-            .unwrap_or("")
-            .to_string();
-        let sep = if old.is_empty() || old.ends_with('\n') {
-            ""
-        } else {
-            "\n"
-        };
-        law.decor_mut().set_prefix(format!("{old}{sep}{note}"));
+    for w in t.warnings() {
+        note.push_str(&format!("# warning: {w}\n"));
     }
+    let old_description = doc
+        .get("description")
+        .and_then(Item::as_str)
+        .map(str::to_string);
+    if !from_file {
+        let what = if changes.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", changes.join(", "))
+        };
+        let text = format!(
+            "Tuned by shoal tune ({} {before} -> {after}){what}",
+            opts.objective.text()
+        );
+        if doc.get("description").is_some() {
+            set(&mut doc, "", "description", toml_edit::Value::from(text));
+        }
+    }
+    let mut header = note;
+    header
+        .push_str("#\n# The original file's header follows; its figures are for its own gains.\n");
+    if let Some(d) = old_description.filter(|_| !from_file) {
+        header.push_str(&format!("# Its description: {d:?}\n"));
+    }
+    header.push_str("#\n");
+    edit_header(&mut doc, |old| format!("{header}{old}"));
     Ok(doc.to_string())
 }
 
-/// Sets `table.key` to `v`, keeping the comment that followed the old value.
+/// Rewrites the comment block at the top of the file (the prefix of its
+/// first key, or of its first table when the root has no keys).
+fn edit_header(doc: &mut DocumentMut, f: impl FnOnce(&str) -> String) {
+    let root = doc.as_table_mut();
+    let first_value = root
+        .iter()
+        .find(|(_, item)| item.is_value())
+        .map(|(k, _)| k.to_string());
+    let decor = match first_value {
+        Some(k) => root.key_mut(&k).map(|mut km| {
+            let d = km.leaf_decor_mut();
+            let old = d
+                .prefix()
+                .and_then(|p| p.as_str())
+                .unwrap_or("")
+                .to_string();
+            d.set_prefix(f(&old));
+        }),
+        None => {
+            let first_table = root
+                .iter()
+                .filter_map(|(k, item)| Some((k.to_string(), item.as_table()?.position()?)))
+                .min_by_key(|(_, p)| *p)
+                .map(|(k, _)| k);
+            first_table
+                .and_then(|k| root.get_mut(&k)?.as_table_mut())
+                .map(|t| {
+                    let d = t.decor_mut();
+                    let old = d
+                        .prefix()
+                        .and_then(|p| p.as_str())
+                        .unwrap_or("")
+                        .to_string();
+                    d.set_prefix(f(&old));
+                })
+        }
+    };
+    let _ = decor;
+}
+
+/// Sets `table.key` (`table` empty: a root key) to `v`, keeping the
+/// comment that followed the old value.
 fn set(doc: &mut DocumentMut, table: &str, key: &str, mut v: toml_edit::Value) {
-    let item = &mut doc[table][key];
+    let item = if table.is_empty() {
+        &mut doc[key]
+    } else {
+        &mut doc[table][key]
+    };
     if let Some(old) = item.as_value() {
         *v.decor_mut() = old.decor().clone();
     }
@@ -126,15 +188,34 @@ pub fn to_json(t: &Tuned, opts: &TuneOptions) -> Value {
         .iter()
         .enumerate()
         .map(|(k, g)| {
+            // Every field in the gain's own unit; a gain searched relative
+            // to its theorem bound also gives the multiples searched, and
+            // its absolute box is the file's bound times them.
+            let scale = g.file_bound.filter(|_| g.relative.is_some()).unwrap_or(1.0);
+            let tuned_u = best.and_then(|b| b.u.as_ref()).map(|u| g.at(u[k]));
+            let relative = g.relative.map(|r| {
+                json!({
+                    "to": match r {
+                        super::space::Relative::BetaMin => "beta_min",
+                        super::space::Relative::GammaMax => "gamma_max",
+                    },
+                    "bound_of_file": g.file_bound,
+                    "start": g.start,
+                    "lo": g.lo,
+                    "hi": g.hi,
+                    "tuned": tuned_u,
+                })
+            });
             json!({
                 "name": g.name,
                 "key": g.key,
                 "file": g.file,
-                "start": g.start,
+                "start": g.start * scale,
                 "tuned": best.map(|b| b.eval.gains[k]).filter(|v| v.is_finite()),
-                "lo": g.lo,
-                "hi": g.hi,
-                "scale": if g.name == "gamma" { "log, fraction of gamma_max(alpha)" } else { "log" },
+                "lo": g.lo * scale,
+                "hi": g.hi * scale,
+                "scale": "log",
+                "relative": relative,
             })
         })
         .collect();
@@ -159,6 +240,7 @@ pub fn to_json(t: &Tuned, opts: &TuneOptions) -> Value {
         "gains": gains,
         "at_bounds": t.at_bounds().iter().map(|(g, end)| json!({"gain": g, "end": end})).collect::<Vec<_>>(),
         "failed_by_every_candidate": t.always_failed(),
+        "warnings": t.warnings(),
         "before": metrics_json(&t.before),
         "after": t.after.as_ref().map(metrics_json),
     })
@@ -314,6 +396,9 @@ pub fn text(t: &Tuned, opts: &TuneOptions, name: &str) -> String {
                 ""
             }
         ));
+    }
+    for w in t.warnings() {
+        s.push_str(&format!("  warning: {w}\n"));
     }
     for (label, e) in [("before", &t.before), ("after", after)] {
         for p in &e.problems {

@@ -44,6 +44,52 @@ pub const BETA_FACTOR_LO: f64 = 1.02;
 /// See [`BETA_FACTOR_LO`].
 pub const BETA_FACTOR_HI: f64 = 100.0;
 
+/// Below this ratio of the follower weight to the leader weight (`b/b⁰`)
+/// the neighbour terms are negligible: each follower tracks the leader
+/// alone, and law C's connectivity maintenance (which acts through `b`)
+/// does nearly nothing. `tune` warns when its gains end there.
+pub const COUPLING_NEGLIGIBLE: f64 = 0.01;
+
+/// A box for one gain set by the user (`--bounds name=lo:hi`), in the
+/// gain's own unit (β and γ themselves, not relative to their bounds).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bound {
+    /// The gain's name (one of those `shoal tune --gains` accepts).
+    pub name: String,
+    /// Lower end (> 0).
+    pub lo: f64,
+    /// Upper end (> `lo`).
+    pub hi: f64,
+}
+
+impl std::str::FromStr for Bound {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (name, range) = s
+            .split_once('=')
+            .ok_or("expected NAME=LO:HI, e.g. b=0.1:10")?;
+        let (lo, hi) = range
+            .split_once(':')
+            .ok_or("expected NAME=LO:HI, e.g. b=0.1:10")?;
+        let num = |v: &str| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("`{v}` is not a number"))
+        };
+        let (lo, hi) = (num(lo)?, num(hi)?);
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
+            return Err(format!(
+                "need 0 < LO < HI (the search is on a log scale), got {lo}:{hi}"
+            ));
+        }
+        Ok(Self {
+            name: name.trim().to_string(),
+            lo,
+            hi,
+        })
+    }
+}
+
 /// A gain searched relative to a bound `check` reports for the candidate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Relative {
@@ -69,6 +115,10 @@ pub struct Gain {
     /// Searched relative to a bound: `start`, `lo`, `hi` are then the
     /// fraction or multiple, `file` the gain itself.
     pub relative: Option<Relative>,
+    /// That bound for the file's own gains (`β_min` or `γ_max(α)`): what
+    /// turns the relative box into the gain's unit for people (the
+    /// candidate's own bound moves with the other gains).
+    pub file_bound: Option<f64>,
     /// Lower bound.
     pub lo: f64,
     /// Upper bound.
@@ -83,6 +133,7 @@ impl Gain {
             start,
             file: Some(start),
             relative: None,
+            file_bound: None,
             lo: start / SPAN,
             hi: start * SPAN,
         }
@@ -107,6 +158,9 @@ pub struct Space {
     /// Whether the file's sign is exact and ε is searched: candidates then
     /// use `sign = "boundary_layer"`.
     pub adds_layer: bool,
+    /// The file's follower and leader weights `(b, b⁰)`, for rules that
+    /// have them (laws S, C).
+    pub weights: Option<(f64, f64)>,
 }
 
 /// The gain names a law can search, for `--gains` and error messages.
@@ -134,7 +188,16 @@ impl Space {
     /// [`names`]; an unknown name is an error naming the known ones).
     /// `report` is `check`'s report of the file as it is: its sampled sign
     /// band sets ε's range.
-    pub fn new(sc: &Scenario, report: &Report, only: Option<&[String]>) -> Result<Self, String> {
+    ///
+    /// `bounds` replaces the box of the gains it names (in their own unit;
+    /// β's and γ's are turned into multiples of the file's `β_min`,
+    /// `γ_max`).
+    pub fn new(
+        sc: &Scenario,
+        report: &Report,
+        only: Option<&[String]>,
+        bounds: &[Bound],
+    ) -> Result<Self, String> {
         let known = names(sc);
         if let Some(only) = only {
             for n in only {
@@ -173,14 +236,15 @@ impl Space {
                         start: (value / bmin).clamp(BETA_FACTOR_LO, BETA_FACTOR_HI),
                         file: Some(value),
                         relative: Some(Relative::BetaMin),
+                        file_bound: Some(bmin),
                         lo: BETA_FACTOR_LO,
                         hi: BETA_FACTOR_HI,
                     },
                     None => Gain::around("beta", "law.beta", value),
                 }),
                 "gamma" => {
-                    let f = report
-                        .figure("gamma_max")
+                    let gmax = report.figure("gamma_max");
+                    let f = gmax
                         .map_or(0.5, |g| value / g)
                         .clamp(GAMMA_FRACTION_LO, GAMMA_FRACTION_HI);
                     gains.push(Gain {
@@ -189,6 +253,7 @@ impl Space {
                         start: f,
                         file: Some(value),
                         relative: Some(Relative::GammaMax),
+                        file_bound: gmax,
                         lo: GAMMA_FRACTION_LO,
                         hi: GAMMA_FRACTION_HI,
                     });
@@ -217,12 +282,14 @@ impl Space {
                 start,
                 file,
                 relative: None,
+                file_bound: None,
                 lo: start.min(band) / SPAN,
                 hi: 10.0 * start.max(band).max(chatter),
             });
         }
         let rule = crate::neighbourhoods::of(sc.topology.rule());
-        if let Some((b, b0)) = rule.weights(&sc.topology) {
+        let weights = rule.weights(&sc.topology);
+        if let Some((b, b0)) = weights {
             if wanted("b") && sc.law.tunes_weight("b") {
                 // The follower weight may matter far less than the
                 // leader's (on fig7 the best b is ~10⁻⁴ of the file's).
@@ -241,7 +308,44 @@ impl Space {
         {
             gains.push(Gain::around("k_v", "vehicle.k_v", k));
         }
-        Ok(Self { gains, adds_layer })
+        for b in bounds {
+            let searched: Vec<&str> = gains.iter().map(|g| g.name).collect();
+            let Some(g) = gains.iter_mut().find(|g| g.name == b.name) else {
+                return Err(format!(
+                    "--bounds {}: not a searched gain here; searched: {}",
+                    b.name,
+                    searched.join(", ")
+                ));
+            };
+            // The file's bound turns β and γ into the multiples searched.
+            let scale = match g.relative {
+                None => 1.0,
+                Some(_) => g.file_bound.ok_or_else(|| {
+                    format!("--bounds {}: the file has no bound to scale it by", b.name)
+                })?,
+            };
+            g.lo = b.lo / scale;
+            g.hi = b.hi / scale;
+            g.start = g.start.clamp(g.lo, g.hi);
+        }
+        Ok(Self {
+            gains,
+            adds_layer,
+            weights,
+        })
+    }
+
+    /// `b/b⁰` of `gains` (values in [`Space::gains`]'s order; the file's
+    /// weight for one not searched), when the rule has both weights.
+    pub fn coupling(&self, gains: &[f64]) -> Option<f64> {
+        let (b, b0) = self.weights?;
+        let of = |name: &str, file: f64| {
+            self.gains
+                .iter()
+                .position(|g| g.name == name)
+                .map_or(file, |k| gains[k])
+        };
+        Some(of("b", b) / of("b0", b0))
     }
 
     /// The box point of the starting gains.
@@ -291,6 +395,15 @@ pub fn outside(u: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bounds_read_name_lo_hi() {
+        let b: Bound = "b=0.1:10".parse().unwrap();
+        assert_eq!((b.name.as_str(), b.lo, b.hi), ("b", 0.1, 10.0));
+        for bad in ["b", "b=1", "b=x:2", "b=2:1", "b=0:1", "b=-1:1", "b=1:inf"] {
+            assert!(bad.parse::<Bound>().is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn rounding_keeps_three_significant_digits() {

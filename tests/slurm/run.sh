@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # End to end on a real single-node Slurm (tests/slurm/cluster.sh): the
 # shipped job scripts (contrib/slurm/) run a sweep as a job array and merge
-# it after `--dependency=afterok`; the merged results.csv must equal an
-# unsharded run of the same sweep (timing column aside). Then one array
-# task is cancelled mid-way (scancel) and resubmitted alone: no finished run
-# may be lost or redone, none may appear twice.
+# it after `--dependency=afterany`; the merged results.csv must equal an
+# unsharded run of the same sweep (timing columns aside). Then one array
+# task is cancelled mid-way (scancel): the merge after the array starts
+# anyway, fails naming the incomplete shard and writes nothing; the task is
+# resubmitted alone and merged after it: no finished run may be lost or
+# redone, none may appear twice.
 #
 #   tests/slurm/run.sh [PATH-TO-SHOAL]     (default target/release/shoal)
 #
@@ -52,10 +54,10 @@ shards=4
 "$shoal" sweep "$sweep" --out "$tmp/reference" --quiet --no-plots --jobs 2 ||
   fail "the unsharded sweep failed"
 
-# results.csv without its wall_time_s column.
+# results.csv without its timing columns (loop_wall_time_s, wall_time_s).
 results() {
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time_s") w = i }
-           { out = ""; for (i = 1; i <= NF; i++) if (i != w) out = out (out == "" ? "" : ",") $i; print out }' "$1"
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i ~ /^(loop_)?wall_time_s$/) w[i] = 1 }
+           { out = ""; for (i = 1; i <= NF; i++) if (!(i in w)) out = out (out == "" ? "" : ",") $i; print out }' "$1"
 }
 submit() { # args: out-dir, array spec; prints the job id
   sbatch --parsable --array="$2" --cpus-per-task=1 -o "$tmp/log/%A_%a.out" \
@@ -74,11 +76,11 @@ count() { # json files in a directory (0 if it does not exist yet)
   echo "$c"
 }
 state() { scontrol show job "$1" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' | head -1; }
-# merge_after JOB OUT NAME: contrib/slurm/merge.sh after `afterok:JOB`;
+# merge_after JOB OUT NAME: contrib/slurm/merge.sh after `afterany:JOB`;
 # the merged results.csv must equal the unsharded run's.
 merge_after() {
   local m
-  m=$(sbatch --parsable --dependency=afterok:"$1" -o "$tmp/log/merge-$3.out" \
+  m=$(sbatch --parsable --dependency=afterany:"$1" -o "$tmp/log/merge-$3.out" \
     --export=ALL,SHOAL="$shoal" contrib/slurm/merge.sh "$2")
   wait_gone "$1"
   wait_gone "$m"
@@ -88,7 +90,7 @@ merge_after() {
     fail "merge $3: results differ from the unsharded run"
 }
 
-echo "slurm test: array + merge after afterok" >&2
+echo "slurm test: array + merge after afterany" >&2
 jid=$(submit "$tmp/a" "0-$((shards - 1))")
 merge_after "$jid" "$tmp/a" a
 
@@ -110,6 +112,17 @@ kept=$(count "$runs")
 [ "$kept" -lt 4 ] || fail "task $victim finished all its runs before it was cancelled (make them longer)"
 # Finished runs must survive untouched: remember their contents.
 for f in $before; do cp "$f" "$tmp/log/kept-$(basename "$f")"; done
+# A merge after the array (afterany: it starts though a task was
+# cancelled) finds the shard incomplete, says which, and writes nothing.
+m=$(sbatch --parsable --dependency=afterany:"$jid" -o "$tmp/log/merge-early.out" \
+  --export=ALL,SHOAL="$shoal" contrib/slurm/merge.sh "$tmp/b")
+wait_gone "$m"
+[ "$(state "$m")" = FAILED ] || fail "the merge of an incomplete sweep ended $(state "$m"), not FAILED"
+grep -qF "shard $victim/$shards ($tmp/b/shard-$victim) has $kept of its 4 runs" "$tmp/log/merge-early.out" ||
+  fail "the failed merge does not name the incomplete shard: $(cat "$tmp/log/merge-early.out")"
+grep -qF -- "--array=$victim" "$tmp/log/merge-early.out" ||
+  fail "the failed merge does not say what to resubmit: $(cat "$tmp/log/merge-early.out")"
+[ ! -e "$tmp/b/merged/results.csv" ] || fail "the failed merge wrote results.csv"
 echo "slurm test: cancelled with $kept of 4 runs done; resubmitting task $victim" >&2
 jid2=$(submit "$tmp/b" "$victim")
 merge_after "$jid2" "$tmp/b" b

@@ -161,6 +161,10 @@ impl Trajectory for AtDepth {
             ..self.plan.state(t)
         }
     }
+
+    fn first_leg_end(&self) -> Option<f64> {
+        self.plan.first_leg_end()
+    }
 }
 
 #[cfg(test)]

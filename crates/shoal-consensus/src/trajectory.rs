@@ -111,6 +111,14 @@ pub trait Trajectory: Send + Sync + std::fmt::Debug {
     fn bounds(&self, t0: f64, t1: f64, heading: bool) -> Bounds {
         sampled_bounds(self, t0, t1, heading)
     }
+
+    /// When the first leg of a path made of legs ends (s): where the
+    /// transient of a formation that starts off its points is over, and
+    /// from which it is expected to hold (the runner's `settle_after`).
+    /// `None` for a path without legs (the default).
+    fn first_leg_end(&self) -> Option<f64> {
+        None
+    }
 }
 
 fn sampled_bounds<T: Trajectory + ?Sized>(traj: &T, t0: f64, t1: f64, heading: bool) -> Bounds {
@@ -513,9 +521,36 @@ impl WaypointPath {
     pub fn speed(&self) -> SpeedProfile {
         self.speed
     }
+
+    /// When the leader reaches arc length `s` (s): `s(t)` is strictly
+    /// increasing (the speed stays above zero), so bisection between the
+    /// times at the profile's top and bottom speeds finds it to 1e-9 s.
+    pub fn time_at(&self, s: f64) -> f64 {
+        let v = self.speed;
+        let (mut lo, mut hi) = (
+            s / (v.nominal + v.amplitude.abs()),
+            s / (v.nominal - v.amplitude.abs()),
+        );
+        while hi - lo > 1e-9 * hi.max(1.0) {
+            let mid = 0.5 * (lo + hi);
+            if v.arc(mid)[0] < s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
 }
 
 impl Trajectory for WaypointPath {
+    /// The time the leader leaves the first straight leg: the start of the
+    /// first turn, or of the second leg where the path does not turn there
+    /// (`None` for a single leg).
+    fn first_leg_end(&self) -> Option<f64> {
+        self.pieces.get(1).map(|(s, _)| self.time_at(*s))
+    }
+
     fn state(&self, t: f64) -> LeaderState {
         let [s, sd, sdd, sddd] = self.speed.arc(t);
         let (p, tg, k) = self.geometry(s);
@@ -536,6 +571,28 @@ impl Trajectory for WaypointPath {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_first_leg_ends_where_the_first_turn_starts() {
+        // remus/survey's lawn-mower: a 600 m leg, 90° turns of radius 150 m
+        // (tangent length 150 m) at 1.5 m/s: the turn starts at 450 m, 300 s.
+        let w = lawnmower([0.0, 0.0], 600.0, 300.0, 4);
+        let p = WaypointPath::new(&w, 150.0, SpeedProfile::between(1.5, 1.5, 100.0)).unwrap();
+        let t = p.first_leg_end().unwrap();
+        assert!((t - 300.0).abs() < 1e-6, "{t}");
+        // Before it the leader flies straight, after it it turns.
+        assert_eq!(p.state(t - 1.0).acc, [0.0, 0.0]);
+        assert!(p.state(t + 1.0).acc[1].abs() > 1e-3);
+        // With a varying speed the time is where the arc length is 450 m.
+        let v = SpeedProfile::between(1.5, 2.2, 100.0);
+        let q = WaypointPath::new(&w, 150.0, v).unwrap();
+        let t = q.first_leg_end().unwrap();
+        assert!((v.arc(t)[0] - 450.0).abs() < 1e-6, "{}", v.arc(t)[0]);
+        // One leg has no end before the path's; other paths have no legs.
+        let one = WaypointPath::new(&w[..2], 150.0, v).unwrap();
+        assert_eq!(one.first_leg_end(), None);
+        assert_eq!(Sinusoid::paper_45_46().first_leg_end(), None);
+    }
 
     fn check_derivatives(traj: &dyn Trajectory, ts: &[f64]) {
         let h = 1e-4;

@@ -5,8 +5,10 @@
 //! * `rms_error = √(∫e²dt / T)`, `max_error` (over every step and the
 //!   initial error at t = 0), `final_error` (at the last step);
 //! * `settling_time`: the last time `e_i` was above the band ε (0 if never);
-//!   `None` when the follower ends outside the band or the run diverged —
-//!   a run that has not settled has no settling time;
+//!   `None` when the follower ends outside the band, when it was above the
+//!   band after `settle_after` (the end of the leader's first leg, for
+//!   waypoint paths: an excursion after the transient), or when the run
+//!   diverged — a run that has not settled has no settling time;
 //! * `effort = ∫‖u‖dt` (point masses) or `∫‖τ‖dt` (vessels, N·s);
 //! * `chattering`: total variation of the command per second,
 //!   `Σ_k ‖u_k − u_{k−1}‖₁ / T` over control samples;
@@ -45,8 +47,14 @@ pub struct ErrorStats {
     /// Planar tracking error at the end (m).
     pub final_error: f64,
     /// Last time the error was above the settling band (s); 0 if never;
-    /// `None` if the error ends above the band or the run diverged.
+    /// `None` if the error ends above the band, was above it after
+    /// `settle_after`, or the run diverged.
     pub settling_time: Option<f64>,
+    /// The last time the error was above the band, when that was after
+    /// `settle_after` (s) and the follower ends inside it: it left the band
+    /// after its transient. `None` otherwise, and always without a
+    /// `settle_after`.
+    pub strayed_at: Option<f64>,
     /// `∫‖u‖dt` or `∫‖τ‖dt`.
     pub effort: f64,
     /// Total variation of the command per second.
@@ -56,14 +64,19 @@ pub struct ErrorStats {
 }
 
 impl AgentAcc {
-    pub(crate) fn stats(&self, duration: f64, band: f64, diverged: bool) -> ErrorStats {
+    /// The statistics over `[0, duration]`; `after` is `settle_after`
+    /// (`f64::INFINITY` when there is none).
+    pub(crate) fn stats(&self, duration: f64, band: f64, after: f64, diverged: bool) -> ErrorStats {
         let t = duration.max(f64::MIN_POSITIVE);
-        let settled = !diverged && self.last <= band;
+        let inside = !diverged && self.last <= band;
+        let strayed = inside && self.last_outside > after;
+        let settled = inside && !strayed;
         ErrorStats {
             rms_error: (self.sum_sq / t).sqrt(),
             max_error: self.max,
             final_error: self.last,
             settling_time: settled.then_some(self.last_outside),
+            strayed_at: strayed.then_some(self.last_outside),
             effort: self.effort,
             chattering: self.chatter / t,
             saturation_time: self.sat_time,
@@ -72,7 +85,13 @@ impl AgentAcc {
 }
 
 /// Combines per-follower statistics into the overall ones.
-pub(crate) fn overall(accs: &[AgentAcc], duration: f64, band: f64, diverged: bool) -> ErrorStats {
+pub(crate) fn overall(
+    accs: &[AgentAcc],
+    duration: f64,
+    band: f64,
+    after: f64,
+    diverged: bool,
+) -> ErrorStats {
     let n = accs.len().max(1) as f64;
     let t = duration.max(f64::MIN_POSITIVE);
     let mut o = ErrorStats::default();
@@ -82,9 +101,14 @@ pub(crate) fn overall(accs: &[AgentAcc], duration: f64, band: f64, diverged: boo
         sum_sq += a.sum_sq;
         o.max_error = o.max_error.max(a.max);
         o.final_error = o.final_error.max(a.last);
-        settling = match (settling, a.stats(duration, band, diverged).settling_time) {
+        let st = a.stats(duration, band, after, diverged);
+        settling = match (settling, st.settling_time) {
             (Some(s), Some(a)) => Some(s.max(a)),
             _ => None,
+        };
+        o.strayed_at = match (o.strayed_at, st.strayed_at) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
         };
         o.effort += a.effort;
         o.chattering += a.chatter / t;
@@ -165,6 +189,12 @@ pub struct Tracking {
     pub settled: bool,
     /// Followers that ended outside the band (or whose run diverged).
     pub outside_band: usize,
+    /// The follower (0-based) last above the band after `settle_after`,
+    /// and when (s): inside the band at the end, but not held after the
+    /// transient.
+    pub strayed: Option<(usize, f64)>,
+    /// The time after which the band must hold (s), when there is one.
+    pub settle_after: Option<f64>,
     /// The follower (0-based) with the largest final error, and that error (m).
     pub worst: Option<(usize, f64)>,
     /// Law S: first sample time (s) with some follower out of the leader's reach.
@@ -185,7 +215,13 @@ impl Tracking {
     /// [`Tracking::ok`]); `band` is the settling band (m), `n` the fleet size.
     pub fn problems(&self, band: f64, n: usize) -> Vec<String> {
         let mut out = Vec::new();
-        if !self.settled {
+        if let (Some((i, t)), Some(after)) = (self.strayed, self.settle_after) {
+            out.push(format!(
+                "not settled: follower {} was outside the {band} m band at t = {t:.3} s, after the transient (the band must hold from t = {after:.3} s, the end of the leader's first leg)",
+                i + 1
+            ));
+        }
+        if !self.settled && (self.outside_band > 0 || self.strayed.is_none()) {
             let worst = self.worst.map_or(String::new(), |(i, e)| {
                 format!(" (worst: follower {}, {e:.3} m)", i + 1)
             });
@@ -223,7 +259,7 @@ pub struct Summary {
     pub t_end: f64,
     /// Wall time of the simulation loop alone (s): without recording
     /// frames and without the `λ_min(M̂)` evaluations of law S.
-    pub wall_time_s: f64,
+    pub loop_wall_time_s: f64,
     /// Followers × steps / loop wall time.
     pub agent_steps_per_s: f64,
     /// Overall error statistics.
@@ -232,6 +268,9 @@ pub struct Summary {
     pub per_agent: Vec<ErrorStats>,
     /// Smallest inter-agent distance among followers at recorded instants (m).
     pub min_distance: Option<f64>,
+    /// The time after which the band must hold for the run to count as
+    /// settled (s; [`crate::SimConfig::settle_after`]).
+    pub settle_after: Option<f64>,
     /// Laws S and C.
     pub connectivity: Option<Connectivity>,
     /// With a channel model.
@@ -258,8 +297,14 @@ impl Summary {
         let outside_band = self
             .per_agent
             .iter()
-            .filter(|a| a.settling_time.is_none())
+            .filter(|a| a.settling_time.is_none() && a.strayed_at.is_none())
             .count();
+        let strayed = self
+            .per_agent
+            .iter()
+            .enumerate()
+            .filter_map(|(i, a)| a.strayed_at.map(|t| (i, t)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
         let worst = self
             .per_agent
             .iter()
@@ -270,10 +315,56 @@ impl Summary {
         Tracking {
             settled: self.overall.settling_time.is_some(),
             outside_band,
+            strayed,
+            settle_after: self.settle_after,
             worst,
             leader_lost_at: c.and_then(|c| c.leader_lost_at),
             leader_reachable_at_end: c.and_then(|c| c.leader_reachable_at_end),
             edge_breaks: c.map_or(0, |c| c.breaks.len()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A follower 3 m off at t = 0, last above the 1 m band at `left`,
+    /// ending 0.5 m off after 100 s.
+    fn acc(left: f64) -> AgentAcc {
+        AgentAcc {
+            sum_sq: 25.0,
+            max: 3.0,
+            last: 0.5,
+            last_outside: left,
+            ..AgentAcc::default()
+        }
+    }
+
+    #[test]
+    fn an_excursion_after_settle_after_leaves_a_follower_unsettled() {
+        let inf = f64::INFINITY;
+        // Without a settle_after the band need hold from the last exit.
+        let s = acc(80.0).stats(100.0, 1.0, inf, false);
+        assert_eq!((s.settling_time, s.strayed_at), (Some(80.0), None));
+        // The last exit after the transient's end (30 s): strayed.
+        let s = acc(80.0).stats(100.0, 1.0, 30.0, false);
+        assert_eq!((s.settling_time, s.strayed_at), (None, Some(80.0)));
+        // Before it: settled.
+        let s = acc(20.0).stats(100.0, 1.0, 30.0, false);
+        assert_eq!((s.settling_time, s.strayed_at), (Some(20.0), None));
+        // Ending outside the band is not "strayed" (it never came back),
+        // and a diverged run neither settles nor strays.
+        let mut out = acc(100.0);
+        out.last = 2.0;
+        let s = out.stats(100.0, 1.0, 30.0, false);
+        assert_eq!((s.settling_time, s.strayed_at), (None, None));
+        let s = acc(80.0).stats(100.0, 1.0, 30.0, true);
+        assert_eq!((s.settling_time, s.strayed_at), (None, None));
+        // Overall: settled only if every follower is; the latest stray.
+        let o = overall(&[acc(20.0), acc(80.0), acc(60.0)], 100.0, 1.0, 30.0, false);
+        assert_eq!((o.settling_time, o.strayed_at), (None, Some(80.0)));
+        let o = overall(&[acc(20.0), acc(10.0)], 100.0, 1.0, 30.0, false);
+        assert_eq!((o.settling_time, o.strayed_at), (Some(20.0), None));
     }
 }

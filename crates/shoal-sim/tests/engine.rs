@@ -273,7 +273,7 @@ where
         let mut w = e.world(init).unwrap();
         let mut rec = Errors::default();
         let mut s = e.run(&mut w, &mut rec);
-        s.wall_time_s = 0.0;
+        s.loop_wall_time_s = 0.0;
         s.agent_steps_per_s = 0.0;
         let last = rec.frames.pop().map(|f| f.1).unwrap_or_default();
         (s, rec.checksum, last)
@@ -588,13 +588,18 @@ fn a_stopped_run_reports_the_time_reached_and_the_same_numbers() {
     // Stop at the fifth time the engine asks (chunks of 1, 2, 4, … steps
     // while they are quick).
     let asked = std::cell::Cell::new(0);
+    let last = std::cell::Cell::new(0u64);
     let mut progress_calls = 0;
     let s = e.run_until(
         &mut w,
         &mut (),
         10,
         |_| progress_calls += 1,
-        || {
+        |k| {
+            // Told the steps taken: 1, 1 + 2, 1 + 2 + 4, … (chunks doubling
+            // while quick, cut at the progress interval of 10).
+            assert!(k > last.get(), "{k} after {}", last.get());
+            last.set(k);
             asked.set(asked.get() + 1);
             asked.get() >= 5
         },
@@ -603,6 +608,7 @@ fn a_stopped_run_reports_the_time_reached_and_the_same_numbers() {
     assert!(s.stopped() && !s.diverged());
     assert_eq!(s.outcome, Outcome::Stopped { t: s.t_end });
     assert!(s.steps >= 5 && s.steps < e.total_steps(), "{}", s.steps);
+    assert_eq!(s.steps, last.get());
     assert!(progress_calls >= 1);
     // The engine will not go on after a stop.
     assert!(!e.step(&mut w, &mut ()));

@@ -28,6 +28,13 @@ pub struct SimConfig {
     pub divergence_bound: f64,
     /// Band for the settling time (m).
     pub settle_band: f64,
+    /// Time after which the error must stay within the band for a follower
+    /// to count as settled (s): the transient ends here, and any later
+    /// excursion beyond the band leaves it unsettled though it ends
+    /// inside. `None`: the band need only hold from the last exit to the
+    /// end. The runner sets the end of the leader's first leg for waypoint
+    /// paths.
+    pub settle_after: Option<f64>,
     /// The earth-frame ocean current (m/s; still water by default): a
     /// constant or a field ([`shoal_hydro::current`]), validated when built.
     pub current: shoal_hydro::Current,
@@ -55,6 +62,7 @@ impl Default for SimConfig {
             record_interval: 0.1,
             divergence_bound: 1e5,
             settle_band: 1.0,
+            settle_after: None,
             current: shoal_hydro::Current::still(),
             depth: 0.0,
             channel: Channel::perfect(),
@@ -99,6 +107,17 @@ impl SimConfig {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(name, format!("must be finite and > 0, got {v}"));
+            }
+        }
+        if let Some(a) = c.settle_after {
+            if !(a.is_finite() && a >= 0.0 && a < c.duration) {
+                return bad(
+                    "settle_after",
+                    format!(
+                        "must be a time in [0, duration) = [0, {}) s, got {a}",
+                        c.duration
+                    ),
+                );
             }
         }
         if !c.depth.is_finite() {

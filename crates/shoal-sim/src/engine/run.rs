@@ -172,11 +172,11 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
     where
         Pl::State: Send,
     {
-        self.run_until(w, obs, every, progress, || false)
+        self.run_until(w, obs, every, progress, |_| false)
     }
 
-    /// [`Engine::run_with_progress`] that also asks `stop()` between chunks
-    /// of steps, each sized to take about [`STOP_LATENCY`] of wall time
+    /// [`Engine::run_with_progress`] that also asks `stop(steps)` (the steps
+    /// taken so far) between chunks of steps, each sized to take about [`STOP_LATENCY`] of wall time
     /// whatever the fleet (so a caller's interrupt is seen within about
     /// that long). A run stopped before its end has
     /// [`Outcome::Stopped`], and its summary covers the time reached. The
@@ -187,7 +187,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         obs: &mut O,
         every: u64,
         mut progress: impl FnMut(u64),
-        stop: impl Fn() -> bool,
+        mut stop: impl FnMut(u64) -> bool,
     ) -> Summary
     where
         Pl::State: Send,
@@ -214,7 +214,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
             if w.clock.steps % every == 0 {
                 progress(w.clock.steps);
             }
-            if stop() {
+            if stop(w.clock.steps) {
                 w.outcome = Outcome::Stopped { t: w.clock.t };
                 break;
             }
@@ -230,6 +230,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         let duration = w.clock.t;
         let accs: Vec<AgentAcc> = w.fleet.iter().map(|s| s.acc).collect();
         let band = self.config.settle_band;
+        let after = self.config.settle_after.unwrap_or(f64::INFINITY);
         let diverged = matches!(w.outcome, Outcome::Diverged { .. });
         let mut connectivity = w.links.connectivity.clone();
         if let (Some(c), TopologyState::Maintained(m)) = (connectivity.as_mut(), &w.links.topology)
@@ -241,14 +242,15 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
             steps: w.clock.steps,
             samples: w.clock.samples,
             t_end: w.clock.t,
-            wall_time_s: wall,
+            loop_wall_time_s: wall,
             agent_steps_per_s: (w.fleet.len() as f64 * w.clock.steps as f64) / wall,
-            overall: metrics::overall(&accs, duration, band, diverged),
+            overall: metrics::overall(&accs, duration, band, after, diverged),
             per_agent: accs
                 .iter()
-                .map(|a| a.stats(duration, band, diverged))
+                .map(|a| a.stats(duration, band, after, diverged))
                 .collect(),
             min_distance: w.recording.min_distance,
+            settle_after: self.config.settle_after,
             connectivity,
             packets: w.mailbox.channel.as_ref().map(|c| c.stats()),
             filter: F::ACTIVE.then(|| {
