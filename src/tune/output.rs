@@ -109,41 +109,30 @@ pub fn tuned_toml(
 /// Rewrites the comment block at the top of the file (the prefix of its
 /// first key, or of its first table when the root has no keys).
 fn edit_header(doc: &mut DocumentMut, f: impl FnOnce(&str) -> String) {
+    fn rewrite(d: &mut toml_edit::Decor, f: impl FnOnce(&str) -> String) {
+        let old = d.prefix().and_then(|p| p.as_str()).unwrap_or("");
+        let new = f(old);
+        d.set_prefix(new);
+    }
     let root = doc.as_table_mut();
     let first_value = root
         .iter()
         .find(|(_, item)| item.is_value())
         .map(|(k, _)| k.to_string());
-    let decor = match first_value {
-        Some(k) => root.key_mut(&k).map(|mut km| {
-            let d = km.leaf_decor_mut();
-            let old = d
-                .prefix()
-                .and_then(|p| p.as_str())
-                .unwrap_or("")
-                .to_string();
-            d.set_prefix(f(&old));
-        }),
-        None => {
-            let first_table = root
-                .iter()
-                .filter_map(|(k, item)| Some((k.to_string(), item.as_table()?.position()?)))
-                .min_by_key(|(_, p)| *p)
-                .map(|(k, _)| k);
-            first_table
-                .and_then(|k| root.get_mut(&k)?.as_table_mut())
-                .map(|t| {
-                    let d = t.decor_mut();
-                    let old = d
-                        .prefix()
-                        .and_then(|p| p.as_str())
-                        .unwrap_or("")
-                        .to_string();
-                    d.set_prefix(f(&old));
-                })
+    if let Some(k) = first_value {
+        if let Some(mut km) = root.key_mut(&k) {
+            rewrite(km.leaf_decor_mut(), f);
         }
-    };
-    let _ = decor;
+        return;
+    }
+    let first_table = root
+        .iter()
+        .filter_map(|(k, item)| Some((k.to_string(), item.as_table()?.position()?)))
+        .min_by_key(|(_, p)| *p)
+        .map(|(k, _)| k);
+    if let Some(t) = first_table.and_then(|k| root.get_mut(&k)?.as_table_mut()) {
+        rewrite(t.decor_mut(), f);
+    }
 }
 
 /// Sets `table.key` (`table` empty: a root key) to `v`, keeping the
@@ -411,4 +400,27 @@ pub fn text(t: &Tuned, opts: &TuneOptions, name: &str) -> String {
         opts.out.display()
     ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_is_the_first_key_s_comments_or_the_first_table_s() {
+        let mut doc: DocumentMut = "# old\nseed = 1\n\n[law]\nkind = \"B\"\n".parse().unwrap();
+        edit_header(&mut doc, |old| format!("# new\n{old}"));
+        assert_eq!(
+            doc.to_string(),
+            "# new\n# old\nseed = 1\n\n[law]\nkind = \"B\"\n"
+        );
+        let mut doc: DocumentMut = "# old\n[time]\ndt = 0.1\n\n[law]\nkind = \"B\"\n"
+            .parse()
+            .unwrap();
+        edit_header(&mut doc, |old| format!("# new\n{old}"));
+        assert!(
+            doc.to_string().starts_with("# new\n# old\n[time]\n"),
+            "{doc}"
+        );
+    }
 }
