@@ -227,7 +227,11 @@ pub fn estimate_in<R: Registry>(sc: &Scenario) -> anyhow::Result<RunEstimate> {
     let started = Instant::now();
     let watch = Watch::pilot();
     let s = dispatch::<R>(sc, &mut Recorder::none(), true, &watch)?;
-    let pilot = watch.estimate(s.steps).expect("begun");
+    let mut pilot = watch.estimate(s.steps).expect("begun");
+    if s.diverged() {
+        // The run ends where it diverges: the loop is what was timed.
+        pilot.loop_s = pilot.elapsed_s;
+    }
     let write_s = sc.output_estimate().bytes / crate::limits::WRITE_BYTES_PER_S;
     let setup_s = (started.elapsed().as_secs_f64() - pilot.elapsed_s).max(0.0);
     Ok(RunEstimate {

@@ -251,7 +251,9 @@ fn check_estimates_the_run_time_from_a_pilot() {
     // A run diverging inside the pilot says so.
     let o = shoal(&["check", "paper/fig5-h0.3-unstable", "--json"]);
     let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert_eq!(j["run_time_estimate"]["diverged_in_pilot"], true);
+    let e = &j["run_time_estimate"];
+    assert_eq!(e["diverged_in_pilot"], true);
+    assert_eq!(e["loop_s"], e["pilot_s"], "the loop ends at the divergence");
     // summary.json's copy of the check holds no timing.
     let tmp = tempfile::tempdir().unwrap();
     let (_, s) = run_into("paper/fig5", tmp.path(), &["--no-plots"]);
