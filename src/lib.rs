@@ -45,7 +45,7 @@ pub mod table;
 pub mod tune;
 pub mod vehicles;
 
-pub use check::{check, Check};
+pub use check::{check, Check, Verdict};
 pub use input::InputError;
 pub use limits::{
     LoopEstimate, RunEstimate, DEFAULT_MAX_OUTPUT_BYTES, DEFAULT_MAX_WALL_S, PILOT,

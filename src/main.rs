@@ -407,11 +407,7 @@ fn main() -> ExitCode {
                     } else {
                         emit(&c.text(&sc));
                     }
-                    if c.report.all_hold() {
-                        ExitCode::SUCCESS
-                    } else {
-                        ExitCode::from(1)
-                    }
+                    ExitCode::from(c.verdict().exit_code())
                 }
                 Err(e) => {
                     eprintln!("error: {}: {e:#}", sc.path.display());

@@ -34,10 +34,21 @@ fn check_exit_codes_and_json_keys() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stdout(&o).contains("leader acceleration zero"));
     assert!(stdout(&o).contains("not conclusive"));
-    // Text mode names every condition.
+    // Text mode names every condition. Fig. 6's conditions hold, but the
+    // run ends 1.30 m off against its 1 m band: not expected to settle,
+    // exit 1 all the same.
     let o = shoal(&["check", "paper/fig6"]);
-    assert_eq!(o.status.code(), Some(0));
-    assert!(stdout(&o).contains("beta > phi_a * max_i (M^-1 1)_i"));
+    assert_eq!(o.status.code(), Some(1));
+    let t = stdout(&o);
+    assert!(t.contains("beta > phi_a * max_i (M^-1 1)_i"));
+    assert!(
+        !t.contains("[FAIL]") && t.contains("NOT EXPECTED TO SETTLE"),
+        "{t}"
+    );
+    assert!(
+        t.contains("verdict   all conditions hold, but the run is NOT EXPECTED"),
+        "{t}"
+    );
 }
 
 #[test]
@@ -168,6 +179,9 @@ fn an_unknown_current_is_weighed_against_beta() {
     assert_eq!(s.unwrap()["outcome"]["settled"], false);
 }
 
+/// `shoal check` exits 0 only for runs that settle, and its estimates never
+/// say a run that settles will not: on every bundled scenario up to 10⁴
+/// followers.
 #[test]
 fn every_bundled_scenario_that_does_not_settle_is_flagged_by_check() {
     let tmp = tempfile::tempdir().unwrap();
@@ -181,14 +195,20 @@ fn every_bundled_scenario_that_does_not_settle_is_flagged_by_check() {
         }
         let o = shoal(&["check", &sc, "--json"]);
         let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-        let flagged = j["all_hold"] == false
-            || !j["settle_warnings"].as_array().unwrap().is_empty()
-            || j["current_warning"].is_string();
+        let warned = !j["settle_warnings"].as_array().unwrap().is_empty()
+            || !j["hold_warnings"].as_array().unwrap().is_empty();
         let (_, summary) = run_into(&sc, tmp.path(), &["--no-plots"]);
         let settled = summary.unwrap()["outcome"]["settled"] == true;
+        let verdict = j["verdict"].as_str().unwrap();
+        assert_eq!(o.status.code(), Some((verdict != "holds") as i32), "{sc}");
+        assert_eq!(verdict == "fails", j["all_hold"] == false, "{sc}");
         assert!(
-            settled || flagged,
-            "{sc} does not settle, and check flags nothing"
+            settled || o.status.code() == Some(1),
+            "{sc} does not settle, and check exits 0"
+        );
+        assert!(
+            !(settled && warned),
+            "{sc} settles, and an estimate says it will not: {j}"
         );
         seen += 1;
     }
@@ -258,4 +278,45 @@ fn check_estimates_the_run_time_from_a_pilot() {
     let tmp = tempfile::tempdir().unwrap();
     let (_, s) = run_into("paper/fig5", tmp.path(), &["--no-plots"]);
     assert!(s.unwrap()["conditions"].get("run_time_estimate").is_none());
+}
+
+/// β = 1e300 passes the theorem's conditions (β > φ_a), but one held sign
+/// command moves a follower 1.8e299 m: the sign-band condition fails, the
+/// pilot sees the run diverge, and no line prints hundreds of digits.
+#[test]
+fn an_absurd_beta_fails_check_in_readable_numbers() {
+    let o = shoal(&["check", "paper/fig5", "--set", "law.beta=1e300"]);
+    assert_eq!(o.status.code(), Some(1));
+    let t = stdout(&o);
+    assert!(t.contains("beta = 1e300"), "{t}");
+    let band = t
+        .lines()
+        .find(|l| l.contains("sign band below divergence_bound"))
+        .unwrap_or_else(|| panic!("{t}"));
+    assert!(
+        band.contains("[FAIL]") && band.contains("1.8000e299 m"),
+        "{band}"
+    );
+    assert!(t.contains("pilot     the run DIVERGES"), "{t}");
+    assert!(t.contains("verdict   some conditions FAIL"), "{t}");
+    let longest = t.lines().map(str::len).max().unwrap();
+    assert!(longest < 400, "a line of {longest} characters:\n{t}");
+    // The bundled gains keep the band far inside the bound.
+    let o = shoal(&["check", "paper/fig5", "--json", "--no-pilot"]);
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let c = j["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "sign band below divergence_bound")
+        .unwrap_or_else(|| panic!("{j}"));
+    assert_eq!(c["holds"], true);
+    assert!(
+        c["detail"]
+            .as_str()
+            .unwrap()
+            .contains("0.3600 m at h = 0.3 s"),
+        "{c}"
+    );
+    assert_eq!(j["verdict"], "holds");
 }

@@ -70,6 +70,14 @@ fn without_the_estimate_the_same_tide_breaks_the_formation_and_check_warns() {
     assert!(final_error > 100.0, "{final_error}");
     let o = shoal(&["check", "infante/survey-tidal-unknown"]);
     let t = text(&o);
+    // The feed-forward and the sign term's amplitude exceed the sway limit
+    // at the turns, so β against the disturbance decides nothing: undecided,
+    // exit 1 (docs/theory.md §10).
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("[??  ] beta > unknown current's disturbance") && t.contains("the run decides"),
+        "{t}"
+    );
     assert!(
         t.contains("warning   the controllers do not know up to 0.3"),
         "{t}"
@@ -295,11 +303,69 @@ fn the_remus_survey_holds_in_an_unknown_tide_with_its_dvl_estimate_and_breaks_wi
     run("remus/survey-tidal-unknown", &out, &["--no-plots"]);
     let late = max_error_after(&out, 400.0);
     assert!(late > 50.0, "{late} m: the unknown tide should break it");
-    let t = text(&shoal(&["check", "remus/survey-tidal-unknown"]));
+    let o = shoal(&["check", "remus/survey-tidal-unknown"]);
+    let t = text(&o);
     assert!(
         t.contains("warning   the guidance does not know the current"),
         "{t}"
     );
+    // The guidance's authority against the tide's 0.26 m/s along x:
+    // (0.3 - 0.26) / 5 s = 0.008 m/s^2, below the turns' 0.017 m/s^2.
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("NOT EXPECTED TO HOLD: the guidance does not know the current, 0.259808 m/s of it along x"),
+        "{t}"
+    );
+    assert!(
+        t.contains("= 0.008038 m/s^2, below the 0.017263 m/s^2"),
+        "{t}"
+    );
+}
+
+/// The guided-vehicle estimate on both sides of its threshold
+/// (docs/theory.md §12): half the tide (0.15 m/s, 0.13 along x) leaves the
+/// guidance 0.034 m/s^2 against the current; check passes and the run holds
+/// 5 m after the first leg. Along y at 0.25 m/s it leaves 0.01 m/s^2; check
+/// says it will not hold, and the run strays.
+#[test]
+fn the_guided_current_estimate_separates_a_tide_that_holds_from_one_that_does_not() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (set, holds) in [
+        (
+            [
+                "environment.current.amplitude=0.15",
+                "environment.current.direction=30",
+            ],
+            true,
+        ),
+        (
+            [
+                "environment.current.amplitude=0.25",
+                "environment.current.direction=90",
+            ],
+            false,
+        ),
+    ] {
+        let mut args = vec!["check", "remus/survey-tidal-unknown"];
+        for s in &set {
+            args.extend(["--set", s]);
+        }
+        let c = shoal(&args);
+        assert_eq!(
+            c.status.code(),
+            Some(if holds { 0 } else { 1 }),
+            "{set:?}: {}",
+            text(&c)
+        );
+        let out = tmp.path().join(set[0].replace('=', "-"));
+        let mut extra = vec!["--no-plots"];
+        for s in &set {
+            extra.extend(["--set", s]);
+        }
+        run("remus/survey-tidal-unknown", &out, &extra);
+        let late = max_error_after(&out, 400.0);
+        assert_eq!(late <= 5.0, holds, "{set:?}: {late} m after the first leg");
+    }
 }
 
 #[test]

@@ -49,8 +49,13 @@ fn tune_finds_fig7_gains_that_track_and_pass_every_condition() {
     // The written file: every check condition holds, and its run tracks as
     // the issue asks (final <= 5 m, <= 8 m over the last 72 s, no break).
     let tuned_path = out.join("tuned.toml");
+    // Every condition holds; it ends about 5 m off, outside the file's 1 m
+    // band, which check's boundary-layer estimate says (exit 1).
     let c = shoal(&["check", tuned_path.to_str().unwrap(), "--json"]);
-    assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+    let cj: serde_json::Value = serde_json::from_slice(&c.stdout).unwrap();
+    assert_eq!(cj["all_hold"], true, "{cj}");
+    assert_eq!(cj["verdict"], "not_expected", "{cj}");
+    assert_eq!(c.status.code(), Some(1), "{}", text(&c));
     let run = tmp.path().join("run");
     let r = shoal(&[
         "run",
@@ -94,8 +99,15 @@ fn the_bundled_fig7_holds_the_tuned_gains() {
     // give for it.
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("fig7");
+    // Every condition holds, and check says it will not reach the 5 m band
+    // (it ends 7.40 m off): exit 1.
     let c = shoal(&["check", "paper/fig7"]);
-    assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+    assert_eq!(c.status.code(), Some(1), "{}", text(&c));
+    assert!(
+        text(&c).contains("all conditions hold, but the run is NOT EXPECTED"),
+        "{}",
+        text(&c)
+    );
     let r = shoal(&[
         "run",
         "paper/fig7",

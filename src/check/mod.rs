@@ -9,7 +9,7 @@ mod estimate;
 mod practical;
 use practical::{
     current_condition, current_report, feasibility, feasibility_condition, guided_current_report,
-    settle_warnings,
+    hold_warnings, settle_warnings,
 };
 
 /// The theorem report of a scenario, with the leader bounds used.
@@ -27,6 +27,9 @@ pub struct Check {
     /// Estimates that the run will not settle within the band (one
     /// sentence each; empty when none predicts it).
     pub settle_warnings: Vec<String>,
+    /// Estimates that the formation will not hold in the current (guided
+    /// vehicles whose guidance does not know it; one sentence each).
+    pub hold_warnings: Vec<String>,
     /// The current's speed and what the controllers know of it (vessels in
     /// a current), and the warning when some of it is unknown.
     pub current: (Option<String>, Option<String>),
@@ -78,6 +81,9 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         ends: None,
     };
     let mut report = sc.law.check(&input)?;
+    if let Some(b) = &report.sign_band {
+        report.conditions.push(sign_band_condition(sc, b.metres));
+    }
     let feasibility = feasibility(sc, traj.as_ref());
     if let Some(f) = &feasibility {
         report.conditions.push(feasibility_condition(f));
@@ -86,6 +92,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         }
     }
     let settle_warnings = settle_warnings(sc, &report, &eta, &vel);
+    let hold_warnings = hold_warnings(sc);
     let current = match &feasibility {
         Some(f) => current_report(sc, f),
         None => guided_current_report(sc),
@@ -98,8 +105,57 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         phi_a: b.phi_a,
         feasibility,
         settle_warnings,
+        hold_warnings,
         run_time: None,
     })
+}
+
+/// The sampled sign band against `metrics.divergence_bound`: a sign
+/// command held for one period that moves a follower beyond the bound
+/// makes the run diverge at its first samples (β = 1e300).
+fn sign_band_condition(sc: &Scenario, metres: f64) -> shoal_consensus::Condition {
+    let bound = sc.config.divergence_bound;
+    shoal_consensus::Condition::new(
+        "sign band below divergence_bound",
+        metres < bound,
+        format!(
+            "one held sign command moves a follower {} m at h = {} s; metrics.divergence_bound = {} m",
+            shoal_consensus::num_to(metres, 4),
+            sc.config.h,
+            shoal_consensus::short(bound)
+        ),
+    )
+}
+
+/// What `check` concludes, worst first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// A condition fails or is undecided.
+    Fails,
+    /// Every condition holds, but an estimate (or the pilot) says the run
+    /// will not settle or the formation will not hold.
+    NotExpected,
+    /// Every condition holds and no estimate says otherwise.
+    Holds,
+}
+
+impl Verdict {
+    /// The exit code of `shoal check`: 0 only when everything holds.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Verdict::Holds => 0,
+            Verdict::Fails | Verdict::NotExpected => 1,
+        }
+    }
+
+    /// The `check --json` spelling.
+    pub fn key(self) -> &'static str {
+        match self {
+            Verdict::Fails => "fails",
+            Verdict::NotExpected => "not_expected",
+            Verdict::Holds => "holds",
+        }
+    }
 }
 
 /// The figure keys `check --json` gives for every law (null where a law's
@@ -176,9 +232,12 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
                 "sample_spacing_s": f.spacing,
                 "unknown_current": f.unknown_current,
                 "current_disturbance": f.current_disturbance,
+                "current_disturbance_yaw": f.current_disturbance_yaw,
             })
         }),
         "settle_warnings": c.settle_warnings,
+        "hold_warnings": c.hold_warnings,
+        "verdict": c.verdict().key(),
         "layer_band_estimate": r.layer_band,
         "notes": r.notes,
         "outputs": {
@@ -217,6 +276,35 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
 }
 
 impl Check {
+    /// Why the run is not expected to settle or hold: the estimates'
+    /// reasons, then a pilot that diverged (when one was flown).
+    pub fn expectations(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .settle_warnings
+            .iter()
+            .chain(&self.hold_warnings)
+            .cloned()
+            .collect();
+        if let Some(e) = self.run_time.filter(|e| e.diverged) {
+            out.push(format!(
+                "the pilot run diverged at t = {} s",
+                shoal_consensus::num_to(e.reached_t, 3)
+            ));
+        }
+        out
+    }
+
+    /// The verdict: conditions first, then the expectations.
+    pub fn verdict(&self) -> Verdict {
+        if !self.report.all_hold() {
+            Verdict::Fails
+        } else if !self.expectations().is_empty() {
+            Verdict::NotExpected
+        } else {
+            Verdict::Holds
+        }
+    }
+
     /// The `check --json` object of `sc`'s report.
     pub fn json(&self, sc: &Scenario) -> Value {
         to_json(sc, self)
@@ -241,7 +329,7 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
         sc.law
             .gains()
             .iter()
-            .map(|(name, v)| format!("{name} = {v}"))
+            .map(|(name, v)| format!("{name} = {}", shoal_consensus::short(*v)))
             .collect::<Vec<_>>()
             .join("  "),
         sc.config.h
@@ -333,14 +421,17 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     if let Some(b) = &r.sign_band {
         let _ = writeln!(
             s,
-            "estimate  sampled sign band {:.4} m: the error cannot settle below what one held sign command moves a follower at h = {} s (w = {})",
-            b.metres,
+            "estimate  sampled sign band {} m: the error cannot settle below what one held sign command moves a follower at h = {} s (w = {})",
+            shoal_consensus::num_to(b.metres, 4),
             sc.config.h,
             num(b.weight)
         );
     }
     for w in &c.settle_warnings {
         let _ = writeln!(s, "estimate  NOT EXPECTED TO SETTLE: {w}");
+    }
+    for w in &c.hold_warnings {
+        let _ = writeln!(s, "estimate  NOT EXPECTED TO HOLD: {w}");
     }
     if let Some(n) = &c.vehicle_note {
         let _ = writeln!(s, "vehicle   {n}");
@@ -379,13 +470,21 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
     if let Some(e) = &c.run_time {
         let _ = writeln!(s, "run time  {}", estimate::text(e));
     }
+    if let Some(e) = c.run_time.filter(|e| e.diverged) {
+        let _ = writeln!(
+            s,
+            "pilot     the run DIVERGES: at t = {} s of the pilot",
+            shoal_consensus::num_to(e.reached_t, 3)
+        );
+    }
     let _ = writeln!(
         s,
         "verdict   {}",
-        if r.all_hold() {
-            "all conditions hold"
-        } else {
-            "some conditions FAIL"
+        match c.verdict() {
+            Verdict::Holds => "all conditions hold",
+            Verdict::NotExpected =>
+                "all conditions hold, but the run is NOT EXPECTED to settle or hold (above)",
+            Verdict::Fails => "some conditions FAIL",
         }
     );
     s

@@ -46,15 +46,16 @@ pub(super) fn settle_warnings(
     if let Some(b) = &r.sign_band {
         if b.metres > band {
             out.push(format!(
-                "the sampled sign band ({:.3} m) is wider than the settling band ({band} m)",
-                b.metres
+                "the sampled sign band ({} m) is wider than the settling band ({band} m)",
+                shoal_consensus::num_to(b.metres, 3)
             ));
         }
     }
     if let Some(b) = r.layer_band {
         if b > band {
             out.push(format!(
-                "inside the boundary layer the linear law holds the leader's motion with a residual error of about {b:.3} m, wider than the settling band ({band} m)"
+                "inside the boundary layer the linear law holds the leader's motion with a residual error of about {} m, wider than the settling band ({band} m)",
+                shoal_consensus::num_to(b, 3)
             ));
         }
     }
@@ -79,6 +80,77 @@ pub(super) fn settle_warnings(
     out
 }
 
+/// Why a guided vehicle's formation is not expected to hold in a current
+/// its guidance does not know (docs/theory.md §12, "An unknown current"):
+/// on each horizontal axis, the rate at which the guidance can turn the
+/// velocity over ground against the current's unknown part
+/// ([`GuidanceLimits::authority_against`]) against the largest
+/// acceleration the formation points ask along that axis. The references
+/// are sampled every second (every `n/4·10⁶` of the run for larger
+/// fleets), the current at each follower's formation point.
+///
+/// [`GuidanceLimits::authority_against`]: shoal_hydro::guidance::GuidanceLimits::authority_against
+pub(super) fn hold_warnings(sc: &Scenario) -> Vec<String> {
+    use shoal_hydro::CurrentField;
+    let (Some(limits), Some(known)) = (sc.vehicle.guidance(), sc.vehicle.knowledge()) else {
+        return Vec::new();
+    };
+    if known.estimator.is_some() || sc.config.current.is_still() {
+        return Vec::new();
+    }
+    let traj = sc.leader.boxed();
+    let n = sc.n();
+    let steps = (sc.config.duration.ceil() as usize)
+        .min(shoal_sim::feasibility::MAX_EVALUATIONS / n.max(1))
+        .max(1);
+    let spacing = sc.config.duration / steps as f64;
+    // Per axis: the largest unknown current, and the largest acceleration
+    // of a formation point with its follower and time.
+    let mut current = [0.0f64; 2];
+    let mut need = [(0.0f64, 0usize, 0.0f64); 2];
+    for k in 0..=steps {
+        let t = spacing * k as f64;
+        let l = traj.state(t);
+        let at = sc.formation.at(&l);
+        for i in 0..n {
+            let o = at.offset(i);
+            let z = l.depth[0] + o.dz;
+            let c = sc
+                .config
+                .current
+                .velocity(l.pos[0] + o.d[0], l.pos[1] + o.d[1], z, t);
+            for ax in 0..2 {
+                current[ax] = current[ax].max((c[ax] - known.fixed[ax]).abs());
+                let a = (l.acc[ax] + o.d_ddot[ax]).abs();
+                if a > need[ax].0 {
+                    need[ax] = (a, i, t);
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for ax in 0..2 {
+        let authority = limits.authority_against(current[ax]);
+        let (a, i, t) = need[ax];
+        if authority < a {
+            out.push(format!(
+                "the guidance does not know the current, {} m/s of it along {}: its reference stays within vehicle.guidance.lead_max = {} m/s of the velocity over ground, so it can turn a vehicle against the current at about ({} - {}) m/s / {} s = {} m/s^2, below the {} m/s^2 the formation asks along {} (follower {}, t = {t:.0} s); the followers will be carried off at the turns (an estimate; estimate the current on board: [vehicle.estimator] kind = \"dvl\")",
+                num(current[ax]),
+                ["x", "y"][ax],
+                limits.lead_max,
+                limits.lead_max,
+                num(current[ax]),
+                shoal_hydro::autopilot::SpeedLoop::TIME_CONSTANT,
+                num(authority),
+                num(a),
+                ["x", "y"][ax],
+                i + 1,
+            ));
+        }
+    }
+    out
+}
+
 /// The vehicles' own (plant) model flying the formation with no error
 /// (models with forces; `None` for the others).
 pub(super) fn feasibility(
@@ -92,6 +164,7 @@ pub(super) fn feasibility(
         duration: sc.config.duration,
         current: &sc.config.current,
         depth: sc.config.depth,
+        beta: gain(sc, "beta").unwrap_or(0.0),
     })
 }
 
@@ -112,15 +185,35 @@ pub(super) fn current_condition(sc: &Scenario, f: &Feasibility) -> Option<Condit
         ),
         shoal_consensus::Order::First => ("unknown current speed", f.unknown_current, "m/s"),
     };
-    Some(Condition::new(
+    let mut c = Condition::new(
         "beta > unknown current's disturbance",
         beta > value,
         format!(
-            "beta = {beta}, {what} = {} {unit} (unknown current {} m/s)",
+            "beta = {}, {what} = {} {unit} (unknown current {} m/s)",
+            shoal_consensus::short(beta),
             num(value),
             num(f.unknown_current)
         ),
-    ))
+    );
+    // The comparison assumes the sign term delivers its amplitude: where
+    // the feed-forward's peak and the amplitude exceed a thrust limit, it
+    // does not, and whether the disturbance is rejected is the run's to say.
+    if let Some(&k) = f.sign_saturates().first() {
+        if c.holds {
+            let p = f.with_sign[k];
+            c.holds = false;
+            c.undecided = true;
+            c.detail.push_str(&format!(
+                "; undecided: the {} feed-forward and the sign term's amplitude need {:.0} > limit {} (follower {}, t = {:.1} s), so the sign term cannot deliver beta there: the run decides",
+                AXES[k],
+                p.tau,
+                f.limits[k],
+                p.follower + 1,
+                p.t,
+            ));
+        }
+    }
+    Some(c)
 }
 
 /// What `check` says of the current (docs/theory.md §10): its largest speed along the

@@ -100,6 +100,9 @@ pub struct Flight<'a> {
     pub current: &'a Current,
     /// The water depth (m).
     pub depth: f64,
+    /// The law's sign-term amplitude β on each coordinate (m/s², rad/s²;
+    /// 0 when the law has none).
+    pub beta: f64,
 }
 
 /// What the runner asks of a built vehicle without knowing its type.
@@ -129,6 +132,11 @@ pub trait AnyVehicle: AsAny + Debug + Send + Sync {
     /// references) rather than by force controllers.
     fn guided(&self) -> bool {
         false
+    }
+    /// What the guidance may ask of the vehicle, for vehicles flown through
+    /// guidance ([`AnyVehicle::guided`]).
+    fn guidance(&self) -> Option<shoal_hydro::guidance::GuidanceLimits> {
+        None
     }
     /// The formation's feed-forward forces against the thrust limits
     /// (docs/theory.md §10), for models with forces.

@@ -139,6 +139,9 @@ impl AnyVehicle for Built {
     fn guided(&self) -> bool {
         true
     }
+    fn guidance(&self) -> Option<shoal_hydro::guidance::GuidanceLimits> {
+        Some(self.gains.limits)
+    }
     fn note(&self) -> Option<String> {
         let g = &self.gains;
         Some(format!(

@@ -119,6 +119,7 @@ impl VesselSetup {
             f.n,
             f.duration,
             water,
+            f.beta,
         )
     }
 }

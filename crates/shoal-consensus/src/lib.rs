@@ -37,7 +37,8 @@ pub use inbox::{rel, wrap_angle, Heard, Inbox, Message, SnapshotInbox, Third};
 pub use laws::{connectivity_weight, Law, LawA, LawB, LawC, LawF, LawS, Neighbourhood, Order};
 pub use sign::{sgn, SignFn};
 pub use theorems::{
-    num, CheckInput, Condition, Ends, InitialError, Report, SignBand, Theorem, Zoh, ZohVerdict,
+    num, num_to, short, CheckInput, Condition, Ends, InitialError, Report, SignBand, Theorem, Zoh,
+    ZohVerdict,
 };
 pub use topology::{Link, MaintainedEdges, RadiusNeighbours, Reach, Topology, LEADER};
 pub use trajectory::{Bounds, LeaderState, Trajectory};

@@ -29,10 +29,26 @@ use shoal_graph::{format_components, Graph};
 /// decimals would print hundreds of digits (a diverging leader bound, a
 /// near-singular `M`).
 pub fn num(x: f64) -> String {
+    num_to(x, 6)
+}
+
+/// [`num`] with `decimals` decimals.
+pub fn num_to(x: f64, decimals: usize) -> String {
     if x.is_finite() && x.abs() >= 1e9 {
-        format!("{x:.6e}")
+        format!("{x:.decimals$e}")
     } else {
-        format!("{x:.6}")
+        format!("{x:.decimals$}")
+    }
+}
+
+/// A gain as the user wrote it: the shortest form that reads back to the
+/// same value (`0.12`, `2170`), in scientific notation outside
+/// `[1e-4, 1e6)` so that `1e300` does not print 301 digits.
+pub fn short(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -117,7 +133,8 @@ pub struct Condition {
     /// Whether it holds (`false` when undecided).
     pub holds: bool,
     /// Whether its verdict changes within the eigenvalue intervals
-    /// ([`Theorem::check`]).
+    /// ([`Theorem::check`]), or a premise of the estimate it rests on does
+    /// not hold (the runner's practical conditions, docs/theory.md §10).
     pub undecided: bool,
     /// The numbers, e.g. `beta = 3, phi_a = 1.52`.
     pub detail: String,
@@ -156,7 +173,7 @@ impl Condition {
         Self::new(
             &format!("{gain} {op} 0"),
             holds,
-            format!("{gain} = {value}"),
+            format!("{gain} = {}", short(value)),
         )
     }
 }
@@ -527,7 +544,7 @@ impl Report {
         self.conditions.push(Condition::new(
             name,
             beta > bound,
-            format!("beta = {beta}, {what} = {}", num(bound)),
+            format!("beta = {}, {what} = {}", short(beta), num(bound)),
         ));
         if bound.is_finite() {
             self.set(Figure {

@@ -298,9 +298,14 @@ pub struct SpeedLoop {
 }
 
 impl SpeedLoop {
+    /// The loop's closed-loop time constant (s) that [`SpeedLoop::new`]'s
+    /// gains are scaled for: 5 s against the surge dynamics' ~20 s (fast
+    /// enough to follow a formation's speed changes, slow enough not to
+    /// saturate the propeller on every step of the command).
+    pub const TIME_CONSTANT: f64 = 5.0;
+
     /// A loop for a vehicle that reaches `u_max` at `n_max` rpm; PI gains
-    /// scaled from that slope (a 5 s time constant against the surge
-    /// dynamics' ~20 s).
+    /// scaled from that slope for [`SpeedLoop::TIME_CONSTANT`].
     pub fn new(u_max: f64, n_max: f64) -> Self {
         let slope = n_max / u_max;
         Self {

@@ -65,6 +65,32 @@ impl Default for GuidanceLimits {
     }
 }
 
+impl GuidanceLimits {
+    /// How fast (m/s², on one horizontal axis) the guidance can turn the
+    /// vehicle's velocity over ground *against* a current it does not know,
+    /// of `unknown` m/s along that axis: `(lead_max − unknown)⁺ / T`, with
+    /// `T` the speed loop's [`crate::autopilot::SpeedLoop::TIME_CONSTANT`].
+    ///
+    /// Why: the reference model keeps its velocity within `lead_max` of the
+    /// vehicle's velocity over ground (its anti-windup), and the autopilots
+    /// fly that reference as a velocity through the water. The vehicle's
+    /// velocity over ground is its velocity through the water plus the
+    /// current, so each time constant the reference can move it by
+    /// `lead_max − |c|` against the current (and `lead_max + |c|` with it).
+    /// A formation whose turns ask more acceleration than this along an axis
+    /// is carried downstream at the turns until the leader's path comes back
+    /// towards it.
+    ///
+    /// Not guaranteed: a first-order picture of loops that are not first
+    /// order, calibrated on `remus/survey-tidal-unknown` over the current's
+    /// speed and direction (docs/theory.md §12: the threshold it predicts is
+    /// within about 10 % of the measured one). Zero when the current takes
+    /// the whole lead.
+    pub fn authority_against(&self, unknown: f64) -> f64 {
+        (self.lead_max - unknown.abs()).max(0.0) / crate::autopilot::SpeedLoop::TIME_CONSTANT
+    }
+}
+
 /// Integrates a second-order law's acceleration command into a desired
 /// velocity, bounded as [`GuidanceLimits`] says.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -202,6 +228,16 @@ impl Guidance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_authority_against_a_current_is_the_lead_it_leaves_per_speed_time_constant() {
+        let g = GuidanceLimits::default();
+        let t = crate::autopilot::SpeedLoop::TIME_CONSTANT;
+        assert_eq!(g.authority_against(0.0), g.lead_max / t);
+        assert!((g.authority_against(-0.26) - (0.3 - 0.26) / t).abs() < 1e-15);
+        assert_eq!(g.authority_against(0.3), 0.0);
+        assert_eq!(g.authority_against(1.0), 0.0);
+    }
 
     #[test]
     fn the_reference_model_bounds_acceleration_and_speed() {

@@ -61,6 +61,16 @@ pub struct Feasibility {
     /// `ν` relative to the water and `ν̂` relative to the controller's
     /// estimate of it), 0 when the current is known.
     pub current_disturbance: f64,
+    /// The largest yaw disturbance acceleration the unknown part causes
+    /// along the references (rad/s², the same estimate's third row: the
+    /// Munk moment and cross-flow drag the controller does not pay), 0
+    /// when the current is known.
+    pub current_disturbance_yaw: f64,
+    /// Per axis, `max_t (|τ_ff| + β A_k(ψ))`: the feed-forward plus the
+    /// most thrust a sign term of amplitude β on each earth-frame
+    /// coordinate `x, y, ψ` takes in body axes at the reference's heading,
+    /// `A_k = (|M_ku| + |M_kv|)(|cos ψ| + |sin ψ|) + |M_kr|` (0 for β = 0).
+    pub with_sign: [AxisPeak; 3],
     /// The limits `τ_max` per axis.
     pub limits: [f64; 3],
     /// Time spacing used (s).
@@ -75,6 +85,15 @@ impl Feasibility {
     pub fn exceeded(&self) -> Vec<usize> {
         (0..3)
             .filter(|&k| !(self.peaks[k].tau <= self.limits[k]))
+            .collect()
+    }
+
+    /// The axes (indices) where the feed-forward plus the sign term's
+    /// amplitude ([`Feasibility::with_sign`]) exceed the limit: there the
+    /// sign term cannot deliver its amplitude.
+    pub fn sign_saturates(&self) -> Vec<usize> {
+        (0..3)
+            .filter(|&k| !(self.with_sign[k].tau <= self.limits[k]))
             .collect()
     }
 
@@ -108,7 +127,9 @@ pub struct Water<'a> {
 }
 
 /// The feed-forward peaks of `n` followers flying `formation` behind
-/// `leader` over `[0, duration]` in `water`.
+/// `leader` over `[0, duration]` in `water`, alone and with a sign term
+/// of amplitude `beta` (the law's β; 0 when it has none).
+#[allow(clippy::too_many_arguments)]
 pub fn feedforward_peaks<H: Hydrodynamics>(
     model: &H,
     limits: &ActuatorLimits,
@@ -117,6 +138,7 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
     n: usize,
     duration: f64,
     water: Water<'_>,
+    beta: f64,
 ) -> Feasibility {
     use shoal_hydro::CurrentField;
     let mass = model.mass();
@@ -125,6 +147,7 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
     let mut current_speed: f64 = 0.0;
     let mut leader_speed: f64 = 0.0;
     let mut current_disturbance: f64 = 0.0;
+    let mut current_disturbance_yaw: f64 = 0.0;
     let budget_steps = (MAX_EVALUATIONS / n.max(1)).max(2);
     let steps = ((duration / SAMPLE_DT).ceil() as usize).clamp(1, budget_steps);
     let spacing = duration / steps as f64;
@@ -133,6 +156,10 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
         follower: 0,
         t: 0.0,
     }; 3];
+    let mut with_sign = peaks;
+    // `|M_ku| + |M_kv|` and `|M_kr|` per axis, for the sign term's thrust.
+    let planar_row: [f64; 3] = std::array::from_fn(|k| mass[(k, 0)].abs() + mass[(k, 1)].abs());
+    let yaw_col: [f64; 3] = std::array::from_fn(|k| mass[(k, 2)].abs());
     for k in 0..=steps {
         let t = spacing * k as f64;
         let l = leader.state(t);
@@ -172,26 +199,29 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
                     r,
                 );
                 let acc = mass_inv * (f_true - model.forces(&nu_hat));
-                let planar = acc[0].hypot(acc[1]);
-                current_disturbance = current_disturbance.max(if planar.is_finite() {
-                    planar
-                } else {
-                    f64::INFINITY
-                });
+                let finite = |v: f64| if v.is_finite() { v } else { f64::INFINITY };
+                current_disturbance = current_disturbance.max(finite(acc[0].hypot(acc[1])));
+                current_disturbance_yaw = current_disturbance_yaw.max(finite(acc[2].abs()));
             }
-            for (ax, peak) in peaks.iter_mut().enumerate() {
+            let spread = c.abs() + s.abs();
+            for ax in 0..3 {
                 // A non-finite force counts as exceeding every limit.
                 let v = if tau[ax].is_finite() {
                     tau[ax].abs()
                 } else {
                     f64::INFINITY
                 };
-                if v > peak.tau {
-                    *peak = AxisPeak {
-                        tau: v,
-                        follower: i,
-                        t,
-                    };
+                let at = |tau| AxisPeak {
+                    tau,
+                    follower: i,
+                    t,
+                };
+                if v > peaks[ax].tau {
+                    peaks[ax] = at(v);
+                }
+                let w = v + beta * (planar_row[ax] * spread + yaw_col[ax]);
+                if w > with_sign[ax].tau {
+                    with_sign[ax] = at(w);
                 }
             }
         }
@@ -202,6 +232,8 @@ pub fn feedforward_peaks<H: Hydrodynamics>(
         current_speed,
         leader_speed,
         current_disturbance,
+        current_disturbance_yaw,
+        with_sign,
         limits: limits.tau_max(),
         spacing,
     }
@@ -227,7 +259,7 @@ mod tests {
             depth: 0.0,
             assumed: Assumed::Fixed([0.0; 2]),
         };
-        let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, still);
+        let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, still, 0.0);
         assert_eq!((f.unknown_current, f.current_disturbance), (0.0, 0.0));
         let drag = -model.forces(&Vector3::new(1.5, 0.0, 0.0));
         assert!((f.peaks[0].tau - drag[0].abs()).abs() < 1e-9, "{f:?}");
@@ -239,7 +271,7 @@ mod tests {
             depth: 0.0,
             assumed: Assumed::Fixed([0.0; 2]),
         };
-        let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, head);
+        let f = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, head, 0.0);
         let drag = -model.forces(&Vector3::new(2.0, 0.0, 0.0));
         assert!((f.peaks[0].tau - drag[0].abs()).abs() < 1e-9, "{f:?}");
         assert!(f.exceeded().is_empty() == (drag[0].abs() <= 800.0));
@@ -258,7 +290,7 @@ mod tests {
             assumed: Assumed::Tracked,
             ..head
         };
-        let g = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, tracked);
+        let g = feedforward_peaks(&model, &limits, &leader, &column, 3, 10.0, tracked, 0.0);
         assert_eq!((g.unknown_current, g.current_disturbance), (0.0, 0.0));
         assert_eq!(g.peaks, f.peaks);
     }

@@ -13,7 +13,7 @@ use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
 use crate::theorems::LayerGains;
-use crate::theorems::{num, CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
+use crate::theorems::{num, short, CheckInput, Condition, Report, Theorem, Zoh, ZohVerdict};
 use shoal_graph::algebra::zoh_radius_second_order;
 use shoal_graph::spectrum::SpectrumError;
 
@@ -51,7 +51,7 @@ impl Theorem for LawA {
         r.conditions.push(Condition::new(
             "beta > 0",
             beta > 0.0,
-            format!("beta = {beta}"),
+            format!("beta = {}", short(beta)),
         ));
         r.conditions.push(Condition::new(
             "leader acceleration zero",

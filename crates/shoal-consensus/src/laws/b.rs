@@ -23,7 +23,9 @@ use super::{relative_sums, Law, Order};
 use crate::inbox::Inbox;
 use crate::sign::SignFn;
 use crate::theorems::LayerGains;
-use crate::theorems::{lyapunov_extremes, CheckInput, Condition, Figure, Report, Theorem, Zoh};
+use crate::theorems::{
+    lyapunov_extremes, short, CheckInput, Condition, Figure, Report, Theorem, Zoh,
+};
 use shoal_graph::algebra::{
     dense_extremes, exponential_bound, gamma_max, p_dense, p_form, p_lambda, q_dense, q_lambda,
 };
@@ -81,7 +83,8 @@ impl Theorem for LawB {
             "0 < gamma < gamma_max",
             gamma > 0.0 && gamma < gmax,
             format!(
-                "gamma = {gamma}, gamma_max = {gmax:.6} (sqrt(lambda_min) = {:.6}, 4 alpha lambda_min/(4 + alpha^2 lambda_min) = {:.6})",
+                "gamma = {}, gamma_max = {gmax:.6} (sqrt(lambda_min) = {:.6}, 4 alpha lambda_min/(4 + alpha^2 lambda_min) = {:.6})",
+                short(gamma),
                 lmin.sqrt(),
                 4.0 * alpha * lmin / (4.0 + alpha * alpha * lmin)
             ),

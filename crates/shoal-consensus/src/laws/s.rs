@@ -21,7 +21,7 @@ use crate::inbox::{rel, Inbox};
 use crate::sign::SignFn;
 use crate::theorems::LayerGains;
 use crate::theorems::{
-    lyapunov_extremes, num, CheckInput, Condition, Report, SignBand, Theorem, Zoh,
+    lyapunov_extremes, num, short, CheckInput, Condition, Report, SignBand, Theorem, Zoh,
 };
 use shoal_graph::algebra::{gamma_max, m_inv_row_sum_max, p_hat_lambda, q_hat_lambda};
 use shoal_graph::spectrum::SpectrumError;
@@ -89,7 +89,10 @@ impl Theorem for LawS {
         r.conditions.push(Condition::new(
             "0 < gamma < gamma_max",
             gamma > 0.0 && gamma < gmax,
-            format!("gamma = {gamma}, gamma_max = {gmax:.6} (at the initial graph)"),
+            format!(
+                "gamma = {}, gamma_max = {gmax:.6} (at the initial graph)",
+                short(gamma)
+            ),
         ));
         let minv = m_inv_row_sum_max(input.graph);
         let bound = minv.map(|m| input.phi_a * m).unwrap_or(f64::INFINITY);
@@ -131,8 +134,9 @@ impl Theorem for LawS {
         r.set_lyapunov(gmax, p_min, p_max, q_min);
         r.set_m_inv_row_sum_max(minv);
         r.notes.push(format!(
-            "the paper states beta > phi_a ({}: beta = {beta}, phi_a = {}); that is not sufficient when the sign term is multiplied by M^ (docs/theory.md §9, item 3)",
+            "the paper states beta > phi_a ({}: beta = {}, phi_a = {}); that is not sufficient when the sign term is multiplied by M^ (docs/theory.md §9, item 3)",
             if beta > input.phi_a { "holds" } else { "fails" },
+            short(beta),
             num(input.phi_a)
         ));
         r.notes.push("conditions are evaluated on the initial radius graph; the run tracks lambda_min(M^(t)) along the way".into());
