@@ -60,6 +60,33 @@ pub const METRICS: &[&str] = &[
     "delivered_fraction",
 ];
 
+/// The unit of a sweep metric (docs/theory.md §7), for axis and colour-bar
+/// labels: `""` when it has none. Effort and chattering are in the law's
+/// command (m/s² for second-order laws on point masses, N and N·m for
+/// vessels' forces), so they say "command".
+pub fn metric_unit(name: &str) -> &'static str {
+    match name {
+        "rms_error" | "max_error" | "final_error" | "min_distance" | "min_slack" => "m",
+        "settling_time" | "saturation_time" => "s",
+        "effort" => "command x s",
+        "chattering" => "command",
+        "breaks" => "count",
+        "delivered_fraction" => "fraction of frames",
+        _ => "",
+    }
+}
+
+/// What a heat map's empty (n/a) cell means for a metric.
+pub fn metric_missing(name: &str) -> &'static str {
+    match name {
+        "settling_time" => "n/a: not settled",
+        "min_distance" => "n/a: one follower",
+        "min_lambda_min" | "min_slack" | "breaks" => "n/a: no maintained graph",
+        "delivered_fraction" => "n/a: no channel",
+        _ => "n/a: no value",
+    }
+}
+
 /// A validated sweep.
 #[derive(Debug, Clone)]
 pub struct Sweep {

@@ -11,7 +11,9 @@
 //!   legends and colour bars beside the data.
 //! * [`run_panels`], [`sweep_panels`], [`tune_panel`]: the figures.
 
+mod bitmap;
 pub mod data;
+mod labels;
 mod run_panels;
 pub mod style;
 mod sweep_panels;
@@ -73,7 +75,7 @@ macro_rules! figure {
 fn save(dir: &Path, name: &str, size: (u32, u32), fig: &impl Figure) -> DrawResult<()> {
     let png = dir.join(format!("{name}.png"));
     {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        let root = bitmap::Bitmap(BitMapBackend::new(&png, size)).into_drawing_area();
         root.fill(&WHITE)?;
         fig.draw(&root)?;
         root.present()?;

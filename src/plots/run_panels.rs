@@ -2,6 +2,7 @@
 //! the steady state), the bound of eq. 30, connectivity, forces, the GIF.
 
 use super::data::{Envelope, PlotData};
+use super::labels::PixelBox;
 use super::style::{
     chart_builder, color, equal_aspect, legend, plot_pixels, range, tick_label, with_side, Entry,
     Mark, LEGEND_MAX,
@@ -72,6 +73,12 @@ where
     let mut chart = linear_chart(&main, xr, yr, "x (m)", "y (m)")?;
     let instants = d.formation();
     let grey = RGBColor(150, 150, 150);
+    // Labels are placed last, clear of each other and of the markers.
+    let mut labels: Vec<((f64, f64), String, TextStyle<'_>)> = Vec::new();
+    let mut markers: Vec<PixelBox> = Vec::new();
+    let px = |chart: &ChartContext<'_, DB, _>, p: (f64, f64), r: i32| {
+        PixelBox::around(chart.backend_coord(&p), r)
+    };
     for (k, s) in instants.iter().enumerate() {
         // At the start the open circles mark the fleet.
         if d.n <= 30 && k > 0 {
@@ -88,13 +95,14 @@ where
                 .enumerate()
                 .map(|(i, p)| Circle::new((p[0], p[1]), 3, color(i).filled())),
         )?;
-        chart.draw_series([EmptyElement::at((s.leader[0], s.leader[1]))
-            + Text::new(
-                format!("t = {} s", tick_label(s.t, 10.0)),
-                (8, 6),
-                ("sans-serif", 13).into_font().color(&grey),
-            )])?;
+        markers.extend(s.pos.iter().map(|p| px(&chart, (p[0], p[1]), 3)));
+        labels.push((
+            (s.leader[0], s.leader[1]),
+            format!("t = {} s", tick_label(s.t, 10.0)),
+            ("sans-serif", 13).into_font().color(&grey),
+        ));
     }
+    let mut numbers = Vec::new();
     for (i, path) in paths.iter().enumerate() {
         let c = color(i);
         chart.draw_series(LineSeries::new(
@@ -104,14 +112,15 @@ where
         if let Some((a, b)) = d.pos[i].ends() {
             chart.draw_series([Circle::new((a[0], a[1]), 5, c.stroke_width(1))])?;
             chart.draw_series([Circle::new((b[0], b[1]), 5, c.filled())])?;
+            markers.push(px(&chart, (a[0], a[1]), 5));
+            markers.push(px(&chart, (b[0], b[1]), 5));
             if d.n <= 30 {
                 // The number sits beside the circle, not on it.
-                chart.draw_series([EmptyElement::at((a[0], a[1]))
-                    + Text::new(
-                        format!("{}", i + 1),
-                        (7, -18),
-                        ("sans-serif", 15).into_font().color(&c),
-                    )])?;
+                numbers.push((
+                    (a[0], a[1]),
+                    format!("{}", i + 1),
+                    ("sans-serif", 15).into_font().color(&c),
+                ));
             }
         }
     }
@@ -125,6 +134,25 @@ where
     if let Some((a, b)) = d.leader.ends() {
         chart.draw_series([Circle::new((a[0], a[1]), 5, BLACK.stroke_width(1))])?;
         chart.draw_series([Circle::new((b[0], b[1]), 5, BLACK.filled())])?;
+        markers.push(px(&chart, (a[0], a[1]), 5));
+        markers.push(px(&chart, (b[0], b[1]), 5));
+    }
+    // The start numbers first: they name the vehicles.
+    numbers.append(&mut labels);
+    let anchors: Vec<(i32, i32)> = numbers
+        .iter()
+        .map(|(p, _, _)| chart.backend_coord(p))
+        .collect();
+    let sizes = numbers
+        .iter()
+        .map(|(_, text, font)| {
+            let (w, h) = main.estimate_text_size(text, font)?;
+            Ok((w as i32, h as i32))
+        })
+        .collect::<DrawResult<Vec<_>>>()?;
+    let offsets = super::labels::place(&anchors, &sizes, &markers);
+    for ((p, text, font), off) in numbers.into_iter().zip(offsets) {
+        chart.draw_series([EmptyElement::at(p) + Text::new(text, off, font)])?;
     }
     let mut entries = vec![Entry::new("leader", BLACK, Mark::Dashed)];
     if d.n <= LEGEND_MAX {
@@ -250,7 +278,6 @@ where
     DB::ErrorType: 'static,
 {
     let Some(tr) = d.t_range else { return Ok(()) };
-    let floor = 1e-4;
     let measured = d.norm_x.points();
     let ts: Vec<f64> = (0..=400)
         .map(|k| tr.0 + (tr.1 - tr.0) * k as f64 / 400.0)
@@ -261,15 +288,19 @@ where
         .chain(&bound)
         .map(|p| p.1)
         .filter(|v| v.is_finite())
-        .fold(floor * 10.0, f64::max)
+        .fold(f64::MIN_POSITIVE, f64::max)
         * 2.0;
+    // Down to the smallest measured value, but not below `hi · FLOOR`
+    // (rounding noise of 1e-15 m would squash every decade that matters):
+    // what lies below is drawn on the axis, and the side panel says so.
     let lo = measured
         .iter()
         .map(|p| p.1)
         .filter(|v| *v > 0.0)
         .fold(hi, f64::min)
-        .max(floor)
+        .max(hi * BOUND_FLOOR)
         / 2.0;
+    let clipped = measured.iter().any(|p| !(p.1 >= lo));
     let (main, side) = with_side(root, "||x(t)|| and the bound k1 exp(-k2 t) (eq. 30)")?;
     let mut chart = chart_builder(&main).build_cartesian_2d(tr.0..tr.1, (lo..hi).log_scale())?;
     let span = tr.1 - tr.0;
@@ -309,8 +340,19 @@ where
         (8, 98),
         ("sans-serif", 13),
     ))?;
+    if clipped {
+        side.draw(&Text::new(
+            format!("below {}: on the axis", super::style::sig(lo, 2)),
+            (8, 122),
+            ("sans-serif", 13),
+        ))?;
+    }
     Ok(())
 }
+
+/// The lowest decade the bound plot shows, relative to its top: twelve
+/// decades, from the transient down to what double precision resolves of it.
+const BOUND_FLOOR: f64 = 1e-12;
 
 /// One series against time (the connectivity panels).
 pub fn single<DB: DrawingBackend>(
@@ -572,7 +614,7 @@ where
 /// The formation over time as an animated GIF: equal aspect, labelled
 /// axes in metres, the time in each frame's title.
 pub fn gif(path: &std::path::Path, d: &PlotData) -> DrawResult<()> {
-    let root = BitMapBackend::gif(path, GIF_SIZE, 60)?.into_drawing_area();
+    let root = super::bitmap::Bitmap(BitMapBackend::gif(path, GIF_SIZE, 60)?).into_drawing_area();
     let snaps = d.snapshots();
     let view = gif_view(&snaps);
     for k in 0..snaps.len() {

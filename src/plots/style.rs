@@ -301,7 +301,7 @@ pub fn colour_bar<DB: DrawingBackend>(
             BLACK.stroke_width(1),
         ))?;
         let text = if scale.log {
-            format!("{v:.2e}")
+            sig(v, 3)
         } else {
             tick_label(v, span)
         };

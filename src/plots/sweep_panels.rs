@@ -80,8 +80,10 @@ pub struct Heat<'a> {
     pub ky: &'a str,
     /// Title.
     pub title: &'a str,
-    /// Colour-bar label.
+    /// Colour-bar label (the metric and its unit).
     pub unit: &'a str,
+    /// The legend of an empty cell (what n/a means for this metric).
+    pub missing: &'a str,
     /// Colour by `log10` (when every value is positive).
     pub log: bool,
 }
@@ -147,5 +149,23 @@ where
         }
     }
     colour_bar(&side, &scale, h.unit)?;
+    if h.cells.iter().flatten().any(Option::is_none) {
+        // The grey of an empty cell, and what it means, under the bar.
+        let (_, height) = side.dim_in_pixel();
+        let y = height as i32 - 40;
+        side.draw(&Rectangle::new(
+            [(12, y), (36, y + 16)],
+            scale.colour(None).filled(),
+        ))?;
+        side.draw(&Rectangle::new(
+            [(12, y), (36, y + 16)],
+            BLACK.stroke_width(1),
+        ))?;
+        side.draw(&Text::new(
+            h.missing.to_string(),
+            (42, y + 1),
+            ("sans-serif", 13),
+        ))?;
+    }
     Ok(())
 }

@@ -12,8 +12,10 @@ use plotters::prelude::*;
 /// What the convergence plot shows of a tuning.
 #[derive(Debug, Clone)]
 pub struct Convergence<'a> {
-    /// The objective's name (`rms_error`).
+    /// The objective as written (`rms_error`).
     pub objective: &'a str,
+    /// Its unit (`m`; empty when its terms have none in common).
+    pub unit: &'a str,
     /// Evaluations, the file's (number 0) included.
     pub evaluations: usize,
     /// Simulated candidates with a positive objective: evaluation number,
@@ -52,9 +54,12 @@ where
     let mut chart = chart_builder(&main).build_cartesian_2d(-0.5..n - 0.5, (lo..hi).log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("evaluation")
+        .x_desc("evaluation (candidate number)")
         .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_desc(format!("{objective} (log scale)"))
+        .y_desc(match c.unit {
+            "" => format!("{objective} (log scale)"),
+            unit => format!("{objective} ({unit}, log scale)"),
+        })
         .y_label_formatter(&|v| sig(*v, 3))
         .label_style(("sans-serif", 14))
         .draw()?;

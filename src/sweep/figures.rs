@@ -1,11 +1,45 @@
 //! A sweep's plots from its records: what each grid point's runs gave,
 //! drawn by `crate::plots`.
 
-use super::{stats, RunRecord, Sweep};
+use super::{metric_missing, metric_unit, stats, RunRecord, Sweep};
 use crate::plots::{sweep_heat, sweep_line, Heat, Line};
 use std::path::Path;
 
 type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// Units of the scenario keys sweeps commonly vary (an axis label gets one
+/// when its key is here; law gains are left bare, their unit depends on the
+/// law's order).
+const KEY_UNITS: &[(&str, &str)] = &[
+    ("time.h", "s"),
+    ("time.dt", "s"),
+    ("time.duration", "s"),
+    ("environment.current.amplitude", "m/s"),
+    ("environment.current.direction", "deg"),
+    ("environment.current.speed", "m/s"),
+    ("channel.loss", "probability"),
+    ("channel.latency", "s"),
+    ("graph.radius", "m"),
+    ("law.radius", "m"),
+];
+
+/// `name (unit)`, or `name` when it has none.
+fn with_unit(name: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} ({unit})")
+    }
+}
+
+/// An axis key with its unit when known.
+fn key_label(key: &str) -> String {
+    let unit = KEY_UNITS
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map_or("", |(_, u)| u);
+    with_unit(key, unit)
+}
 
 /// Sweep plots: for one axis, every metric against it with error bars
 /// (mean ± std over seeds); for two, a heat map of every metric's mean and
@@ -54,11 +88,12 @@ pub(super) fn plots(dir: &Path, sweep: &Sweep, records: &[RunRecord]) -> DrawRes
             if rows.is_empty() {
                 continue;
             }
+            let (key_text, metric_text) = (key_label(key), with_unit(metric, metric_unit(metric)));
             let l = Line {
                 rows: &rows,
                 labels: (!numeric).then_some(values.as_slice()),
-                key,
-                metric,
+                key: &key_text,
+                metric: &metric_text,
             };
             sweep_line(dir, &format!("{metric}_vs_{}", file_key(key)), l)?;
         }
@@ -79,14 +114,16 @@ pub(super) fn plots(dir: &Path, sweep: &Sweep, records: &[RunRecord]) -> DrawRes
                 }
             }
             let title = format!("mean {metric} over seeds");
+            let unit = with_unit(metric, metric_unit(metric));
             let h = Heat {
                 cells: &mean,
                 xs: v0,
                 ys: v1,
-                kx: k0,
-                ky: k1,
+                kx: &key_label(k0),
+                ky: &key_label(k1),
                 title: &title,
-                unit: metric,
+                unit: &unit,
+                missing: metric_missing(metric),
                 log: true,
             };
             sweep_heat(dir, &format!("{metric}_heatmap"), h)?;
@@ -101,10 +138,11 @@ pub(super) fn plots(dir: &Path, sweep: &Sweep, records: &[RunRecord]) -> DrawRes
             cells: &div,
             xs: v0,
             ys: v1,
-            kx: k0,
-            ky: k1,
+            kx: &key_label(k0),
+            ky: &key_label(k1),
             title: "fraction of runs diverged",
-            unit: "fraction",
+            unit: "fraction of runs",
+            missing: "n/a: no run",
             log: false,
         };
         sweep_heat(dir, "diverged_heatmap", h)?;

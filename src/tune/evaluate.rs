@@ -87,6 +87,18 @@ impl Objective {
             .join(" + ")
     }
 
+    /// Its unit when every term shares one (`m` for `rms_error +
+    /// 0.5*final_error`), `""` otherwise.
+    pub fn unit(&self) -> &'static str {
+        let mut units = self.terms.iter().map(|(_, m)| crate::sweep::metric_unit(m));
+        let first = units.next().unwrap_or("");
+        if units.all(|u| u == first) {
+            first
+        } else {
+            ""
+        }
+    }
+
     /// Its value for one run; a run that never settled counts its whole
     /// duration as settling time.
     fn value(&self, s: &Summary, duration: f64) -> f64 {

@@ -277,7 +277,8 @@ pub fn write(t: &Tuned, opts: &TuneOptions, dir: &std::path::Path) -> anyhow::Re
         &(serde_json::to_string_pretty(&to_json(t, opts))? + "\n"),
     )?;
     if opts.plots {
-        crate::plots::tune_plot(dir, &convergence(t, &opts.objective.text()))
+        let objective = opts.objective.text();
+        crate::plots::tune_plot(dir, &convergence(t, &objective, opts.objective.unit()))
             .map_err(|e| anyhow::anyhow!("drawing the convergence plot: {e}"))?;
     }
     Ok(())
@@ -285,7 +286,7 @@ pub fn write(t: &Tuned, opts: &TuneOptions, dir: &std::path::Path) -> anyhow::Re
 
 /// What the convergence plot draws of `t`: every simulated candidate's
 /// objective, the best so far, the file's, and how many `check` rejected.
-fn convergence<'a>(t: &Tuned, objective: &'a str) -> crate::plots::Convergence<'a> {
+fn convergence<'a>(t: &Tuned, objective: &'a str, unit: &'a str) -> crate::plots::Convergence<'a> {
     use super::evaluate::Status;
     let simulated = t
         .history
@@ -301,6 +302,7 @@ fn convergence<'a>(t: &Tuned, objective: &'a str) -> crate::plots::Convergence<'
         .collect();
     crate::plots::Convergence {
         objective,
+        unit,
         evaluations: t.history.len(),
         simulated,
         best: t
