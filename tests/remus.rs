@@ -407,3 +407,71 @@ fn mistakes_in_the_3d_and_remus_tables_name_their_file_line_and_field() {
         "{msg}"
     );
 }
+
+/// The depth envelope at load (docs/scenarios.md, `[vehicle.envelope]`): a
+/// REMUS 100 asked to fly above the sea, below its 100 m rating, or through
+/// the surface because of an offset is refused with the field that puts it
+/// there; `[vehicle.envelope]` moves the limits.
+#[test]
+fn a_remus_outside_its_depth_envelope_is_refused_naming_the_field() {
+    let remus = "[vehicle]\nmodel = \"remus100\"\n";
+    let at = |z: &str| format!("[leader.depth]\nkind = \"constant\"\nz = {z}\n");
+    for (extra, field, says) in [
+        (
+            format!("{remus}{}", at("-10.0")),
+            "leader.depth.z",
+            "depth -10 m",
+        ),
+        (
+            format!("{remus}{}", at("5000.0")),
+            "leader.depth.z",
+            "100 m (its rated depth)",
+        ),
+        (
+            format!(
+                "{remus}[leader.depth]\nkind = \"change\"\nz0 = 20.0\nz1 = 120.0\nduration = 50.0\n"
+            ),
+            "leader.depth.z1",
+            "depth 120 m at t = 100 s",
+        ),
+        (
+            format!(
+                "{remus}{}[formation]\nframe = \"leader\"\noffsets = [[-10.0, 0.0, -19.5]]\n",
+                at("20.0")
+            ),
+            "formation.offsets",
+            "follower 1's formation point is at depth 0.5 m",
+        ),
+        (
+            format!(
+                "{remus}[vehicle.envelope]\nsurface_clearance = 30.0\n{}",
+                at("20.0")
+            ),
+            "followers.positions",
+            "follower 1 starts at depth 20 m",
+        ),
+        (
+            format!(
+                "{remus}[vehicle.envelope]\nrated_depth = 0.5\n{}",
+                at("20.0")
+            ),
+            "vehicle.envelope.surface_clearance",
+            "shallower than the rated depth",
+        ),
+    ] {
+        let (code, msg) = mistake(&format!("{GOOD}{extra}"));
+        assert_eq!(code, 2, "{extra}: {msg}");
+        assert!(msg.contains("bad.toml:"), "{extra}: {msg}");
+        assert!(msg.contains(field) && msg.contains(says), "{extra}: {msg}");
+    }
+    // Inside, and a raised rating admits a deeper survey.
+    let (code, msg) = mistake(&format!("{GOOD}{remus}{}", at("20.0")));
+    assert!(code == 0 || code == 1, "{msg}");
+    let deep = format!(
+        "{GOOD}{remus}[vehicle.envelope]\nrated_depth = 300.0\n{}",
+        at("150.0")
+    )
+    .replace("[[-10.0, 0.0, 20.0]]", "[[-10.0, 0.0, 150.0]]");
+    let (code, msg) = mistake(&deep);
+    assert!(code == 0 || code == 1, "{msg}");
+}

@@ -21,6 +21,7 @@ use shoal_sim::{SimConfig, SimError};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
+mod envelope;
 mod fleet;
 mod leader;
 
@@ -197,6 +198,18 @@ pub(super) fn build(
         vehicle.spatial(),
         &l0_state,
     )?;
+    if let Some(env) = vehicle.envelope() {
+        envelope::check(
+            l,
+            env,
+            vehicle.name(),
+            &leader_spec,
+            &leader,
+            &formation,
+            &initial,
+            duration,
+        )?;
+    }
     let channel = super::channel::channel(l, &f.channel, &readers.stages)?;
     let m = &f.metrics;
     // Unset keys take the library's defaults (one value each).

@@ -85,6 +85,16 @@ pub struct Knowledge {
     pub estimator: Option<DvlEstimator>,
 }
 
+/// The depths a vehicle may be asked to fly between (m, positive down).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepthEnvelope {
+    /// The least depth: nearer the surface the model's dynamics no longer
+    /// hold (the free surface is not modelled).
+    pub surface_clearance: f64,
+    /// The greatest depth the hull is rated for.
+    pub rated_depth: f64,
+}
+
 /// The water a feasibility estimate flies through.
 #[derive(Debug, Clone, Copy)]
 pub struct Flight<'a> {
@@ -132,6 +142,11 @@ pub trait AnyVehicle: AsAny + Debug + Send + Sync {
     /// references) rather than by force controllers.
     fn guided(&self) -> bool {
         false
+    }
+    /// The depths it may fly between, for vehicles that have one (checked
+    /// at load: the starts and the references must stay inside).
+    fn envelope(&self) -> Option<DepthEnvelope> {
+        None
     }
     /// What the guidance may ask of the vehicle, for vehicles flown through
     /// guidance ([`AnyVehicle::guided`]).

@@ -21,7 +21,25 @@ pub struct Spec {
     autopilot: Option<AutopilotSpec>,
     current_estimate: Option<[f64; 2]>,
     estimator: Option<EstimatorSpec>,
+    envelope: Option<EnvelopeSpec>,
 }
+
+/// `[vehicle.envelope]`: the depths a REMUS 100 may fly between.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvelopeSpec {
+    surface_clearance: Option<f64>,
+    rated_depth: Option<f64>,
+}
+
+/// REMUS 100's least depth (m): five hull diameters (0.19 m). Nearer, the
+/// free surface (waves, suction, a ventilating propeller; not modelled)
+/// would dominate the dynamics the model leaves out.
+pub const SURFACE_CLEARANCE: f64 = 1.0;
+
+/// REMUS 100's rated depth (m): the "100" of its name, the manufacturer's
+/// depth rating.
+pub const RATED_DEPTH: f64 = 100.0;
 
 /// `[vehicle.autopilot]`: the torpedo's loop bandwidths.
 #[derive(Debug, Deserialize)]
@@ -57,6 +75,8 @@ pub struct Built {
     pub current_estimate: [f64; 2],
     /// The on-board current estimator (replaces the fixed estimate).
     pub estimator: Option<shoal_hydro::DvlEstimator>,
+    /// The depths it may fly between.
+    pub envelope: super::DepthEnvelope,
 }
 
 impl VehicleDecl for Remus100 {
@@ -117,11 +137,36 @@ impl VehicleDecl for Remus100 {
         }
         let (current_estimate, estimator) =
             current_knowledge(l, s.current_estimate, s.estimator.as_ref())?;
+        let e = s.envelope.as_ref();
+        let envelope = super::DepthEnvelope {
+            surface_clearance: pos(
+                l,
+                "vehicle.envelope.surface_clearance",
+                e.and_then(|e| e.surface_clearance),
+                SURFACE_CLEARANCE,
+            )?,
+            rated_depth: pos(
+                l,
+                "vehicle.envelope.rated_depth",
+                e.and_then(|e| e.rated_depth),
+                RATED_DEPTH,
+            )?,
+        };
+        if envelope.surface_clearance >= envelope.rated_depth {
+            return Err(l.err(
+                "vehicle.envelope.surface_clearance",
+                format!(
+                    "must be shallower than the rated depth ({} m), got {} m",
+                    envelope.rated_depth, envelope.surface_clearance
+                ),
+            ));
+        }
         Ok(Built {
             params,
             gains,
             current_estimate,
             estimator,
+            envelope,
         })
     }
 }
@@ -138,6 +183,9 @@ impl AnyVehicle for Built {
     }
     fn guided(&self) -> bool {
         true
+    }
+    fn envelope(&self) -> Option<super::DepthEnvelope> {
+        Some(self.envelope)
     }
     fn guidance(&self) -> Option<shoal_hydro::guidance::GuidanceLimits> {
         Some(self.gains.limits)
