@@ -81,13 +81,15 @@ pub(super) fn settle_warnings(
 }
 
 /// Why a guided vehicle's formation is not expected to hold in a current
-/// its guidance does not know (docs/theory.md §12, "An unknown current"):
-/// on each horizontal axis, the rate at which the guidance can turn the
-/// velocity over ground against the current's unknown part
-/// ([`GuidanceLimits::authority_against`]) against the largest
-/// acceleration the formation points ask along that axis. The references
-/// are sampled every second (every `n/4·10⁶` of the run for larger
-/// fleets), the current at each follower's formation point.
+/// its guidance does not know (docs/theory.md §12, "An unknown current,
+/// before running"): on each horizontal axis, the rate at which the
+/// guidance can turn the velocity over ground against the current's
+/// unknown part ([`GuidanceLimits::authority_against`]) against the
+/// largest acceleration the formation points ask along that axis. Only
+/// for second-order laws: their acceleration goes through the reference
+/// model and its anti-windup; a first-order law's command is the desired
+/// velocity itself. The references are sampled every second (more coarsely
+/// beyond 4·10⁶ follower-samples), the current at each formation point.
 ///
 /// [`GuidanceLimits::authority_against`]: shoal_hydro::guidance::GuidanceLimits::authority_against
 pub(super) fn hold_warnings(sc: &Scenario) -> Vec<String> {
@@ -95,7 +97,8 @@ pub(super) fn hold_warnings(sc: &Scenario) -> Vec<String> {
     let (Some(limits), Some(known)) = (sc.vehicle.guidance(), sc.vehicle.knowledge()) else {
         return Vec::new();
     };
-    if known.estimator.is_some() || sc.config.current.is_still() {
+    let second = sc.law.order() == shoal_consensus::Order::Second;
+    if !second || known.estimator.is_some() || sc.config.current.is_still() {
         return Vec::new();
     }
     let traj = sc.leader.boxed();
