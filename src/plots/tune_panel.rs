@@ -60,7 +60,20 @@ where
             "" => format!("{objective} (log scale)"),
             unit => format!("{objective} ({unit}, log scale)"),
         })
-        .y_label_formatter(&|v| sig(*v, 3))
+        .y_labels(12)
+        // 1, 2 and 5 times a power of ten: the nine ticks of a decade
+        // would crowd near its top.
+        .y_label_formatter(&|v| {
+            let mantissa = v / 10f64.powf(v.log10().floor());
+            if [1.0, 2.0, 5.0, 10.0]
+                .iter()
+                .any(|m| (mantissa - m).abs() < 1e-6)
+            {
+                sig(*v, 3)
+            } else {
+                String::new()
+            }
+        })
         .label_style(("sans-serif", 14))
         .draw()?;
     let (ok, other) = (color(0), color(1));
