@@ -410,3 +410,31 @@ fn a_formation_that_strays_after_the_first_leg_has_not_settled() {
     let s = json(&out.join("summary.json"));
     assert_eq!(s["outcome"]["settled"], true, "{}", s["outcome"]);
 }
+
+/// Why the INFANTE survey loses an unknown current (docs/theory.md §10): at
+/// 0.1 m/s it strays 63 m after the first leg, and holds with unlimited
+/// thrust, h = 0.1 s or a steady leader speed — the exact sign term's
+/// chatter clipped at the thrusters, not a lack of β.
+#[test]
+fn the_infante_survey_loses_an_unknown_current_to_thrust_clipping() {
+    let tmp = tempfile::tempdir().unwrap();
+    let tide = "environment.current.amplitude=0.1";
+    for (extra, want, tol) in [
+        (None, 63.2, 0.5),
+        (Some("vehicle.unlimited=true"), 2.9, 0.1),
+        (Some("time.h=0.1"), 0.4, 0.1),
+        (Some("leader.speed_max=1.5"), 2.6, 0.1),
+    ] {
+        let out = tmp.path().join(extra.unwrap_or("plain").replace('=', "-"));
+        let mut args = vec!["--no-plots", "--set", tide];
+        if let Some(e) = extra {
+            args.extend(["--set", e]);
+        }
+        run("infante/survey-tidal-unknown", &out, &args);
+        let late = max_error_after(&out, 330.0);
+        assert!(
+            (late - want).abs() < tol,
+            "{extra:?}: {late} m after the first leg"
+        );
+    }
+}
