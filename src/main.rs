@@ -542,10 +542,18 @@ fn main() -> ExitCode {
                 plots: !no_plots,
             };
             let interrupted = interrupt_flag();
+            let started = std::time::Instant::now();
             match shoal::tune::tune(&sc.path, &opts, &interrupted) {
                 Ok(t) => {
                     if !quiet {
                         emit(&shoal::tune::text(&t, &opts, &sc.name));
+                        // The wall time the docs quote (not in tune.json,
+                        // whose bytes do not depend on the machine).
+                        emit(&format!(
+                            "took {:.1} s on {} job(s)\n",
+                            started.elapsed().as_secs_f64(),
+                            opts.jobs
+                        ));
                     }
                     if t.after.is_some() {
                         ExitCode::SUCCESS

@@ -140,6 +140,56 @@ fn a_formation_beyond_the_thrust_limits_fails_check_and_does_not_track() {
     let j: Value = serde_json::from_slice(&o.stdout).unwrap();
     let m = j["actuators"]["feedforward"][0]["margin"].as_f64().unwrap();
     assert!(m > 0.5 && m < 1.0, "{m}");
+    docs_state(
+        "docs/theory.md",
+        &format!("1.8 m/s leaves {:.0} % of surge", 100.0 * m),
+    );
+}
+
+/// The bundled INFANTE lawn-mower surveys in the leader's frame ask for more
+/// thrust in their turns than the vehicle has: `check` fails them, and
+/// their runs do not settle (the figures docs/theory.md §10 gives).
+#[test]
+fn the_leader_frame_lawn_mower_surveys_fail_the_thrust_check_and_their_runs_confirm_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (mut rms, mut sway) = (Vec::new(), Vec::new());
+    for sc in [
+        "infante/survey-law-b",
+        "infante/acoustic-law-b",
+        "infante/switching-law-s",
+    ] {
+        let o = shoal(&["check", sc, "--json"]);
+        assert_eq!(o.status.code(), Some(1), "{sc}");
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let ff = j["conditions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == "feed-forward within thrust limits")
+            .unwrap_or_else(|| panic!("{sc}: {j}"));
+        assert_eq!(ff["verdict"], "fails", "{sc}: {ff}");
+        let axes = j["actuators"]["feedforward"].as_array().unwrap();
+        let v = axes.iter().find(|a| a["axis"] == "sway").unwrap();
+        sway.push(v["tau_ff_max"].as_f64().unwrap());
+        let (_, s) = run_into(sc, tmp.path(), &["--no-plots"]);
+        let s = s.unwrap();
+        assert_eq!(s["outcome"]["settled"], false, "{sc}");
+        rms.push(s["metrics"]["rms_error"].as_f64().unwrap());
+    }
+    let range = |v: &[f64]| {
+        v.iter()
+            .fold((f64::MAX, 0.0_f64), |(l, h), &x| (l.min(x), h.max(x)))
+    };
+    let ((r0, r1), (s0, s1)) = (range(&rms), range(&sway));
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "the sway feed-forward {:.0}–{:.0} times its 800 N limit",
+            s0 / 800.0,
+            s1 / 800.0
+        ),
+    );
+    docs_state("docs/theory.md", &format!("(rms error {r0:.0}–{r1:.0} m;"));
 }
 
 #[test]
@@ -226,6 +276,10 @@ fn the_boundary_layer_residual_estimate_is_within_a_factor_3_of_the_late_band() 
     assert!(
         (1.0 / 3.0..=3.0).contains(&(band / est)),
         "late band {band} m, estimate {est} m"
+    );
+    docs_state(
+        "docs/theory.md",
+        &format!("{est:.1} m against {band:.1} m measured on `infante/mild-law-c`"),
     );
 }
 
@@ -319,4 +373,16 @@ fn an_absurd_beta_fails_check_in_readable_numbers() {
         "{c}"
     );
     assert_eq!(j["verdict"], "holds");
+    // And the run stops as diverged at once (the figure docs/theory.md §10 gives).
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, s) = run_into(
+        "paper/fig5",
+        tmp.path(),
+        &["--no-plots", "--set", "law.beta=1e300"],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let outcome = &s.unwrap()["outcome"];
+    assert_eq!(outcome["status"], "diverged", "{outcome}");
+    let t = outcome["t"].as_f64().unwrap();
+    docs_state("docs/theory.md", &format!("diverged at t = {t} s"));
 }

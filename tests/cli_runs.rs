@@ -202,8 +202,16 @@ fn the_unstable_file_is_flagged_by_check_and_diverges_in_run() {
         .find(|c| c["name"] == "ZOH stable at h")
         .unwrap();
     assert_eq!(zoh["holds"], false);
-    assert!((j["zoh"]["max_stable_h"].as_f64().unwrap() - 0.1375).abs() < 1e-3);
-    assert!((j["zoh"]["spectral_radius"].as_f64().unwrap() - 3.74).abs() < 0.01);
+    let max_h = j["zoh"]["max_stable_h"].as_f64().unwrap();
+    assert!((max_h - 0.1375).abs() < 1e-3);
+    // The figure README.md and docs/theory.md §6 give (truncated, not rounded: the
+    // largest stable period is below it).
+    let printed = format!("{:.3}", (max_h * 1000.0).floor() / 1000.0);
+    docs_state("README.md", &format!("2/λ_max(M) ≈ {printed} s"));
+    docs_state("docs/theory.md", &format!("stable h ≈ {printed} s"));
+    let rho = j["zoh"]["spectral_radius"].as_f64().unwrap();
+    assert!((rho - 3.74).abs() < 0.01);
+    docs_state("docs/theory.md", &format!("ρ(Φ) ≈ {rho:.2} at h = 0.3"));
     let tmp = tempfile::tempdir().unwrap();
     let (o, s) = run_into("paper/fig5-h0.3-unstable", tmp.path(), &["--no-plots"]);
     assert_eq!(o.status.code(), Some(1));

@@ -5,7 +5,9 @@
 //! `[environment] current` and `[vehicle.estimator]`.
 
 mod common;
-use common::{json, max_error_after, series_on_one_and_two_threads, shoal, stderr, text};
+use common::{
+    docs_state, json, max_error_after, series_on_one_and_two_threads, shoal, stderr, text,
+};
 use std::path::Path;
 
 /// The end of the surveys' first leg (600 m at 1.5–2.2 m/s) (s).
@@ -83,6 +85,33 @@ fn without_the_estimate_the_same_tide_breaks_the_formation_and_check_warns() {
         "{t}"
     );
     assert!(t.contains("[vehicle.estimator]"), "{t}");
+    // The figures docs/theory.md §4 and §10 quote from this check, and the
+    // disturbance estimate at the 0.05 m/s the survey already loses.
+    let after = |t: &str, key: &str| -> f64 {
+        let rest = &t[t.find(key).unwrap_or_else(|| panic!("{key}: {t}")) + key.len()..];
+        rest.split_whitespace().next().unwrap().parse().unwrap()
+    };
+    let need = after(&t, "amplitude need ");
+    let disturbance = after(&t, "disturbance acceleration (estimate) = ");
+    docs_state(
+        "docs/theory.md",
+        &format!("(sway {need:.0} N of 800 N at a turn)"),
+    );
+    docs_state(
+        "docs/theory.md",
+        &format!("a disturbance estimate of {disturbance:.3} m/s² against its β = 0.12 in an unknown 0.3 m/s tide"),
+    );
+    let slow = text(&shoal(&[
+        "check",
+        "infante/survey-tidal-unknown",
+        "--set",
+        "environment.current.amplitude=0.05",
+    ]));
+    let disturbance = after(&slow, "disturbance acceleration (estimate) = ");
+    docs_state(
+        "docs/theory.md",
+        &format!("a disturbance estimate of {disturbance:.3} m/s² at 0.05 m/s"),
+    );
     // No estimator, no estimate columns; the true current is recorded.
     let header = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     let header = header.lines().next().unwrap();
@@ -111,6 +140,69 @@ fn each_follower_estimates_the_double_gyre_where_it_is() {
     assert!(at_600.len() == 5 && spread > 0.02, "{at_600:?}");
     // Looked at by a person once; here: it is drawn.
     assert!(out.join("current.png").exists());
+    // The figures docs/theory.md §4 gives: how fast the current changes
+    // along a track, the formation held with T = 5 s, lost with T = 30 s.
+    let rate = current_rate(&out);
+    docs_state(
+        "docs/theory.md",
+        &format!("changing at up to {rate:.1e} m/s² along its track"),
+    );
+    docs_state(
+        "docs/theory.md",
+        &format!("T = 5 s holds the formation within {late:.1} m after the first leg (estimates within 0.03 m/s)"),
+    );
+    let slow = tmp.path().join("gyre-30");
+    run(
+        "infante/survey-gyre-dvl",
+        &slow,
+        &["--no-plots", "--set", "vehicle.estimator.time_constant=30"],
+    );
+    let strays = per_follower_max_after(&slow, FIRST_LEG);
+    let (lo, hi) = strays
+        .iter()
+        .fold((f64::MAX, 0.0_f64), |(l, h), &e| (l.min(e), h.max(e)));
+    docs_state(
+        "docs/theory.md",
+        &format!("T = 30 s lets it stray {lo:.0}–{hi:.0} m"),
+    );
+}
+
+/// Each follower's largest position error at or after `from` (s).
+fn per_follower_max_after(dir: &Path, from: f64) -> Vec<f64> {
+    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).expect(name);
+    let (t, agent, ex, ey) = (col("t"), col("agent"), col("ex"), col("ey"));
+    let mut worst = std::collections::BTreeMap::<String, f64>::new();
+    for x in r.records().map(|x| x.unwrap()) {
+        if &x[agent] != "0" && x[t].parse::<f64>().unwrap() >= from {
+            let f = |k: usize| x[k].parse::<f64>().unwrap();
+            let e = worst.entry(x[agent].to_string()).or_default();
+            *e = e.max(f(ex).hypot(f(ey)));
+        }
+    }
+    worst.into_values().collect()
+}
+
+/// The fastest change of the current a follower meets along its track
+/// (m/s²), between consecutive records.
+fn current_rate(dir: &Path) -> f64 {
+    let mut r = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).expect(name);
+    let (t, agent, cx, cy) = (col("t"), col("agent"), col("cx"), col("cy"));
+    let mut last = std::collections::HashMap::<String, [f64; 3]>::new();
+    let mut fastest = 0.0_f64;
+    for x in r.records().map(|x| x.unwrap()) {
+        let f = |k: usize| x[k].parse::<f64>().unwrap();
+        let now = [f(t), f(cx), f(cy)];
+        if let Some(p) = last.insert(x[agent].to_string(), now) {
+            if now[0] > p[0] {
+                fastest = fastest.max((now[1] - p[1]).hypot(now[2] - p[2]) / (now[0] - p[0]));
+            }
+        }
+    }
+    fastest
 }
 
 #[test]
@@ -286,10 +378,16 @@ fn the_remus_survey_holds_in_an_unknown_tide_with_its_dvl_estimate_and_breaks_wi
     let out = tmp.path().join("remus-tide");
     run("remus/survey-tidal-dvl", &out, &["--no-plots"]);
     // The first leg of remus/survey: 600 m at 1.5 m/s.
-    let late = max_error_after(&out, 400.0);
-    assert!(late <= 5.0, "{late} m after the first leg");
+    let held = max_error_after(&out, 400.0);
+    assert!(held <= 5.0, "{held} m after the first leg");
     let lag = estimate_lag_after(&out, 120.0);
     assert!(lag < 0.01, "estimate off by {lag} m/s after two minutes");
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "within {held:.1} m after the first leg, the estimate within 1 cm/s after two minutes"
+        ),
+    );
     let o = shoal(&["check", "remus/survey-tidal-dvl", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["all_hold"], true);
@@ -303,6 +401,13 @@ fn the_remus_survey_holds_in_an_unknown_tide_with_its_dvl_estimate_and_breaks_wi
     run("remus/survey-tidal-unknown", &out, &["--no-plots"]);
     let late = max_error_after(&out, 400.0);
     assert!(late > 50.0, "{late} m: the unknown tide should break it");
+    for quote in [
+        format!("the followers stray up to {late:.0} m"),
+        format!("tide {held:.1} m with the DVL estimate, {late:.0} m without"),
+        format!("expected not to hold, and it strays {late:.0} m"),
+    ] {
+        docs_state("docs/theory.md", &quote);
+    }
     let o = shoal(&["check", "remus/survey-tidal-unknown"]);
     let t = text(&o);
     assert!(
@@ -320,6 +425,7 @@ fn the_remus_survey_holds_in_an_unknown_tide_with_its_dvl_estimate_and_breaks_wi
         t.contains("= 0.008038 m/s^2, below the 0.017263 m/s^2"),
         "{t}"
     );
+    docs_state("docs/theory.md", "(turns ask 0.0173 m/s² along x) the 0.3 m/s tide towards 30° leaves (0.3 − 0.26)/5 = 0.008 m/s²");
 }
 
 /// The guided-vehicle estimate on both sides of its threshold
@@ -365,6 +471,48 @@ fn the_guided_current_estimate_separates_a_tide_that_holds_from_one_that_does_no
         run("remus/survey-tidal-unknown", &out, &extra);
         let late = max_error_after(&out, 400.0);
         assert_eq!(late <= 5.0, holds, "{set:?}: {late} m after the first leg");
+    }
+    // Where the sweep finds the estimate wrong: it predicts a hold, and the
+    // run strays (the figures docs/theory.md §12 gives).
+    for (direction, speed, quote) in [
+        (
+            "45",
+            "0.3",
+            "0.3 m/s towards 45° ((0.3 − 0.212)/5 = 0.0176 m/s² against 0.0173; {} m)",
+        ),
+        (
+            "90",
+            "0.2",
+            "0.2 m/s towards 90° ({} m against the 5 m band)",
+        ),
+    ] {
+        let set = [
+            format!("environment.current.amplitude={speed}"),
+            format!("environment.current.direction={direction}"),
+        ];
+        let c = shoal(&[
+            "check",
+            "remus/survey-tidal-unknown",
+            "--set",
+            &set[0],
+            "--set",
+            &set[1],
+        ]);
+        assert_eq!(c.status.code(), Some(0), "{set:?}: {}", text(&c));
+        let out = tmp.path().join(format!("miss-{direction}"));
+        run(
+            "remus/survey-tidal-unknown",
+            &out,
+            &["--no-plots", "--set", &set[0], "--set", &set[1]],
+        );
+        let late = max_error_after(&out, 400.0);
+        assert!(late > 5.0, "{set:?}: {late} m");
+        let late = if late < 10.0 {
+            format!("{late:.1}")
+        } else {
+            format!("{late:.0}")
+        };
+        docs_state("docs/theory.md", &quote.replace("{}", &late));
     }
 }
 
@@ -419,11 +567,18 @@ fn a_formation_that_strays_after_the_first_leg_has_not_settled() {
 fn the_infante_survey_loses_an_unknown_current_to_thrust_clipping() {
     let tmp = tempfile::tempdir().unwrap();
     let tide = "environment.current.amplitude=0.1";
-    for (extra, want, tol) in [
-        (None, 63.2, 0.5),
-        (Some("vehicle.unlimited=true"), 2.9, 0.1),
-        (Some("time.h=0.1"), 0.4, 0.1),
-        (Some("leader.speed_max=1.5"), 2.6, 0.1),
+    // Measured, and found in docs/theory.md §10 as printed.
+    for (extra, quote) in [
+        (None, "at 0.1 m/s it strays {:.0} m"),
+        (
+            Some("vehicle.unlimited=true"),
+            "(`vehicle.unlimited = true`, {:.1} m)",
+        ),
+        (Some("time.h=0.1"), "with `h` = 0.1 s ({:.1} m)"),
+        (
+            Some("leader.speed_max=1.5"),
+            "a steady leader speed ({:.1} m)",
+        ),
     ] {
         let out = tmp.path().join(extra.unwrap_or("plain").replace('=', "-"));
         let mut args = vec!["--no-plots", "--set", tide];
@@ -432,9 +587,200 @@ fn the_infante_survey_loses_an_unknown_current_to_thrust_clipping() {
         }
         run("infante/survey-tidal-unknown", &out, &args);
         let late = max_error_after(&out, 330.0);
-        assert!(
-            (late - want).abs() < tol,
-            "{extra:?}: {late} m after the first leg"
+        let printed = if quote.contains("{:.0}") {
+            format!("{late:.0}")
+        } else {
+            format!("{late:.1}")
+        };
+        docs_state(
+            "docs/theory.md",
+            &quote.replace("{:.0}", &printed).replace("{:.1}", &printed),
         );
     }
+}
+
+/// The eight directions the current sweeps step through (degrees).
+const DIRECTIONS: [u32; 8] = [0, 45, 90, 135, 180, 225, 270, 315];
+
+/// The directions towards which the INFANTE survey (`scenario` with
+/// `extra`) holds a tide of `speed` m/s: back within 5 m by the end of the
+/// first leg.
+fn held_towards(tmp: &Path, scenario: &str, speed: f64, extra: &[&str]) -> Vec<u32> {
+    let mut held = Vec::new();
+    for d in DIRECTIONS {
+        let out = tmp.join(format!(
+            "{}-{speed}-{d}-{}",
+            scenario.replace('/', "_"),
+            extra.len()
+        ));
+        let (a, b) = (
+            format!("environment.current.amplitude={speed}"),
+            format!("environment.current.direction={d}"),
+        );
+        let mut args = vec![
+            "--no-plots",
+            "--set",
+            &a,
+            "--set",
+            &b,
+            "--set",
+            "metrics.settle_band=5.0",
+        ];
+        for e in extra {
+            args.extend(["--set", e]);
+        }
+        run(scenario, &out, &args);
+        let s = json(&out.join("summary.json"));
+        if s["metrics"]["settling_time"]
+            .as_f64()
+            .is_some_and(|t| t <= FIRST_LEG)
+        {
+            held.push(d);
+        }
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    held
+}
+
+/// "0°, 45° and 90°".
+fn towards(dirs: &[u32]) -> String {
+    let d: Vec<String> = dirs.iter().map(|d| format!("{d}°")).collect();
+    match d.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
+/// docs/theory.md §4's table of how much current the INFANTE survey holds
+/// (what `sweeps/current-infante-*.toml` map): for each design the fastest
+/// tide held from every direction, and the directions held at the speeds
+/// above it, measured here and found in the table as printed.
+#[test]
+fn the_table_of_currents_the_infante_survey_holds_is_what_it_measures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t30 = ["vehicle.estimator.time_constant=30"];
+    for (row, scenario, extra, speeds) in [
+        (
+            "no estimate (`survey-tidal-unknown`)",
+            "infante/survey-tidal-unknown",
+            &[][..],
+            &[0.025, 0.05][..],
+        ),
+        (
+            "DVL estimate, T = 10 s (`survey-tidal-dvl`)",
+            "infante/survey-tidal-dvl",
+            &[][..],
+            &[0.3, 0.4, 0.5][..],
+        ),
+        (
+            "DVL estimate, T = 30 s",
+            "infante/survey-tidal-dvl",
+            &t30[..],
+            &[0.2, 0.3][..],
+        ),
+    ] {
+        let all = held_towards(tmp.path(), scenario, speeds[0], extra);
+        assert_eq!(all, DIRECTIONS, "{row}: {} m/s", speeds[0]);
+        let some: Vec<String> = speeds[1..]
+            .iter()
+            .map(|&v| {
+                let h = held_towards(tmp.path(), scenario, v, extra);
+                assert!(
+                    !h.is_empty() && h.len() < 8,
+                    "{row}: {v} m/s held towards {h:?}"
+                );
+                format!("{v} m/s towards {}", towards(&h))
+            })
+            .collect();
+        docs_state(
+            "docs/theory.md",
+            &format!("| {row} | {} m/s | {} |", speeds[0], some.join("; ")),
+        );
+    }
+    docs_state("README.md", "without the estimate it holds 0.025 m/s");
+}
+
+/// `sweeps/current-remus-unknown.toml` against `check`'s estimate, point by
+/// point: where the estimate is right and where not (the figures
+/// docs/theory.md §12 and docs/sweeps.md give).
+#[test]
+fn the_remus_current_map_and_the_guided_estimate_agree_where_the_docs_say() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("map");
+    let o = shoal(&[
+        "sweep",
+        "sweeps/current-remus-unknown",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (speed, dir, settled) = (
+        col("environment.current.amplitude"),
+        col("environment.current.direction"),
+        col("settling_time"),
+    );
+    let (mut right, mut wrong, mut held_up_to) = (0, Vec::new(), [0.0_f64; 2]);
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    for row in &rows {
+        let (v, d): (f64, f64) = (row[speed].parse().unwrap(), row[dir].parse().unwrap());
+        let held = !row[settled].is_empty();
+        let (a, b) = (
+            format!("environment.current.amplitude={v}"),
+            format!("environment.current.direction={d}"),
+        );
+        let c = shoal(&[
+            "check",
+            "remus/survey-tidal-unknown",
+            "--no-pilot",
+            "--set",
+            &a,
+            "--set",
+            &b,
+        ]);
+        let predicted = c.status.code() == Some(0);
+        if predicted == held {
+            right += 1;
+        } else {
+            wrong.push((v, d));
+        }
+        // Along x (0°) and y (90°): the fastest tide held, all slower ones held too.
+        for (k, axis) in [0.0, 90.0].iter().enumerate() {
+            let slower_held = rows
+                .iter()
+                .filter(|x| {
+                    x[dir].parse::<f64>().unwrap() == *axis && x[speed].parse::<f64>().unwrap() <= v
+                })
+                .all(|x| !x[settled].is_empty());
+            if d == *axis && slower_held {
+                held_up_to[k] = held_up_to[k].max(v);
+            }
+        }
+    }
+    assert_eq!(
+        wrong,
+        [(0.2, 90.0), (0.3, 45.0)],
+        "points where check is wrong"
+    );
+    let total = rows.len();
+    docs_state(
+        "docs/theory.md",
+        &format!("it is right on {right} of the {total} points"),
+    );
+    docs_state(
+        "docs/sweeps.md",
+        &format!("estimate of that limit is right on {right} of its {total} points"),
+    );
+    docs_state(
+        "docs/sweeps.md",
+        &format!(
+            "holds 5 m after the first leg up to {} m/s along x, {} m/s along y",
+            held_up_to[0], held_up_to[1]
+        ),
+    );
 }

@@ -4,7 +4,9 @@
 //! the messages for mistakes in the 3-D and REMUS tables.
 
 mod common;
-use common::{json, max_error_after, series_on_one_and_two_threads, shoal, stderr, text};
+use common::{
+    docs_state, json, max_error_after, series_on_one_and_two_threads, shoal, stderr, text,
+};
 use std::path::Path;
 
 /// The end of the surveys' first leg (600 m at 1.5 m/s) (s).
@@ -39,6 +41,15 @@ fn columns(dir: &Path, names: &[&str]) -> Vec<(f64, Vec<f64>)> {
         .collect()
 }
 
+/// The largest follower depth error |ez| at or after `from` (s).
+fn max_depth_error_after(dir: &Path, from: f64) -> f64 {
+    columns(dir, &["ez"])
+        .iter()
+        .filter(|(t, _)| *t >= from)
+        .map(|(_, v)| v[0].abs())
+        .fold(0.0, f64::max)
+}
+
 /// Fins within ±15° and the propeller within 0..1525 rpm in every row.
 fn assert_actuators_within_limits(dir: &Path) {
     let lim = 15f64.to_radians() + 1e-12;
@@ -60,9 +71,35 @@ fn the_remus_survey_keeps_every_follower_within_five_metres_after_the_first_leg(
     run("remus/survey", &out);
     let late = max_error_after(&out, FIRST_LEG);
     assert!(late <= 5.0, "{late} m after the first leg");
-    // Measured 2.5 m: a regression would show long before the 5 m band.
-    assert!(late <= 3.5, "{late} m after the first leg (2.5 m measured)");
+    // The figure README.md and docs/theory.md §12 give.
+    docs_state(
+        "README.md",
+        &format!("at 22–30 m within {late:.1} m of their formation points"),
+    );
+    docs_state(
+        "docs/theory.md",
+        &format!("leader frame, 22–30 m, 1.5 m/s) {late:.1} m at most after the first leg"),
+    );
     assert_actuators_within_limits(&out);
+    // With exact sgn the sign term chatters through the vehicles' lag, in
+    // depth as much as anywhere (docs/theory.md §12); the layer is why the
+    // bundled REMUS scenarios use one.
+    let layer = max_depth_error_after(&out, FIRST_LEG);
+    let file = std::fs::read_to_string("scenarios/remus/survey.toml").unwrap();
+    let exact = file.replace(
+        "sign = \"boundary_layer\"\nepsilon = 1.0\n",
+        "sign = \"exact\"\n",
+    );
+    assert_ne!(exact, file);
+    std::fs::write(tmp.path().join("exact.toml"), exact).unwrap();
+    let chatter = tmp.path().join("exact");
+    run(tmp.path().join("exact.toml").to_str().unwrap(), &chatter);
+    let sgn = max_depth_error_after(&chatter, FIRST_LEG);
+    assert!(sgn > 10.0 * layer, "exact sgn {sgn} m, layer {layer} m");
+    docs_state(
+        "docs/theory.md",
+        &format!("chatters through the vehicles' lag ({sgn:.1} m in depth after the first leg of `remus/survey`, {layer:.2} m with ε = 1)"),
+    );
     let s = json(&out.join("summary.json"));
     assert_eq!(s["diverged"], false);
     assert_eq!(s["vehicle"], "remus100");
@@ -111,10 +148,10 @@ fn the_fleet_goes_through_a_ten_metre_depth_change_without_overshoot() {
         .map(|(k, (_, v))| v[0] - finals[k % n])
         .fold(f64::MIN, f64::max);
     assert!(over < 1.0, "overshoot {over} m");
-    // The figure docs/theory.md §12 and the scenario's comment give.
-    assert!(
-        (over - 0.285).abs() < 0.005,
-        "overshoot {over} m (0.285 m documented)"
+    // The figure docs/theory.md §12 gives.
+    docs_state(
+        "docs/theory.md",
+        &format!("`remus/depth-change` {over:.3} m overshoot"),
     );
     // Every follower descended the full 10 m.
     for (_, v) in rows.iter().filter(|(t, _)| *t == t_end) {
@@ -136,6 +173,10 @@ fn twenty_remus_under_law_s_and_packet_loss_hold_the_block() {
     run("remus/fleet-law-s", &out);
     let late = max_error_after(&out, FIRST_LEG);
     assert!(late <= 5.0, "{late} m after the first leg");
+    docs_state(
+        "docs/theory.md",
+        &format!("20 % loss, earth frame) {late:.1} m"),
+    );
     let s = json(&out.join("summary.json"));
     assert_eq!(s["n_followers"], 20);
     assert!(s["metrics"]["min_distance"].as_f64().unwrap() > 10.0);

@@ -145,6 +145,13 @@ fn frames_are_decimated_by_a_whole_stride_keeping_the_last() {
     assert!(o.status.success(), "{}", text(&o));
     let out = out_dir(dir.path(), ring);
     check_against_series(&out, 2, "course");
+    // At the frame budget the page stays under the size README.md gives.
+    let page = std::fs::metadata(out.join("replay.html")).unwrap().len();
+    assert!((2_000_000..4_000_000).contains(&page), "{page} bytes");
+    docs_state(
+        "README.md",
+        "at most 750 000 numbers of frames, under 4 MB whatever the run",
+    );
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::shoal;
+use common::{docs_state, shoal};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -453,4 +453,41 @@ fn huge_sweeps_are_refused_by_their_count_before_anything_is_built() {
             );
         }
     }
+}
+
+/// The shipped β × h map of Fig. 5 (docs/sweeps.md): every run at a period
+/// beyond the ZOH bound `check` computes diverges, every run inside it
+/// does not.
+#[test]
+fn the_beta_h_map_of_fig5_diverges_exactly_beyond_the_zoh_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("bh");
+    let o = shoal(&[
+        "sweep",
+        "sweeps/beta-h-fig5",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c = shoal(&["check", "paper/fig5", "--json", "--no-pilot"]);
+    let j: serde_json::Value = serde_json::from_slice(&c.stdout).unwrap();
+    let bound = j["zoh"]["max_stable_h"].as_f64().unwrap();
+    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (period, diverged) = (col("time.h"), col("diverged"));
+    let mut first_diverging = f64::MAX;
+    for row in r.records().map(|x| x.unwrap()) {
+        let hh: f64 = row[period].parse().unwrap();
+        assert_eq!(&row[diverged] == "true", hh > bound, "h = {hh}: {row:?}");
+        if hh > bound {
+            first_diverging = first_diverging.min(hh);
+        }
+    }
+    docs_state(
+        "docs/sweeps.md",
+        &format!("every run with h ≥ {first_diverging} s diverges, as the ZOH bound h < 2/(αλ_max) = {bound:.3} s predicts"),
+    );
 }

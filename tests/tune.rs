@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{json, max_error_after, shoal, stderr, text};
+use common::{docs_state, json, max_error_after, shoal, stderr, text};
 use std::process::Command;
 
 #[test]
@@ -77,6 +77,134 @@ fn tune_finds_fig7_gains_that_track_and_pass_every_condition() {
         j["after"]["metrics"]["final_error"].as_f64(),
         Some(final_error)
     );
+    // The figures docs/tuning.md gives for this command.
+    let metric = |side: &str, k: &str| j[side]["metrics"][k].as_f64().unwrap();
+    let gain = |i: usize| j["gains"][i]["tuned"].as_f64().unwrap();
+    for quote in [
+        format!(
+            "(296 candidates, {} rejected by `check`",
+            j["rejected_by_check"]
+        ),
+        format!(
+            "exact sgn (rms {:.1} m, final {:.1} m)",
+            metric("before", "rms_error"),
+            metric("before", "final_error")
+        ),
+        format!(
+            "α = {}, β = {}, ε = {}, b = {:e} (rms {:.2} m, final {:.2} m, at most {late:.2} m over the last 72 s",
+            gain(0),
+            gain(1),
+            gain(2),
+            gain(3),
+            metric("after", "rms_error"),
+            metric("after", "final_error"),
+        ),
+    ] {
+        docs_state("docs/tuning.md", &quote);
+    }
+    let (first, free) = (
+        metric("before", "final_error"),
+        metric("after", "final_error"),
+    );
+    docs_state(
+        "README.md",
+        &format!("band of tens of metres (final error {first:.0} m)"),
+    );
+    docs_state(
+        "README.md",
+        &format!(
+            "reaches a final {free:.1} m by cutting the follower weight to {:e} of the leader's",
+            gain(3)
+        ),
+    );
+    docs_state(
+        "docs/theory.md",
+        &format!("from {first:.0} m with the paper's gains); free, it reaches {free:.1} m"),
+    );
+    // Over optimiser seeds 0-3.
+    let spread = rms_over_seeds("300", &[]);
+    docs_state(
+        "docs/tuning.md",
+        &format!(
+            "Over optimiser seeds 0–3 the tuned rms lies in {:.2}–{:.2} m",
+            spread.0, spread.1
+        ),
+    );
+}
+
+/// The lowest and highest tuned rms of `tune paper/fig7-paper-gains` over
+/// optimiser seeds 0–3 with `--budget budget` and `extra` arguments.
+fn rms_over_seeds(budget: &str, extra: &[&str]) -> (f64, f64) {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut range = (f64::MAX, 0.0_f64);
+    for seed in ["0", "1", "2", "3"] {
+        let out = tmp.path().join(seed);
+        let mut args = vec![
+            "tune",
+            "paper/fig7-paper-gains",
+            "--budget",
+            budget,
+            "--seed",
+            seed,
+            "--quiet",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = shoal(&args);
+        assert!(o.status.success(), "seed {seed}: {}", text(&o));
+        let rms = json(&out.join("tune.json"))["after"]["metrics"]["rms_error"]
+            .as_f64()
+            .unwrap();
+        range = (range.0.min(rms), range.1.max(rms));
+    }
+    range
+}
+
+/// What tune does for fig6 and fig5 (docs/tuning.md): fig6 settles, by
+/// leader tracking, which tune says; fig5 barely moves.
+#[test]
+fn tune_on_fig6_and_fig5_gives_the_documented_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let result = |sc: &str| {
+        let out = tmp.path().join(sc.replace('/', "_"));
+        let o = shoal(&["tune", sc, "--no-plots", "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{sc}: {}", text(&o));
+        (json(&out.join("tune.json")), text(&o))
+    };
+    let (j, t) = result("paper/fig6");
+    let m = |side: &str, k: &str| j[side]["metrics"][k].as_f64();
+    assert!(m("before", "settling_time").is_none());
+    docs_state(
+        "docs/tuning.md",
+        &format!("it ends {:.2} m off", m("before", "final_error").unwrap()),
+    );
+    assert!(t.contains("leader tracking"), "{t}");
+    let (b, b0) = (
+        j["gains"][4]["tuned"].as_f64().unwrap(),
+        j["gains"][5]["tuned"].as_f64().unwrap(),
+    );
+    assert_eq!(
+        (&j["gains"][4]["name"], &j["gains"][5]["name"]),
+        (&"b".into(), &"b0".into())
+    );
+    docs_state(
+        "docs/tuning.md",
+        &format!(
+            "takes the rms from {:.2} m to {:.2} m and makes the run settle ({} s) — by leader tracking, which it warns of (b/b⁰ = {:.1e})",
+            m("before", "rms_error").unwrap(),
+            m("after", "rms_error").unwrap(),
+            m("after", "settling_time").unwrap(),
+            b / b0
+        ),
+    );
+    let (j, _) = result("paper/fig5");
+    let m = |side: &str| j[side]["metrics"]["rms_error"].as_f64().unwrap();
+    docs_state(
+        "docs/tuning.md",
+        &format!("file's gains ({:.2} → {:.2} m)", m("before"), m("after")),
+    );
 }
 
 #[test]
@@ -129,6 +257,31 @@ fn the_bundled_fig7_holds_the_tuned_gains() {
     assert!((late - 12.9).abs() < 0.05, "last 72 s: {late}");
     assert_eq!(s["connectivity"]["breaks"].as_array().unwrap().len(), 0);
     assert!((s["connectivity"]["min_slack"].as_f64().unwrap() - 245.0).abs() < 0.5);
+    let (rms, fin) = (m("rms_error"), m("final_error"));
+    docs_state(
+        "docs/tuning.md",
+        &format!("b = 0.1 (rms {rms:.1} m, final {fin:.2} m, no edge break"),
+    );
+    docs_state(
+        "docs/theory.md",
+        &format!("(final error {fin:.1} m at h = 0.3 s"),
+    );
+    docs_state(
+        "README.md",
+        &format!("rms {rms:.1} m, final error {fin:.1} m, no edge break"),
+    );
+    docs_state("README.md", &format!("rms_error (m) 45.197 {rms:.3}"));
+    docs_state("README.md", &format!("final_error (m) 59.310 {fin:.3}"));
+    // Over optimiser seeds 0-3 at four times the budget the bounded retune
+    // lands within a few centimetres of the bundled gains.
+    let spread = rms_over_seeds("1200", &["--bounds", "b=0.1:10"]);
+    docs_state(
+        "docs/tuning.md",
+        &format!(
+            "`--budget 1200` the rms lies in {:.2}–{:.2} m",
+            spread.0, spread.1
+        ),
+    );
 }
 
 #[test]

@@ -162,3 +162,17 @@ pub fn replay_data(page: &str) -> Value {
     let len = page[start..].find("</script>").expect("closed");
     serde_json::from_str(&page[start..start + len]).expect("valid JSON")
 }
+
+/// Asserts that `file` (README.md or a page under docs/, from the repository
+/// root) prints `quote`, ignoring line breaks and repeated spaces: a test
+/// that measures a figure the docs give also checks that the docs give what
+/// it measured (docs/architecture.md, "Figures in the docs").
+pub fn docs_state(file: &str, quote: &str) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+    let page = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let squash = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        squash(&page).contains(&squash(quote)),
+        "{file} does not say \"{quote}\": the figure measured and the docs differ"
+    );
+}
