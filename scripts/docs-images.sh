@@ -17,7 +17,8 @@ trap 'rm -rf "$tmp"' EXIT
 # `run NAME` and `sweep NAME` write into $tmp/NAME once.
 run() {
   [ -d "$tmp/$1" ] && return 0
-  "$bin" run "$1" --out "$tmp/$1" --quiet
+  # Exit 1 is a run that diverged or broke a safety limit: still drawn.
+  "$bin" run "$1" --out "$tmp/$1" --quiet || [ $? -eq 1 ]
 }
 sweep() {
   [ -d "$tmp/$1" ] && return 0
@@ -38,3 +39,8 @@ for s in current-infante-unknown current-infante-dvl current-remus-unknown; do
   sweep "sweeps/$s"
   copy "sweeps/$s" settling_time_heatmap "$s"
 done
+run infante/survey-law-b
+copy infante/survey-law-b separation separation-survey-law-b
+run remus/survey
+copy remus/survey attitude remus-survey-attitude
+copy remus/survey actuators remus-survey-actuators

@@ -368,7 +368,7 @@ fn main() -> ExitCode {
                     if !quiet {
                         emit(&shoal::text_summary(&sc, &r));
                     }
-                    if r.summary.diverged() {
+                    if r.summary.diverged() || !r.summary.violations().is_empty() {
                         ExitCode::from(1)
                     } else {
                         ExitCode::SUCCESS

@@ -18,7 +18,7 @@ use crate::vehicles::{UsePlant, VehicleSet};
 use anyhow::Context;
 use serde_json::{json, Value};
 use shoal_consensus::Law;
-use shoal_sim::{Engine, Frame, Observer, Outcome, Plant, Summary};
+use shoal_sim::{Engine, Frame, Observer, Plant, Summary};
 use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write as _};
 use std::marker::PhantomData;
@@ -26,10 +26,13 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
+pub use summary::{summary_json, text_summary};
+use summary::{write_summary, AgentEntry};
 pub use timeseries::Series;
-use timeseries::{header, Columns, Recorder, ROWS_PER_TASK};
+use timeseries::{header, Columns, Recorder};
 use watch::Watch;
 
+mod summary;
 mod timeseries;
 mod watch;
 
@@ -307,218 +310,6 @@ fn dispatch<R: Registry>(
     }
 }
 
-fn stats_json(s: &shoal_sim::ErrorStats) -> Value {
-    json!({
-        "rms_error": s.rms_error,
-        "max_error": s.max_error,
-        "final_error": s.final_error,
-        "settling_time": s.settling_time,
-        "effort": s.effort,
-        "chattering": s.chattering,
-        "saturation_time": s.saturation_time,
-    })
-}
-
-/// The `summary.json` object, all but `per_agent` (one entry per follower:
-/// `write_summary` streams them straight from the summary, which for a swarm
-/// is most of the file).
-pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
-    let mut metrics = stats_json(&s.overall);
-    metrics["min_distance"] = json!(s.min_distance);
-    let (diverged, mut outcome) = match &s.outcome {
-        Outcome::Completed => (false, json!({"status": "completed"})),
-        Outcome::Diverged { t, agent, reason } => (
-            true,
-            json!({"status": "diverged", "t": t, "agent": agent + 1, "reason": reason}),
-        ),
-        Outcome::Stopped { t } => (false, json!({"status": "interrupted", "t": t})),
-    };
-    let tr = s.tracking();
-    outcome["settled"] = json!(tr.settled);
-    outcome["followers_outside_band"] = json!(tr.outside_band);
-    outcome["settle_after"] = json!(tr.settle_after);
-    outcome["strayed"] = json!(tr.strayed.map(|(i, t)| json!({"agent": i + 1, "t": t})));
-    outcome["leader_lost_t"] = json!(tr.leader_lost_at);
-    if let Some(r) = tr.leader_reachable_at_end {
-        outcome["leader_reachable_at_end"] = json!(r);
-    }
-    outcome["edge_breaks"] = json!(tr.edge_breaks);
-    outcome["problems"] = json!(tr.problems(sc.config.settle_band, sc.n()));
-    let mut out = json!({
-        "scenario": sc.name,
-        "description": sc.description,
-        "law": sc.law.name(),
-        "vehicle": sc.vehicle.name(),
-        "leader": sc.leader.name(),
-        "n_followers": sc.n(),
-        "seed": sc.config.seed,
-        "duration": sc.config.duration,
-        "dt": sc.config.dt,
-        "h": sc.config.h,
-        "steps": s.steps,
-        "samples": s.samples,
-        "t_end": s.t_end,
-        "loop_wall_time_s": s.loop_wall_time_s,
-        // The same figure under its old name, kept for one release
-        // (docs/scenarios.md): it read as the run's time, which is
-        // `run_wall_time_s`.
-        "wall_time_s": s.loop_wall_time_s,
-        "agent_steps_per_s": s.agent_steps_per_s,
-        "diverged": diverged,
-        "outcome": outcome,
-        "metrics": metrics,
-        "conditions": conditions,
-        "complete": !s.stopped(),
-    });
-    // Laws whose theorem gives an exponential bound (law B) report it.
-    if !conditions["k2"].is_null() {
-        out["bound"] = json!({"k1": conditions["k1"], "k2": conditions["k2"]});
-    }
-    if let Some(c) = &s.connectivity {
-        let breaks: Vec<Value> = c
-            .breaks
-            .iter()
-            .map(|b| json!({"t": b.t, "i": b.i + 1, "j": b.j.map_or(0, |j| j + 1), "distance": b.distance}))
-            .collect();
-        out["connectivity"] = json!({
-            "min_lambda_min": c.min_lambda_min,
-            "fraction_positive_definite": c.fraction_positive_definite,
-            "lambda_samples": c.lambda_samples,
-            "min_slack": c.min_slack,
-            "breaks": breaks,
-            "edges_added": c.edges_added,
-        });
-    }
-    if let Some(p) = &s.packets {
-        out["packets"] = json!({
-            "sent": p.sent,
-            "delivered": p.delivered,
-            "lost": p.lost,
-            "mean_age_s": p.mean_age_s,
-            "max_age_s": p.max_age_s,
-            "delay_clamped": p.delay_clamped,
-        });
-    }
-    out
-}
-
-/// One follower (1-based) of `summary.json`'s `per_agent`, keys sorted as
-/// in every other object of the file.
-struct AgentEntry<'a>(usize, &'a shoal_sim::ErrorStats);
-
-impl serde::Serialize for AgentEntry<'_> {
-    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let mut m = ser.serialize_map(Some(8))?;
-        m.serialize_entry("agent", &self.0)?;
-        for (key, value) in self.fields() {
-            m.serialize_entry(key, &value)?;
-        }
-        m.end()
-    }
-}
-
-impl AgentEntry<'_> {
-    /// The entry's numbers after `agent`, in key order (`None`, written
-    /// `null`, for an absent or non-finite one).
-    fn fields(&self) -> [(&'static str, Option<f64>); 7] {
-        let a = self.1;
-        let num = |v: f64| v.is_finite().then_some(v);
-        [
-            ("chattering", num(a.chattering)),
-            ("effort", num(a.effort)),
-            ("final_error", num(a.final_error)),
-            ("max_error", num(a.max_error)),
-            ("rms_error", num(a.rms_error)),
-            ("saturation_time", num(a.saturation_time)),
-            ("settling_time", a.settling_time.and_then(num)),
-        ]
-    }
-
-    /// Appends the entry as `serde_json::to_writer_pretty` prints it two
-    /// levels deep (inside `per_agent`, inside the summary), without
-    /// building it as a string first: the keys are fixed and each number
-    /// goes through serde_json's own number formatting, so the bytes are
-    /// the pretty printer's (tested) at a fraction of its cost for 10⁵
-    /// followers.
-    fn write_pretty(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
-        out.extend_from_slice(b"{\n      \"agent\": ");
-        serde_json::to_writer(&mut *out, &self.0)?;
-        for (key, value) in self.fields() {
-            out.extend_from_slice(b",\n      \"");
-            out.extend_from_slice(key.as_bytes());
-            out.extend_from_slice(b"\": ");
-            serde_json::to_writer(&mut *out, &value)?;
-        }
-        out.extend_from_slice(b"\n    }");
-        Ok(())
-    }
-}
-
-/// Writes `summary.json`: `json` pretty-printed with `per_agent` (one
-/// object per follower) in its sorted place. The followers' entries, most
-/// of the file for a swarm, are formatted in parallel chunks and written in
-/// order: the bytes are those `serde_json::to_writer_pretty` gives for the
-/// whole object (tested), whatever the thread count.
-fn write_summary(
-    path: &Path,
-    json: &Value,
-    per_agent: &[shoal_sim::ErrorStats],
-) -> anyhow::Result<()> {
-    use rayon::prelude::*;
-    const KEY: &str = "per_agent";
-    let obj = json
-        .as_object()
-        .ok_or_else(|| anyhow::anyhow!("summary is not an object"))?;
-    // A top-level entry: its value printed at depth 0, then indented once.
-    let entry = |k: &str, v: &Value| -> anyhow::Result<String> {
-        let text = serde_json::to_string_pretty(v)?.replace('\n', "\n  ");
-        Ok(format!("  {}: {text}", serde_json::to_string(k)?))
-    };
-    let chunks: Vec<Vec<u8>> = per_agent
-        .par_chunks(ROWS_PER_TASK)
-        .enumerate()
-        .map(|(c, agents)| -> serde_json::Result<Vec<u8>> {
-            let mut out = Vec::with_capacity(agents.len() * 260);
-            for (k, a) in agents.iter().enumerate() {
-                let i = c * ROWS_PER_TASK + k;
-                out.extend_from_slice(if i == 0 { b"\n    " } else { b",\n    " });
-                AgentEntry(i + 1, a).write_pretty(&mut out)?;
-            }
-            Ok(out)
-        })
-        .collect::<Result<_, _>>()?;
-    let mut w = BufWriter::new(File::create(path)?);
-    let mut entries = obj.iter().peekable();
-    let mut first = true;
-    let mut sep = |w: &mut BufWriter<File>| -> std::io::Result<()> {
-        let s: &[u8] = if first { b"{\n" } else { b",\n" };
-        first = false;
-        w.write_all(s)
-    };
-    while let Some((k, v)) = entries.next_if(|(k, _)| k.as_str() < KEY) {
-        sep(&mut w)?;
-        w.write_all(entry(k, v)?.as_bytes())?;
-    }
-    sep(&mut w)?;
-    w.write_all(b"  \"per_agent\": [")?;
-    if per_agent.is_empty() {
-        w.write_all(b"]")?;
-    } else {
-        for c in &chunks {
-            w.write_all(c)?;
-        }
-        w.write_all(b"\n  ]")?;
-    }
-    for (k, v) in entries {
-        sep(&mut w)?;
-        w.write_all(entry(k, v)?.as_bytes())?;
-    }
-    w.write_all(b"\n}\n")?;
-    w.flush()?;
-    Ok(())
-}
-
 /// Runs a scenario and writes its outputs.
 pub fn run(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<RunResult> {
     run_in::<Builtin>(sc, opts)
@@ -551,6 +342,8 @@ pub fn run_in<R: Registry>(sc: &Scenario, opts: &RunOptions) -> anyhow::Result<R
         plot: opts.plots.then(|| {
             let mut d = PlotData::new(sc.n().min(PLOT_AGENTS), sc.n(), frames, sc.config.duration);
             d.spatial = sc.vehicle.spatial();
+            d.safety_distance = sc.config.safety.separation;
+            d.actuator_limits = sc.vehicle.actuator_limits();
             d
         }),
     };
@@ -626,136 +419,6 @@ pub fn staging_dir(out: &Path) -> PathBuf {
         .unwrap_or_else(|| "run".into());
     name.push(".incomplete");
     out.with_file_name(name)
-}
-
-/// The one-screen text summary.
-pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
-    use std::fmt::Write;
-    let s = &r.summary;
-    let j = &r.json;
-    let mut t = String::new();
-    let _ = writeln!(
-        t,
-        "shoal run  {}  (law {}, {} x {}, leader {})",
-        sc.name,
-        sc.law.name(),
-        sc.n(),
-        sc.vehicle.name(),
-        sc.leader.name()
-    );
-    match &s.outcome {
-        Outcome::Completed => {
-            let problems = s.tracking().problems(sc.config.settle_band, sc.n());
-            if problems.is_empty() {
-                let _ = writeln!(t, "outcome    completed at t = {:.3} s", s.t_end);
-            } else {
-                let _ = writeln!(
-                    t,
-                    "outcome    completed at t = {:.3} s, but NOT TRACKING:",
-                    s.t_end
-                );
-                for p in problems {
-                    let _ = writeln!(t, "           - {p}");
-                }
-            }
-        }
-        Outcome::Diverged {
-            t: when,
-            agent,
-            reason,
-        } => {
-            let _ = writeln!(
-                t,
-                "outcome    DIVERGED at t = {when:.3} s (follower {}): {reason}",
-                agent + 1
-            );
-        }
-        Outcome::Stopped { t: when } => {
-            let _ = writeln!(
-                t,
-                "outcome    INTERRUPTED at t = {when:.3} s of {:.3} s: partial outputs in {}",
-                sc.config.duration,
-                r.out.display()
-            );
-        }
-    }
-    let _ = writeln!(
-        t,
-        "speed      {} steps in {:.3} s loop time ({:.3} s the whole run), {:.3e} agent-steps/s",
-        s.steps,
-        s.loop_wall_time_s,
-        j["run_wall_time_s"].as_f64().unwrap_or(f64::NAN),
-        s.agent_steps_per_s
-    );
-    let o = &s.overall;
-    let band = sc.config.settle_band;
-    // `settling_time` is absent when a follower ends outside the band, left
-    // it after the transient, or the run diverged.
-    let settled = match (o.settling_time, o.strayed_at, s.settle_after) {
-        (Some(ts), _, _) => format!("settled (band {band} m) by {ts:.2} s"),
-        (None, Some(ts), Some(after)) => format!(
-            "not settled (band {band} m: outside it at {ts:.2} s, after the first leg ended at {after:.2} s)"
-        ),
-        _ => format!("not settled (band {band} m)"),
-    };
-    let _ = writeln!(
-        t,
-        "error      rms {:.4} m, max {:.4} m, final {:.4} m, {settled}",
-        o.rms_error, o.max_error, o.final_error
-    );
-    if let Some(d) = s.min_distance {
-        let _ = writeln!(t, "distance   min inter-agent {d:.3} m");
-    }
-    if o.saturation_time > 0.0 {
-        let _ = writeln!(
-            t,
-            "actuators  saturated up to {:.2} s per vehicle",
-            o.saturation_time
-        );
-    }
-    if let Some(c) = &s.connectivity {
-        if let Some(l) = c.min_lambda_min {
-            let _ = writeln!(
-                t,
-                "connect    min lambda_min(M^) {l:.4}, M^ > 0 in {:.1} % of samples",
-                100.0 * c.fraction_positive_definite.unwrap_or(0.0)
-            );
-        }
-        if let Some(sl) = c.min_slack {
-            let _ = writeln!(
-                t,
-                "connect    min slack R - d {sl:.3} m, {} breaks, {} edges added",
-                c.breaks.len(),
-                c.edges_added
-            );
-        }
-    }
-    if let Some(p) = &s.packets {
-        let _ = writeln!(
-            t,
-            "packets    {} sent, {} delivered, {} lost, mean age {:.3} s",
-            p.sent, p.delivered, p.lost, p.mean_age_s
-        );
-    }
-    if let Some(conds) = j["conditions"]["conditions"].as_array() {
-        let failed: Vec<&str> = conds
-            .iter()
-            .filter(|c| c["holds"] == false)
-            .filter_map(|c| c["name"].as_str())
-            .collect();
-        if failed.is_empty() {
-            let _ = writeln!(t, "theorem    all conditions hold");
-        } else {
-            let _ = writeln!(t, "theorem    failing: {}", failed.join("; "));
-        }
-    }
-    let _ = writeln!(
-        t,
-        "outputs    {}/ (timeseries.csv, summary.json{})",
-        r.out.display(),
-        if r.plots { ", plots" } else { "" }
-    );
-    t
 }
 
 #[cfg(test)]

@@ -134,6 +134,10 @@ pub struct RunRecord {
     pub metrics: Vec<Option<f64>>,
     /// Whether the run diverged.
     pub diverged: bool,
+    /// Whether it broke a safety limit (separation, depth envelope;
+    /// docs/theory.md §14). Absent in records of older versions: false.
+    #[serde(default)]
+    pub violated: bool,
     /// Wall time of the simulation loop (s).
     pub loop_wall_time_s: f64,
 }
@@ -543,6 +547,7 @@ pub fn run(sweep: &Sweep, opts: &SweepOptions, interrupted: &AtomicBool) -> anyh
                         seed: r.seed,
                         metrics: sweep.metrics.iter().map(|m| metric(m, &s)).collect(),
                         diverged: s.diverged(),
+                        violated: !s.violations().is_empty(),
                         loop_wall_time_s: s.loop_wall_time_s,
                     };
                     write_atomic(
@@ -623,6 +628,7 @@ pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow:
     // one release (docs/sweeps.md).
     head.extend([
         "diverged".into(),
+        "violated".into(),
         "loop_wall_time_s".into(),
         "wall_time_s".into(),
     ]);
@@ -634,6 +640,7 @@ pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow:
         row.push(r.seed.to_string());
         row.extend(r.metrics.iter().map(|m| fmt_opt(*m)));
         row.push(r.diverged.to_string());
+        row.push(r.violated.to_string());
         row.push(format!("{}", r.loop_wall_time_s));
         row.push(format!("{}", r.loop_wall_time_s));
         res.push_str(&row.join(","));
@@ -651,6 +658,7 @@ pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow:
     head.extend(keys.iter().map(|k| k.to_string()));
     head.push("runs".into());
     head.push("diverged_fraction".into());
+    head.push("violated_fraction".into());
     for m in &sweep.metrics {
         for stat in ["mean", "std", "min", "max", "ci95_lo", "ci95_hi"] {
             head.push(format!("{m}_{stat}"));
@@ -665,6 +673,10 @@ pub fn write_tables(sweep: &Sweep, dir: &Path, records: &[RunRecord]) -> anyhow:
         row.push(format!(
             "{}",
             rs.iter().filter(|r| r.diverged).count() as f64 / rs.len() as f64
+        ));
+        row.push(format!(
+            "{}",
+            rs.iter().filter(|r| r.violated).count() as f64 / rs.len() as f64
         ));
         for k in 0..sweep.metrics.len() {
             let vals: Vec<f64> = rs.iter().filter_map(|r| r.metrics[k]).collect();

@@ -472,10 +472,19 @@ fn a_run_whose_outputs_exceed_the_limit_is_refused_before_it_starts() {
 fn a_completed_run_that_does_not_track_says_so() {
     let tmp = tempfile::tempdir().unwrap();
     // Law S with a sensing radius too short to keep the column connected.
+    // Its followers 2 and 3 also pass 5.9 m apart, inside the 6.3 m safety
+    // distance (a violation: tests/safety.rs); not watched here, the run
+    // completes and says what it did not track.
     let (o, summary) = run_into(
         "infante/switching-law-s",
         tmp.path(),
-        &["--set", "law.radius=40", "--no-plots"],
+        &[
+            "--set",
+            "law.radius=40",
+            "--set",
+            "safety.distance=0",
+            "--no-plots",
+        ],
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let s = summary.expect("summary.json written");
@@ -497,7 +506,8 @@ fn a_completed_run_that_does_not_track_says_so() {
         "{out}"
     );
     assert!(s["metrics"]["settling_time"].is_null());
-    // The terminal says it too.
+    // The terminal says it too; with the default safety distance the
+    // violation comes first, then what it did not track.
     let o = shoal(&[
         "run",
         "infante/switching-law-s",
@@ -506,6 +516,22 @@ fn a_completed_run_that_does_not_track_says_so() {
         "--no-plots",
         "--out",
         tmp.path().join("again").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("outcome    VIOLATED"), "{text}");
+    assert!(text.contains("- separation: followers 2 and 3"), "{text}");
+    assert!(text.contains("leader lost"), "{text}");
+    let o = shoal(&[
+        "run",
+        "infante/switching-law-s",
+        "--set",
+        "law.radius=40",
+        "--set",
+        "safety.distance=0",
+        "--no-plots",
+        "--out",
+        tmp.path().join("unwatched").to_str().unwrap(),
     ]);
     let text = stdout(&o);
     assert!(text.contains("NOT TRACKING"), "{text}");

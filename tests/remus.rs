@@ -50,12 +50,26 @@ fn max_depth_error_after(dir: &Path, from: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Fins within ±15° and the propeller within 0..1525 rpm in every row.
+/// Fins within ±15° and the propeller within 0..1525 rpm in every row,
+/// commanded and actual.
 fn assert_actuators_within_limits(dir: &Path) {
     let lim = 15f64.to_radians() + 1e-12;
-    for (t, v) in columns(dir, &["delta_r", "delta_s", "rpm"]) {
-        assert!(v[0].abs() <= lim && v[1].abs() <= lim, "fins {v:?} at {t}");
-        assert!((0.0..=1525.0).contains(&v[2]), "rpm {} at {t}", v[2]);
+    for names in [
+        ["delta_r", "delta_s", "rpm"],
+        ["delta_r_actual", "delta_s_actual", "rpm_actual"],
+    ] {
+        for (t, v) in columns(dir, &names) {
+            assert!(
+                v[0].abs() <= lim && v[1].abs() <= lim,
+                "{names:?} {v:?} at {t}"
+            );
+            assert!(
+                (0.0..=1525.0).contains(&v[2]),
+                "{} {} at {t}",
+                names[2],
+                v[2]
+            );
+        }
     }
 }
 
@@ -81,6 +95,27 @@ fn the_remus_survey_keeps_every_follower_within_five_metres_after_the_first_leg(
         &format!("leader frame, 22–30 m, 1.5 m/s) {late:.1} m at most after the first leg"),
     );
     assert_actuators_within_limits(&out);
+    // What docs/theory.md §12 says of its attitude and actuators: the
+    // rudder at its 15° limit in the turns, a steady roll of about 0.35°
+    // on the straight legs (the last 500 s fly straight).
+    let body = columns(&out, &["phi", "delta_r_actual"]);
+    let rudder = body.iter().map(|(_, v)| v[1].abs()).fold(0.0, f64::max);
+    assert!(
+        rudder > 15f64.to_radians() - 1e-6,
+        "rudder at most {} deg",
+        rudder.to_degrees()
+    );
+    for (t, v) in body.iter().filter(|(t, _)| *t > 2000.0) {
+        assert!(
+            (v[0].to_degrees() - 0.35).abs() < 0.05,
+            "roll {} deg at t = {t}",
+            v[0].to_degrees()
+        );
+    }
+    docs_state(
+        "docs/theory.md",
+        "the rudder reaches its limit in the turns; the steady roll of about 0.35°",
+    );
     // With exact sgn the sign term chatters through the vehicles' lag, in
     // depth as much as anywhere (docs/theory.md §12); the layer is why the
     // bundled REMUS scenarios use one.
@@ -251,11 +286,10 @@ z = 25.0
     let [one, two] = series_on_one_and_two_threads(&file, tmp.path());
     assert!(one == two, "time series differ between 1 and 2 threads");
     let csv = String::from_utf8(one).unwrap();
-    assert!(csv
-        .lines()
-        .next()
-        .unwrap()
-        .ends_with(",ux,uy,uz,delta_r,delta_s,rpm,phi,theta,psi,cx,cy,cx_est,cy_est"));
+    assert!(csv.lines().next().unwrap().ends_with(concat!(
+        ",ux,uy,uz,delta_r,delta_s,rpm,phi,theta,psi,u,v,w,p,q,r,",
+        "delta_r_actual,delta_s_actual,rpm_actual,cx,cy,cx_est,cy_est"
+    )));
 }
 
 #[test]
@@ -283,6 +317,42 @@ fn the_time_series_carries_the_attitude_a_depth_change_needs() {
         assert!(v[0].abs() < 0.05, "roll {} at t = {t}", v[0]);
         assert!(v[2].abs() < 0.1, "heading {} at t = {t} (east is 0)", v[2]);
     }
+    // The body velocities: surging at about the leader's 1.5 m/s, little
+    // sway or heave through the water, and in steady flight the fins'
+    // actual angles are their commands (the fin servo has caught up).
+    let body = columns(
+        &out,
+        &[
+            "u",
+            "v",
+            "w",
+            "q",
+            "delta_s",
+            "delta_s_actual",
+            "rpm",
+            "rpm_actual",
+        ],
+    );
+    let steady: Vec<&(f64, Vec<f64>)> = body.iter().filter(|(t, _)| *t > 300.0).collect();
+    for (t, v) in &steady {
+        assert!((v[0] - 1.5).abs() < 0.2, "surge {} at t = {t}", v[0]);
+        assert!(
+            v[1].abs() < 0.05 && v[2].abs() < 0.1,
+            "sway {} heave {} at t = {t}",
+            v[1],
+            v[2]
+        );
+        assert!(
+            (v[4] - v[5]).abs() < 0.5f64.to_radians(),
+            "stern plane {v:?} at t = {t}"
+        );
+    }
+    // Pitching down into the descent and back up out of it.
+    let q: Vec<f64> = body.iter().map(|(_, v)| v[3]).collect();
+    assert!(
+        q.iter().any(|&q| q < -0.005) && q.iter().any(|&q| q > 0.005),
+        "pitch rate never moves"
+    );
 }
 
 #[test]

@@ -74,7 +74,7 @@ fn expansion_is_the_cartesian_product_in_a_stable_order() {
     let rows = results(&out);
     assert_eq!(
         rows[0],
-        "run,point,law.beta,time.h,seed,final_error,rms_error,diverged"
+        "run,point,law.beta,time.h,seed,final_error,rms_error,diverged,violated"
     );
     assert_eq!(rows.len(), 1 + 3 * 2 * 2);
     // First axis slowest, then the second, then seeds.

@@ -353,6 +353,11 @@ fn tune_warns_of_leader_tracking_and_bounds_keep_the_coupling() {
         .map(|g| g["tuned"].as_f64().unwrap())
         .collect();
     assert_eq!(tuned, [1.39, 12.8, 2170.0, 0.1], "paper/fig7's gains");
+    let file = std::fs::read_to_string(kept.join("tuned.toml")).unwrap();
+    let after = j["after"]["metrics"]["rms_error"].as_f64().unwrap();
+    let described = format!("Tuned by shoal tune (rms_error 45.1970 -> {after:.4})");
+    assert!(file.contains(&described), "{file}");
+    docs_state("docs/tuning.md", &described);
     assert_eq!(
         (j["gains"][3]["lo"].as_f64(), j["gains"][3]["hi"].as_f64()),
         (Some(0.1), Some(10.0))

@@ -206,12 +206,25 @@ pub struct PlotData {
     pub sections: Vec<[PathEnvelope; 2]>,
     /// Whether the third coordinate is a depth (set by the runner).
     pub spatial: bool,
+    /// Torpedoes: each follower's `[φ, θ, ψ]` and actual `[δ_r, δ_s]` in
+    /// degrees and `n` in rpm (empty envelopes for other vehicles).
+    pub body: Vec<[Envelope; 6]>,
+    /// The actuators' limits `[δ_r, δ_s, n]` (rad, rad, rpm; set by the
+    /// runner for vehicles that have them).
+    pub actuator_limits: Option<[f64; 3]>,
     /// `‖x(t)‖`.
     pub norm_x: Envelope,
     /// Law S: `λ_min(M̂)` at the evaluated records.
     pub lambda: Envelope,
     /// Law C: least slack `R − d`.
     pub slack: Envelope,
+    /// The least separation of two followers at the samples since each
+    /// frame's previous one (separation watched: docs/theory.md §14).
+    pub separation: Envelope,
+    /// The closest approach of the run (drawn as a marker).
+    pub closest: Option<shoal_sim::Closest>,
+    /// The safety distance (m; set by the runner when watched).
+    pub safety_distance: Option<f64>,
     /// The fleet every `snap_every` frames.
     snapshots: Vec<Snapshot>,
     /// The fleet at the latest frame.
@@ -247,9 +260,14 @@ impl PlotData {
             leader_sections: [PathEnvelope::new(stride), PathEnvelope::new(stride)],
             sections: vec![[PathEnvelope::new(stride), PathEnvelope::new(stride)]; n],
             spatial: false,
+            body: (0..n).map(|_| [e(), e(), e(), e(), e(), e()]).collect(),
+            actuator_limits: None,
             norm_x: e(),
             lambda: e(),
             slack: e(),
+            separation: e(),
+            closest: None,
+            safety_distance: None,
             snapshots: Vec::new(),
             latest: None,
             formation_at: formation_instants(duration),
@@ -286,6 +304,16 @@ impl PlotData {
             for c in 0..3 {
                 self.force[i][c].push(t, a.force[c]);
             }
+            if let Some(b) = a.body {
+                let deg = b
+                    .attitude
+                    .iter()
+                    .chain(&b.actuators[..2])
+                    .map(|v| v.to_degrees());
+                for (e, v) in self.body[i].iter_mut().zip(deg.chain([b.actuators[2]])) {
+                    e.push(t, v);
+                }
+            }
             self.moving_water |= a.current != [0.0, 0.0];
             for c in 0..2 {
                 self.current[i][c].push(t, a.current[c]);
@@ -300,6 +328,12 @@ impl PlotData {
         }
         if let Some(s) = f.min_slack {
             self.slack.push(t, s);
+        }
+        if let Some(c) = f.closest {
+            self.separation.push(c.t, c.distance);
+            if self.closest.is_none_or(|b| c.distance < b.distance) {
+                self.closest = Some(c);
+            }
         }
         let mut snap = self.latest.take().unwrap_or(Snapshot {
             t,

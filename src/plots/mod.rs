@@ -9,12 +9,15 @@
 //!   samples, so no extreme is hidden.
 //! * [`style`]: shared layout — equal-aspect plan views, readable ticks,
 //!   legends and colour bars beside the data.
-//! * [`run_panels`], [`sweep_panels`], [`tune_panel`]: the figures.
+//! * [`run_panels`], [`auv_panels`], [`safety_panel`], [`sweep_panels`],
+//!   [`tune_panel`]: the figures.
 
+mod auv_panels;
 mod bitmap;
 pub mod data;
 mod labels;
 mod run_panels;
+mod safety_panel;
 pub mod style;
 mod sweep_panels;
 mod tune_panel;
@@ -98,8 +101,11 @@ figure!(Single { e: &'a data::Envelope, title: &'a str, ylabel: &'a str }
     => |root, f| run_panels::single(root, f.e, f.title, f.ylabel));
 figure!(Forces { d: &'a PlotData } => |root, f| run_panels::forces(root, f.d));
 figure!(CurrentPanel { d: &'a PlotData } => |root, f| run_panels::current(root, f.d));
-figure!(DepthPanel { d: &'a PlotData } => |root, f| run_panels::depth(root, f.d));
-figure!(Sections { d: &'a PlotData } => |root, f| run_panels::sections(root, f.d));
+figure!(DepthPanel { d: &'a PlotData } => |root, f| auv_panels::depth(root, f.d));
+figure!(Sections { d: &'a PlotData } => |root, f| auv_panels::sections(root, f.d));
+figure!(Actuators { d: &'a PlotData } => |root, f| auv_panels::actuators(root, f.d));
+figure!(AttitudePanel { d: &'a PlotData } => |root, f| auv_panels::attitude(root, f.d));
+figure!(Separation { d: &'a PlotData } => |root, f| safety_panel::separation(root, f.d));
 figure!(SweepLine { l: sweep_panels::Line<'a> } => |root, f| sweep_panels::line(root, &f.l));
 figure!(SweepHeat { h: sweep_panels::Heat<'a> } => |root, f| sweep_panels::heat(root, &f.h));
 figure!(ConvergencePanel { c: &'a tune_panel::Convergence<'a> }
@@ -206,13 +212,21 @@ pub fn write_all(
             )?;
         }
     }
+    if !d.separation.points().is_empty() {
+        save(dir, "separation", (1100, 700), &Separation { d, _life: NO })?;
+    }
     if d.spatial {
         save(dir, "depth", (1100, 900), &DepthPanel { d, _life: NO })?;
         save(dir, "sections", (1100, 900), &Sections { d, _life: NO })?;
-        if sc.vehicle.point_mass() {
-            // Point masses have no actuators of their own.
-        } else {
-            save(dir, "actuators", (1100, 950), &Forces { d, _life: NO })?;
+        if d.body.iter().any(|b| !b[0].points().is_empty()) {
+            // Torpedoes (point masses have no actuators of their own).
+            save(dir, "actuators", (1100, 950), &Actuators { d, _life: NO })?;
+            save(
+                dir,
+                "attitude",
+                (1100, 950),
+                &AttitudePanel { d, _life: NO },
+            )?;
         }
     } else if d.p == 3 {
         save(dir, "forces", (1100, 950), &Forces { d, _life: NO })?;

@@ -15,7 +15,7 @@ use plotters::prelude::*;
 type Chart2d<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// How many followers a caption says are drawn.
-fn drawn_note(d: &PlotData) -> String {
+pub(super) fn drawn_note(d: &PlotData) -> String {
     if d.n < d.n_total {
         format!(" (followers 1-{} of {})", d.n, d.n_total)
     } else {
@@ -24,7 +24,7 @@ fn drawn_note(d: &PlotData) -> String {
 }
 
 /// A linear chart over `x` × `y` with labelled axes and readable ticks.
-fn linear_chart<'a, DB: DrawingBackend>(
+pub(super) fn linear_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     x: (f64, f64),
     y: (f64, f64),
@@ -402,26 +402,14 @@ pub fn forces<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -
 where
     DB::ErrorType: 'static,
 {
-    // Vessels: body forces; REMUS 100 (3-D): its fin and propeller commands.
-    let (title, names) = if d.spatial {
-        (
-            "actuator commands",
-            [
-                ("rudder command delta_r", "delta_r (rad)"),
-                ("stern-plane command delta_s", "delta_s (rad)"),
-                ("propeller command n", "n (rpm)"),
-            ],
-        )
-    } else {
-        (
-            "body forces",
-            [
-                ("surge force tau_u", "tau_u (N)"),
-                ("sway force tau_v", "tau_v (N)"),
-                ("yaw moment tau_r", "tau_r (N m)"),
-            ],
-        )
-    };
+    let (title, names) = (
+        "body forces",
+        [
+            ("surge force tau_u", "tau_u (N)"),
+            ("sway force tau_v", "tau_v (N)"),
+            ("yaw moment tau_r", "tau_r (N m)"),
+        ],
+    );
     let Some(tr) = d.t_range else { return Ok(()) };
     let (main, side) = with_side(root, &format!("{title}{}", drawn_note(d)))?;
     let panels = main.split_evenly((3, 1));
@@ -448,121 +436,6 @@ where
             .collect();
         legend(&side, &entries)?;
     }
-    Ok(())
-}
-
-/// 3-D runs: depth against time (leader dashed; the axis points down, as
-/// depth does) above the vertical tracking error `e_z = z − z_0 − d_z`.
-pub fn depth<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> DrawResult<()>
-where
-    DB::ErrorType: 'static,
-{
-    let Some(tr) = d.t_range else { return Ok(()) };
-    let (main, side) = with_side(root, &format!("depth{}", drawn_note(d)))?;
-    let h = main.dim_in_pixel().1;
-    let (top, bottom) = main.split_vertically(h * 55 / 100);
-    let lead = d.leader_depth.points();
-    let z: Vec<Vec<(f64, f64)>> = d.depth.iter().map(|e| e[0].points()).collect();
-    // Plotted as −z so that deeper is lower; the ticks say z.
-    let (lo, hi) = range(z.iter().flatten().chain(&lead).map(|p| p.1));
-    let top = top.titled("depth z (positive down)", ("sans-serif", 15))?;
-    let mut chart = chart_builder(&top).build_cartesian_2d(tr.0..tr.1, -hi..-lo)?;
-    let (xs, ys) = (tr.1 - tr.0, hi - lo);
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc("z (m)")
-        .x_label_formatter(&|v| tick_label(*v, xs))
-        .y_label_formatter(&|v| tick_label(-*v, ys))
-        .light_line_style(BLACK.mix(0.04))
-        .label_style(("sans-serif", 14))
-        .draw()?;
-    for (i, s) in z.iter().enumerate() {
-        chart.draw_series(LineSeries::new(
-            s.iter().map(|p| (p.0, -p.1)),
-            color(i).stroke_width(1),
-        ))?;
-    }
-    chart.draw_series(DashedLineSeries::new(
-        lead.iter().map(|p| (p.0, -p.1)),
-        10,
-        6,
-        BLACK.stroke_width(1),
-    ))?;
-    let ez: Vec<Vec<(f64, f64)>> = d.depth.iter().map(|e| e[1].points()).collect();
-    let bottom = bottom.titled(
-        "vertical tracking error e_z = z - z0 - d_z",
-        ("sans-serif", 15),
-    )?;
-    let y = range(ez.iter().flatten().map(|p| p.1));
-    let mut chart = linear_chart(&bottom, tr, y, "t (s)", "e_z (m)")?;
-    for (i, s) in ez.iter().enumerate() {
-        chart.draw_series(LineSeries::new(s.iter().copied(), color(i).stroke_width(1)))?;
-    }
-    legend(&side, &auv_entries(d))?;
-    Ok(())
-}
-
-/// The legend of the 3-D panels: the leader dashed, the AUVs by number
-/// (or their count, for a swarm).
-fn auv_entries(d: &PlotData) -> Vec<Entry> {
-    let mut entries = vec![Entry::new("leader", BLACK, Mark::Dashed)];
-    if d.n <= LEGEND_MAX {
-        entries
-            .extend((0..d.n).map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line)));
-    } else {
-        entries.push(Entry::new(
-            format!("{} followers", d.n),
-            color(0),
-            Mark::Line,
-        ));
-    }
-    entries
-}
-
-/// 3-D runs seen from the side: the paths in the x–z and y–z planes,
-/// depth down (the plan view's companions; the vertical scale is the
-/// depth range's own, not the horizontal one, as in any section).
-pub fn sections<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> DrawResult<()>
-where
-    DB::ErrorType: 'static,
-{
-    let (main, side) = with_side(root, &format!("side views, depth down{}", drawn_note(d)))?;
-    let panels = main.split_evenly((2, 1));
-    for (k, (area, name)) in panels.iter().zip(["x", "y"]).enumerate() {
-        let paths: Vec<Vec<[f64; 2]>> = d.sections.iter().map(|s| s[k].points()).collect();
-        let lead = d.leader_sections[k].points();
-        let all = || paths.iter().flatten().chain(&lead);
-        let (xlo, xhi) = range(all().map(|p| p[0]));
-        let (zlo, zhi) = range(all().map(|p| p[1]));
-        let area = area.titled(&format!("{name}-z plane"), ("sans-serif", 15))?;
-        // Plotted as −z so that deeper is lower; the ticks say z.
-        let mut chart = chart_builder(&area).build_cartesian_2d(xlo..xhi, -zhi..-zlo)?;
-        let (xs, zs) = (xhi - xlo, zhi - zlo);
-        chart
-            .configure_mesh()
-            .x_desc(format!("{name} (m)"))
-            .y_desc("z (m, positive down)")
-            .x_label_formatter(&|v| tick_label(*v, xs))
-            .y_label_formatter(&|v| tick_label(-*v, zs))
-            .light_line_style(BLACK.mix(0.04))
-            .label_style(("sans-serif", 14))
-            .draw()?;
-        for (i, path) in paths.iter().enumerate() {
-            // Two pixels: one-pixel lines along a grid line read as dots.
-            chart.draw_series(LineSeries::new(
-                path.iter().map(|p| (p[0], -p[1])),
-                color(i).stroke_width(2),
-            ))?;
-        }
-        chart.draw_series(DashedLineSeries::new(
-            lead.iter().map(|p| (p[0], -p[1])),
-            10,
-            6,
-            BLACK.stroke_width(1),
-        ))?;
-    }
-    legend(&side, &auv_entries(d))?;
     Ok(())
 }
 

@@ -37,6 +37,20 @@ pub fn color(i: usize) -> RGBColor {
     COLORS[i % COLORS.len()]
 }
 
+/// A log axis's tick label: 1, 2 and 5 times a power of ten only (the
+/// nine ticks of a decade would crowd near its top), others blank.
+pub fn log_tick(v: f64) -> String {
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|m| (mantissa - m).abs() < 1e-6)
+    {
+        sig(v, 3)
+    } else {
+        String::new()
+    }
+}
+
 /// The range of the finite values, padded by 5 %; a flat series gets a
 /// range of ±1 (or ±10 % of its value) around it, so that its ticks differ.
 pub fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {

@@ -4,7 +4,7 @@
 //! rejected were not simulated and have no objective: the side panel
 //! counts them.
 
-use super::style::{chart_builder, color, legend, sig, with_side, Entry, Mark};
+use super::style::{chart_builder, color, legend, log_tick, with_side, Entry, Mark};
 use super::DrawResult;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -61,19 +61,7 @@ where
             unit => format!("{objective} ({unit}, log scale)"),
         })
         .y_labels(12)
-        // 1, 2 and 5 times a power of ten: the nine ticks of a decade
-        // would crowd near its top.
-        .y_label_formatter(&|v| {
-            let mantissa = v / 10f64.powf(v.log10().floor());
-            if [1.0, 2.0, 5.0, 10.0]
-                .iter()
-                .any(|m| (mantissa - m).abs() < 1e-6)
-            {
-                sig(*v, 3)
-            } else {
-                String::new()
-            }
-        })
+        .y_label_formatter(&|v| log_tick(*v))
         .label_style(("sans-serif", 14))
         .draw()?;
     let (ok, other) = (color(0), color(1));

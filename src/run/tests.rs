@@ -1,3 +1,4 @@
+use super::timeseries::ROWS_PER_TASK;
 use super::*;
 
 #[test]

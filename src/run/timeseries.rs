@@ -108,13 +108,19 @@ pub(super) fn push_f(out: &mut Vec<u8>, v: f64) {
 }
 
 /// Most CSV fields after `t, agent`: 18 for vessels and torpedoes, a
-/// torpedo's attitude, then the current and its estimate.
-const FIELDS: usize = 25;
+/// torpedo's body state (12), then the current and its estimate.
+const FIELDS: usize = 34;
+
+/// A torpedo's body-state columns: attitude, body velocities, actual
+/// actuators ([`shoal_sim::Body`]).
+const BODY: usize = 12;
 
 /// Which columns the time series has: the third coordinate's (`psi` for
 /// vessels, `z` in 3-D), the actuators' (vessels' forces, REMUS's fins and
-/// rpm; none for point masses), REMUS's attitude `phi, theta, psi` (the
-/// virtual leader's: its path's course, roll 0), the true current where each vehicle is
+/// rpm; none for point masses), REMUS's body state (attitude `phi, theta,
+/// psi`, body velocities `u, v, w, p, q, r`, actual fins and rpm; the
+/// virtual leader's: its path's course, roll 0, its speed as `u`, zeros
+/// elsewhere), the true current where each vehicle is
 /// (when the scenario sets one, or a vehicle estimates it) and the on-board
 /// estimate (when the vehicles run an estimator).
 #[derive(Debug, Clone, Copy, Default)]
@@ -139,12 +145,12 @@ impl Columns {
     /// Position, velocity, error, velocity error, command (and actuator)
     /// fields per agent.
     fn motion(&self, p: usize) -> usize {
-        5 * p + if self.actuators { 3 } else { 0 } + if self.attitude() { 3 } else { 0 }
+        5 * p + if self.actuators { 3 } else { 0 } + if self.body() { BODY } else { 0 }
     }
 
-    /// Whether the rows carry `phi, theta, psi` (the torpedo: 3-D with
+    /// Whether the rows carry the body state (the torpedo: 3-D with
     /// actuators).
-    fn attitude(&self) -> bool {
+    fn body(&self) -> bool {
         self.spatial && self.actuators
     }
 }
@@ -166,8 +172,15 @@ pub(super) fn agent_fields<const P: usize>(
         for (block, src) in blocks.into_iter().enumerate() {
             v[3 * block..3 * block + 3].copy_from_slice(&src[..3]);
         }
-        if water.attitude() {
-            v[18..21].copy_from_slice(&a.attitude.unwrap_or([f64::NAN; 3]));
+        if water.body() {
+            let b = a.body.map_or([f64::NAN; BODY], |b| {
+                let mut v = [0.0; BODY];
+                v[..3].copy_from_slice(&b.attitude);
+                v[3..9].copy_from_slice(&b.nu);
+                v[9..].copy_from_slice(&b.actuators);
+                v
+            });
+            v[18..18 + BODY].copy_from_slice(&b);
         }
         water.motion(3)
     };
@@ -189,11 +202,13 @@ fn leader_fields<const P: usize>(f: &Frame<'_, P>, water: Columns) -> ([f64; FIE
     let mut lead = [0.0; FIELDS];
     lead[..P].copy_from_slice(&f.leader_pos);
     lead[P..2 * P].copy_from_slice(&f.leader_vel);
-    if P == 3 && water.attitude() {
-        // The virtual leader's course: yaw and pitch of its velocity.
+    if P == 3 && water.body() {
+        // The virtual leader's course: yaw and pitch of its velocity, and
+        // its speed along it.
         let v = &f.leader_vel;
         let course = [0.0, (-v[2]).atan2(v[0].hypot(v[1])), v[1].atan2(v[0])];
         lead[18..21].copy_from_slice(&course);
+        lead[21] = v[0].hypot(v[1]).hypot(v[2]);
     }
     let mut width = water.motion(P);
     for on in [water.current, water.estimate] {
@@ -268,8 +283,25 @@ pub(super) fn header(p: usize, water: Columns) -> Vec<&'static str> {
         ]
     };
     if water.spatial && water.actuators {
-        // REMUS: rudder and stern-plane commands (rad), propeller (rpm).
-        h.extend(["delta_r", "delta_s", "rpm", "phi", "theta", "psi"]);
+        // REMUS: rudder and stern-plane commands (rad), propeller (rpm);
+        // attitude (rad), body velocities (m/s, rad/s), actual actuators.
+        h.extend([
+            "delta_r",
+            "delta_s",
+            "rpm",
+            "phi",
+            "theta",
+            "psi",
+            "u",
+            "v",
+            "w",
+            "p",
+            "q",
+            "r",
+            "delta_r_actual",
+            "delta_s_actual",
+            "rpm_actual",
+        ]);
     }
     if water.current {
         h.extend(["cx", "cy"]);

@@ -242,6 +242,19 @@ pub(super) fn build(
             }
         }),
         min_distance: m.min_distance.unwrap_or(d.min_distance),
+        safety: shoal_sim::Safety {
+            separation: match f.safety.distance {
+                Some(0.0) => None,
+                Some(d) => Some(d),
+                None => vehicle
+                    .hull_length()
+                    // To the millimetre: a rule of thumb, not a measurement.
+                    .map(|l| (crate::vehicles::SAFETY_DISTANCE_HULLS * l * 1e3).round() / 1e3),
+            },
+            depth: vehicle
+                .envelope()
+                .map(|e| (e.surface_clearance, e.rated_depth)),
+        },
     };
     config.validate().map_err(|e| {
         if let SimError::Channel(c) = &e {
@@ -257,6 +270,7 @@ pub(super) fn build(
             Some("settle_after") => "metrics.settle_after",
             Some("depth") => "environment.depth",
             Some("connectivity_every") => "metrics.connectivity_every",
+            Some("safety.depth") => "vehicle.envelope",
             Some(other) => other,
             None => "time",
         };

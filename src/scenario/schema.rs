@@ -50,6 +50,16 @@ pub(super) struct FileSpec {
     pub environment: EnvironmentSpec,
     #[serde(default)]
     pub metrics: MetricsSpec,
+    #[serde(default)]
+    pub safety: SafetySpec,
+}
+
+/// `[safety]`: what a run must keep besides tracking.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct SafetySpec {
+    /// The least distance two followers may come to (m); 0: not watched.
+    pub distance: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

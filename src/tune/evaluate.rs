@@ -7,7 +7,11 @@
 //! candidate is, or a start outside the feasible set (an exact sign
 //! replaced by a thin boundary layer, say) leaves it on a flat plateau:
 //! [`violation`] measures it, and the scores are ordered
-//! ok < broken < diverged < rejected, each class graded within.
+//! ok < broken < violated < diverged < rejected, each class graded within.
+//! Only an `ok` candidate can be the result: one whose run loses the
+//! leader or an edge, breaks a safety limit (two followers closer than
+//! the safety distance, a depth outside the envelope: docs/theory.md §14)
+//! or diverges is never written.
 
 use super::space::{round_sig, Relative, Space};
 use crate::check::{check, Check};
@@ -18,6 +22,9 @@ use std::path::Path;
 /// Score offset of a run that lost a maintained edge or the leader (law S,
 /// C): worse than any completed run (errors are far below 10⁶ m).
 const BROKEN: f64 = 1e6;
+/// Score offset of a run that broke a safety limit: worse than a broken
+/// graph, better than a divergence.
+const VIOLATED: f64 = 1e8;
 /// Score of a run that diverged.
 const DIVERGED: f64 = 1e9;
 /// Score offset of a candidate `check` rejects, times `1 + violation`.
@@ -123,6 +130,8 @@ pub enum Status {
     Ok,
     /// Some run lost a maintained edge (law C) or the leader (law S).
     Broken,
+    /// Some run broke a safety limit (separation, depth envelope).
+    Violated,
     /// Some run diverged.
     Diverged,
     /// A `check` condition fails: not simulated.
@@ -135,6 +144,7 @@ impl Status {
         match self {
             Status::Ok => "ok",
             Status::Broken => "broken",
+            Status::Violated => "violated",
             Status::Diverged => "diverged",
             Status::Rejected => "rejected",
         }
@@ -185,6 +195,7 @@ impl Evaluation {
         match self.status {
             Status::Ok => obj,
             Status::Broken => BROKEN + obj,
+            Status::Violated => VIOLATED + obj,
             Status::Diverged => DIVERGED,
             Status::Rejected => REJECTED * (1.0 + self.violation),
         }
@@ -274,11 +285,15 @@ impl Problem<'_> {
         for sc in &scenarios {
             let s = crate::run::simulate(sc)?;
             let t = s.tracking();
+            let violations = s.violations();
             if e.problems.is_empty() {
-                e.problems = t.problems(sc.config.settle_band, sc.n());
+                e.problems = violations.iter().map(|v| v.describe()).collect();
+                e.problems.extend(t.problems(sc.config.settle_band, sc.n()));
             }
             status = status.max(if s.diverged() {
                 Status::Diverged
+            } else if !violations.is_empty() {
+                Status::Violated
             } else if t.edge_breaks > 0 || t.leader_lost_at.is_some() {
                 Status::Broken
             } else {
@@ -400,9 +415,11 @@ mod tests {
         };
         let ok = e(Status::Ok, Some(1e5), 0.0).score();
         let broken = e(Status::Broken, Some(0.1), 0.0).score();
+        let violated = e(Status::Violated, Some(1.0), 0.0).score();
         let diverged = e(Status::Diverged, Some(1.0), 0.0).score();
         let near = e(Status::Rejected, None, 1.2).score();
         let far = e(Status::Rejected, None, 40.0).score();
-        assert!(ok < broken && broken < diverged && diverged < near && near < far);
+        assert!(ok < broken && broken < violated && violated < diverged);
+        assert!(diverged < near && near < far);
     }
 }

@@ -223,6 +223,7 @@ pub fn to_json(t: &Tuned, opts: &TuneOptions) -> Value {
         "rejected_by_check": count(Status::Rejected),
         "diverged": count(Status::Diverged),
         "broken": count(Status::Broken),
+        "violated": count(Status::Violated),
         "stopped": t.stopped,
         "best_evaluation": best.map(|b| b.evaluation),
         "sign_made_boundary_layer": t.space.adds_layer && best.is_some_and(|b| b.evaluation > 0),

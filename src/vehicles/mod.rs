@@ -85,6 +85,13 @@ pub struct Knowledge {
     pub estimator: Option<DvlEstimator>,
 }
 
+/// The default safety distance, in hull lengths: two hulls whose centres
+/// are one length apart touch when they lie nose to tail, and half a hull
+/// more leaves room for navigation error and for what happens between two
+/// control samples (INFANTE, 4.215 m: 6.3 m; REMUS 100, 1.6 m: 2.4 m).
+/// `[safety] distance` sets another (0: not watched).
+pub const SAFETY_DISTANCE_HULLS: f64 = 1.5;
+
 /// The depths a vehicle may be asked to fly between (m, positive down).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DepthEnvelope {
@@ -146,6 +153,16 @@ pub trait AnyVehicle: AsAny + Debug + Send + Sync {
     /// The depths it may fly between, for vehicles that have one (checked
     /// at load: the starts and the references must stay inside).
     fn envelope(&self) -> Option<DepthEnvelope> {
+        None
+    }
+    /// The hull's length (m), for vehicles that have one: the default
+    /// safety distance is [`SAFETY_DISTANCE_HULLS`] of it.
+    fn hull_length(&self) -> Option<f64> {
+        None
+    }
+    /// The actuators' limits `[δ_r, δ_s, n]` (rad, rad, rpm) of vehicles
+    /// whose time series carry fins and a propeller (drawn on their plot).
+    fn actuator_limits(&self) -> Option<[f64; 3]> {
         None
     }
     /// What the guidance may ask of the vehicle, for vehicles flown through

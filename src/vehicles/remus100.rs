@@ -187,8 +187,15 @@ impl AnyVehicle for Built {
     fn envelope(&self) -> Option<super::DepthEnvelope> {
         Some(self.envelope)
     }
+    fn hull_length(&self) -> Option<f64> {
+        Some(self.params.length)
+    }
     fn guidance(&self) -> Option<shoal_hydro::guidance::GuidanceLimits> {
         Some(self.gains.limits)
+    }
+    fn actuator_limits(&self) -> Option<[f64; 3]> {
+        let g = &self.gains;
+        Some([g.heading.delta_max, g.depth.delta_max, g.n_max])
     }
     fn note(&self) -> Option<String> {
         let g = &self.gains;

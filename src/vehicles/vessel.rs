@@ -129,11 +129,18 @@ impl VesselSetup {
 pub trait Scaled: Hydrodynamics + Copy + 'static {
     /// The parameters with every coefficient times `k`.
     fn scaled_by(&self, k: f64) -> Self;
+    /// The hull's length (m), when the parameters give one.
+    fn length(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl Scaled for shoal_hydro::InfanteParams {
     fn scaled_by(&self, k: f64) -> Self {
         self.scaled(k)
+    }
+    fn length(&self) -> Option<f64> {
+        Some(self.length)
     }
 }
 
@@ -167,6 +174,9 @@ impl<H: Scaled> AnyVehicle for Fleet<H> {
     }
     fn feasibility(&self, f: &Flight<'_>) -> Option<Feasibility> {
         Some(self.vessel.feasibility(&self.params, f))
+    }
+    fn hull_length(&self) -> Option<f64> {
+        self.params.length()
     }
 }
 

@@ -32,6 +32,11 @@ pub struct SpatialGrid {
     entries: Vec<Entry>,
     /// Scratch: each point's cell, by point index.
     cells: Vec<(i64, i64)>,
+    /// Scratch of [`SpatialGrid::closest_pair`]: the finite points' indices
+    /// and positions in the plane, kept so that a search every sample
+    /// does not allocate.
+    pair_index: Vec<usize>,
+    pair_plane: Vec<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -230,46 +235,83 @@ impl SpatialGrid {
         }
     }
 
-    /// The smallest distance between two distinct points, exactly, in
-    /// expected O(n) for bounded density: the grid is rebuilt with a cell
-    /// that doubles until some pair lies within one cell side. Returns
-    /// `None` for fewer than two finite points.
+    /// The smallest distance between two distinct points, exactly
+    /// ([`SpatialGrid::closest_pair`] in the plane). Returns `None` for
+    /// fewer than two finite points.
     pub fn min_pair_distance(&mut self, points: &[[f64; 2]]) -> Option<f64> {
-        let finite: Vec<[f64; 2]> = points
-            .iter()
-            .copied()
-            .filter(|p| p[0].is_finite() && p[1].is_finite())
-            .collect();
-        if finite.len() < 2 {
+        let lifted: Vec<[f64; 3]> = points.iter().map(|p| [p[0], p[1], 0.0]).collect();
+        self.closest_pair(&lifted).map(|(_, _, d)| d)
+    }
+
+    /// The two closest distinct points `(i, j, d)`, `i < j`, with their
+    /// distance `d` in 3-D, exactly: the grid bins x and y, and z (0 for
+    /// planar points) enters the distance. Ties go to the pair found first
+    /// (lowest `i`), so the answer is deterministic. Expected O(n) for
+    /// points of bounded density in the plane: the grid is rebuilt with a
+    /// cell that doubles until the closest candidate pair is closer than
+    /// one cell side, so every closer pair, closer in the plane too, was a
+    /// candidate. Many points stacked over one spot of the plane make it
+    /// quadratic. Points with a non-finite coordinate are left out; `None`
+    /// for fewer than two finite points.
+    pub fn closest_pair(&mut self, points: &[[f64; 3]]) -> Option<(usize, usize, f64)> {
+        let (mut index, mut plane) = (
+            std::mem::take(&mut self.pair_index),
+            std::mem::take(&mut self.pair_plane),
+        );
+        index.clear();
+        index.extend((0..points.len()).filter(|&k| points[k].iter().all(|c| c.is_finite())));
+        plane.clear();
+        plane.extend(index.iter().map(|&k| [points[k][0], points[k][1]]));
+        let found = self.closest_in(points, &index, &plane);
+        (self.pair_index, self.pair_plane) = (index, plane);
+        found
+    }
+
+    fn closest_in(
+        &mut self,
+        points: &[[f64; 3]],
+        index: &[usize],
+        plane: &[[f64; 2]],
+    ) -> Option<(usize, usize, f64)> {
+        if index.len() < 2 {
             return None;
         }
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in &finite {
-            for c in 0..2 {
-                lo[c] = lo[c].min(p[c]);
-                hi[c] = hi[c].max(p[c]);
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &k in index {
+            for c in 0..3 {
+                lo[c] = lo[c].min(points[k][c]);
+                hi[c] = hi[c].max(points[k][c]);
             }
         }
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        // All over one spot of the plane: one cell holds every pair, and
+        // the vertical spread bounds the answer.
         let mut cell = if extent > 0.0 {
-            extent / (finite.len() as f64).sqrt()
+            extent / (index.len() as f64).sqrt()
         } else {
-            return Some(0.0);
+            (hi[2] - lo[2]).max(1.0)
+        };
+        let dist = |a: usize, b: usize| {
+            let (p, q) = (points[index[a]], points[index[b]]);
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
         };
         loop {
-            self.rebuild(&finite, cell);
-            let mut best = f64::INFINITY;
-            for (i, &p) in finite.iter().enumerate() {
-                self.for_each_within(&finite, p, cell, |j, d2| {
-                    if j != i && d2 < best {
-                        best = d2;
+            self.rebuild(plane, cell);
+            let mut best: Option<(f64, usize, usize)> = None;
+            for (i, &p) in plane.iter().enumerate() {
+                self.for_each_within(plane, p, cell, |j, _| {
+                    if j > i {
+                        let d = dist(i, j);
+                        if best.is_none_or(|b| d < b.0) {
+                            best = Some((d, i, j));
+                        }
                     }
                 });
             }
-            if best.is_finite() {
-                return Some(best.sqrt());
+            match best {
+                Some((d, i, j)) if d < cell => return Some((index[i], index[j], d)),
+                _ => cell *= 2.0,
             }
-            cell *= 2.0;
         }
     }
 }
@@ -358,5 +400,49 @@ mod tests {
             }
         }
         assert_eq!(g.min_pair_distance(&pts), Some(best));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        /// The closest pair in 3-D is the brute-force one: clusters, points
+        /// stacked in depth over one spot, duplicates and a NaN included.
+        #[test]
+        fn closest_pair_matches_brute_force(
+            pts in proptest::collection::vec(
+                (-50.0..50.0f64, -50.0..50.0f64, -20.0..20.0f64), 2..60),
+            stack in 0usize..4,
+            nan in proptest::bool::ANY,
+        ) {
+            let mut p: Vec<[f64; 3]> = pts.iter().map(|&(x, y, z)| [x, y, z]).collect();
+            // Some points stacked over the first one, 7 m apart in depth.
+            for k in 0..stack {
+                p.push([p[0][0], p[0][1], p[0][2] + 7.0 * (k + 1) as f64]);
+            }
+            if nan {
+                p.push([f64::NAN, 0.0, 0.0]);
+            }
+            let d = |a: [f64; 3], b: [f64; 3]| {
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            };
+            let mut best = f64::INFINITY;
+            for i in 0..p.len() {
+                for j in i + 1..p.len() {
+                    if p[i].iter().chain(&p[j]).all(|c| c.is_finite()) {
+                        best = best.min(d(p[i], p[j]));
+                    }
+                }
+            }
+            let (i, j, got) = SpatialGrid::new().closest_pair(&p).unwrap();
+            proptest::prop_assert!(i < j);
+            proptest::prop_assert_eq!(got, best);
+            proptest::prop_assert_eq!(d(p[i], p[j]), got);
+        }
+    }
+
+    #[test]
+    fn points_over_one_spot_are_apart_in_depth_only() {
+        let p = [[1.0, 2.0, 0.0], [1.0, 2.0, 30.0], [1.0, 2.0, 12.0]];
+        assert_eq!(SpatialGrid::new().closest_pair(&p), Some((0, 2, 12.0)));
+        assert_eq!(SpatialGrid::new().closest_pair(&p[..1]), None);
     }
 }

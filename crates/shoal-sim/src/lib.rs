@@ -13,7 +13,8 @@
 //!   delay, noise), each with state per link if it needs it;
 //! * [`filter`]: the command-filter step between a law's output and the
 //!   plant's input (safety filters, actuator models; none by default);
-//! * [`metrics`]: online accumulators and the run [`Summary`].
+//! * [`metrics`]: online accumulators and the run [`Summary`];
+//! * [`safety`]: separation and the depth envelope, watched every sample.
 //!
 //! Invariant: no files, no TOML, no terminal — the runner owns those.
 //!
@@ -29,10 +30,11 @@ pub mod filter;
 pub mod metrics;
 mod parallel;
 pub mod plant;
+pub mod safety;
 
 pub use channel::{Channel, ChannelConfig, PacketStats};
 pub use engine::{
-    AgentRecord, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
+    AgentRecord, Body, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
     STOP_LATENCY,
 };
 pub use filter::{CommandFilter, FilterInput, FilterStats, Filtered, RateLimit};
@@ -41,6 +43,7 @@ pub use plant::{
     Actuation, Marine, Plant, PlantState, PointMass1, PointMass2, Torpedo, TorpedoState,
     VesselState,
 };
+pub use safety::{Closest, Excursion, Safety, SafetyStats, Violation};
 
 /// Why a simulation cannot be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

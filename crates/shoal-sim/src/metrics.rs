@@ -266,8 +266,14 @@ pub struct Summary {
     pub overall: ErrorStats,
     /// Per follower.
     pub per_agent: Vec<ErrorStats>,
-    /// Smallest inter-agent distance among followers at recorded instants (m).
+    /// Smallest inter-agent distance among followers (m): at every
+    /// control sample, in 3-D in depth runs, when a safety distance is
+    /// watched ([`Summary::safety`]); otherwise in the plane at recorded
+    /// instants.
     pub min_distance: Option<f64>,
+    /// What the watch phase measured, when anything was watched
+    /// ([`crate::SimConfig::safety`]).
+    pub safety: Option<crate::safety::SafetyStats>,
     /// The time after which the band must hold for the run to count as
     /// settled (s; [`crate::SimConfig::settle_after`]).
     pub settle_after: Option<f64>,
@@ -288,6 +294,11 @@ impl Summary {
     /// Whether the caller stopped the run before its end.
     pub fn stopped(&self) -> bool {
         matches!(self.outcome, Outcome::Stopped { .. })
+    }
+
+    /// The safety limits the run broke (none when nothing was watched).
+    pub fn violations(&self) -> Vec<crate::safety::Violation> {
+        self.safety.map_or_else(Vec::new, |s| s.violations())
     }
 }
 

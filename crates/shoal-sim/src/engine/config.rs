@@ -49,8 +49,12 @@ pub struct SimConfig {
     pub parallel: bool,
     /// Law S: evaluate `λ_min(M̂)` every this many samples (≥ 1).
     pub connectivity_every: u64,
-    /// Whether to compute the minimum inter-agent distance at records.
+    /// Whether to compute the minimum inter-agent distance at records
+    /// (when the safety distance is not watched at every sample).
     pub min_distance: bool,
+    /// What the watch phase checks at every sample: separation and the
+    /// depth envelope (nothing by default).
+    pub safety: crate::safety::Safety,
 }
 
 impl Default for SimConfig {
@@ -70,6 +74,7 @@ impl Default for SimConfig {
             parallel: true,
             connectivity_every: 1,
             min_distance: true,
+            safety: crate::safety::Safety::default(),
         }
     }
 }
@@ -109,6 +114,7 @@ impl SimConfig {
                 return bad(name, format!("must be finite and > 0, got {v}"));
             }
         }
+        c.safety.validate()?;
         if let Some(a) = c.settle_after {
             if !(a.is_finite() && a >= 0.0 && a < c.duration) {
                 return bad(

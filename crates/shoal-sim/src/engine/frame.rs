@@ -20,9 +20,23 @@ pub struct AgentRecord<const P: usize> {
     pub current: [f64; 2],
     /// Its on-board estimate of the current, if it runs an estimator.
     pub estimate: Option<[f64; 2]>,
-    /// Its Euler angles `[φ, θ, ψ]` (rad), if the plant has a 3-D attitude
-    /// ([`crate::Plant::attitude`]).
-    pub attitude: Option<[f64; 3]>,
+    /// Its attitude, body velocities and actual actuators, if the plant
+    /// has a 3-D attitude ([`crate::Plant::body`]).
+    pub body: Option<Body>,
+}
+
+/// A 6-DOF vehicle's body-frame state (Fossen's notation): what a
+/// reviewer checks of a torpedo's attitude and of its fins.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Body {
+    /// Euler angles `[φ, θ, ψ]` (rad, zyx: roll, pitch, yaw).
+    pub attitude: [f64; 3],
+    /// Body velocities `ν = [u, v, w, p, q, r]` through the water (m/s,
+    /// rad/s; surge, sway, heave, roll, pitch and yaw rates).
+    pub nu: [f64; 6],
+    /// The actuators' actual positions `[δ_r, δ_s, n]` (rad, rad, rpm),
+    /// which lag and clip the commands ([`Plant::force`](crate::Plant::force)).
+    pub actuators: [f64; 3],
 }
 
 impl<const P: usize> Default for AgentRecord<P> {
@@ -36,7 +50,7 @@ impl<const P: usize> Default for AgentRecord<P> {
             force: [0.0; 3],
             current: [0.0; 2],
             estimate: None,
-            attitude: None,
+            body: None,
         }
     }
 }
@@ -60,6 +74,10 @@ pub struct Frame<'a, const P: usize> {
     pub lambda_min: Option<f64>,
     /// Law C: the smallest slack `R − d` at the last sample (m).
     pub min_slack: Option<f64>,
+    /// The closest two followers came at the control samples since the
+    /// previous frame, this instant included (separation watched:
+    /// [`crate::Safety`]). A plot of it hides no approach between frames.
+    pub closest: Option<crate::safety::Closest>,
 }
 
 /// Receives recorded frames (the no-op `()` records nothing).

@@ -9,6 +9,7 @@
 //! | 3 | `integrate.rs` | the hot loop: every plant one step `dt`, metrics, divergence flag |
 //! | 6 | `connectivity.rs` | `M̂ > 0`, `λ_min(M̂)`, law C's slack and breaks |
 //! | — | `record.rs` | frames for [`Observer`]s (the no-op `()` records nothing) |
+//! | — | `watch.rs` | separation and depth envelope at every sample ([`crate::safety`]) |
 //! | — | `run.rs` | [`Engine::step`], the run loop and the [`Summary`](crate::Summary) |
 //!
 //! All mutable state lives in a [`World`]; an [`Engine`] holds the fixed
@@ -16,7 +17,7 @@
 //! configuration) and [`Engine::step`] advances a world by one plant step
 //! `dt`, taking all its state explicitly. Dependencies between the phase
 //! files point one way: `run → sample → integrate`, `run → record`,
-//! `sample → connectivity`, and every phase reads `world` and `config`.
+//! `sample → connectivity`, `run → watch`, and every phase reads `world` and `config`.
 //!
 //! Each step that starts a control sample (every `h/dt` steps) runs the
 //! sample's steps 1–6 (`sample.rs`), then every plant advances by RK4 over
@@ -49,11 +50,12 @@ mod integrate;
 mod record;
 mod run;
 mod sample;
+mod watch;
 mod world;
 
 pub use crate::parallel::PARALLEL_THRESHOLD;
 pub use config::{SimConfig, TopologySpec};
-pub use frame::{AgentRecord, Frame, Observer};
+pub use frame::{AgentRecord, Body, Frame, Observer};
 pub use run::STOP_LATENCY;
 pub use world::{TopologyState, World};
 

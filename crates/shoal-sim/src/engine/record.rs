@@ -43,11 +43,15 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                 force: self.plant.force(&slot.state),
                 current: water.at(pos[0], pos[1], 0.0),
                 estimate: self.plant.current_estimate(&slot.state),
-                attitude: self.plant.attitude(&slot.state),
+                body: self.plant.body(&slot.state),
             };
             rec.points.push([pos[0], pos[1]]);
         }
-        if self.config.min_distance && rec.points.len() >= 2 {
+        // Watched at every sample instead when a safety distance is set.
+        if self.config.min_distance
+            && self.config.safety.separation.is_none()
+            && rec.points.len() >= 2
+        {
             if let Some(d) = rec.grid.min_pair_distance(&rec.points) {
                 rec.min_distance = Some(rec.min_distance.map_or(d, |m| m.min(d)));
             }
@@ -61,6 +65,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
             norm_x: sq.sqrt(),
             lambda_min: w.links.last_lambda,
             min_slack: w.links.last_slack,
+            closest: w.safety.since_record.take(),
         });
         rec.record_time += started.elapsed().as_secs_f64();
     }

@@ -41,6 +41,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         // show the new commands. Same arithmetic, same results, one pass
         // fewer.
         let fuse = sample_now && !record_now;
+        if sample_now {
+            self.watch(w);
+        }
         if sample_now && !fuse {
             self.sample(w, None);
         }
@@ -249,7 +252,11 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                 .iter()
                 .map(|a| a.stats(duration, band, after, diverged))
                 .collect(),
-            min_distance: w.recording.min_distance,
+            min_distance: match w.safety.stats.closest {
+                Some(c) if self.config.safety.separation.is_some() => Some(c.distance),
+                _ => w.recording.min_distance,
+            },
+            safety: self.config.safety.any().then_some(w.safety.stats),
             settle_after: self.config.settle_after,
             connectivity,
             packets: w.mailbox.channel.as_ref().map(|c| c.stats()),

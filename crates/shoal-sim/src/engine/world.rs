@@ -96,6 +96,7 @@ pub struct World<S, const P: usize> {
     pub(crate) mailbox: Mailbox<P>,
     pub(crate) links: Links,
     pub(crate) recording: Recording<P>,
+    pub(crate) safety: Watch,
     pub(crate) outcome: Outcome,
 }
 
@@ -268,7 +269,37 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                 last_record_step: None,
                 min_distance: None,
             },
+            safety: Watch::new(
+                crate::safety::SafetyStats {
+                    limits: self.config.safety,
+                    ..Default::default()
+                },
+                n,
+            ),
             outcome: Outcome::Completed,
         })
+    }
+}
+
+/// The watch phase's buffers and tallies.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Watch {
+    /// The followers' positions this sample (`z` = 0 in the plane).
+    pub(super) points: Vec<[f64; 3]>,
+    pub(super) grid: shoal_graph::SpatialGrid,
+    pub(crate) stats: crate::safety::SafetyStats,
+    /// The closest pair at the samples since the last frame (taken by
+    /// the record phase).
+    pub(crate) since_record: Option<crate::safety::Closest>,
+}
+
+impl Watch {
+    pub(crate) fn new(stats: crate::safety::SafetyStats, n: usize) -> Self {
+        Watch {
+            points: Vec::with_capacity(n),
+            grid: shoal_graph::SpatialGrid::new(),
+            stats,
+            since_record: None,
+        }
     }
 }

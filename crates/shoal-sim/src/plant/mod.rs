@@ -183,10 +183,11 @@ pub trait Plant<const P: usize>: Sync {
     fn current_estimate(&self, _s: &Self::State) -> Option<[f64; 2]> {
         None
     }
-    /// The Euler angles `[φ, θ, ψ]` (rad, zyx) of a plant with a 3-D
-    /// attitude (the torpedo); `None` for the others (a planar vessel's
-    /// heading is its pose's third coordinate).
-    fn attitude(&self, _s: &Self::State) -> Option<[f64; 3]> {
+    /// The body-frame state of a plant with a 3-D attitude (the torpedo:
+    /// Euler angles, body velocities, actual actuator positions); `None`
+    /// for the others (a planar vessel's heading is its pose's third
+    /// coordinate, its body forces are [`Plant::force`]).
+    fn body(&self, _s: &Self::State) -> Option<crate::Body> {
         None
     }
     /// Advances one step `dt` under the held command (a velocity for

@@ -165,8 +165,13 @@ impl Plant<3> for Torpedo {
         self.estimator.map(|_| s.estimate)
     }
 
-    fn attitude(&self, s: &TorpedoState) -> Option<[f64; 3]> {
-        Some([s.x[3], s.x[4], s.x[5]])
+    fn body(&self, s: &TorpedoState) -> Option<crate::Body> {
+        let x = &s.x;
+        Some(crate::Body {
+            attitude: [x[3], x[4], x[5]],
+            nu: [x[6], x[7], x[8], x[9], x[10], x[11]],
+            actuators: [x[12], x[13], x[14]],
+        })
     }
 
     #[inline]

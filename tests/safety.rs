@@ -1,0 +1,303 @@
+//! End-to-end: what counts as success besides tracking (docs/theory.md
+//! §14): the followers' separation and the depth envelope, watched at every
+//! sample, a violation named in the outcome with exit 1, and seen by
+//! sweeps and `tune`.
+
+mod common;
+use common::{docs_state, json, shoal, text};
+use serde_json::Value;
+use std::path::Path;
+
+/// Runs `scenario` into `out` with `extra` arguments: the exit code and
+/// the summary.
+fn run(scenario: &str, out: &Path, extra: &[&str]) -> (Option<i32>, Value) {
+    let mut args = vec![
+        "run",
+        scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ];
+    args.extend_from_slice(extra);
+    let o = shoal(&args);
+    let summary = json(&out.join("summary.json"));
+    (o.status.code(), summary)
+}
+
+#[test]
+fn two_infante_surveys_let_hulls_pass_closer_than_the_safety_distance_and_say_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (sc, pair) in [
+        ("infante/survey-law-b", [3, 5]),
+        ("infante/acoustic-law-b", [2, 4]),
+    ] {
+        let out = tmp.path().join(sc.replace('/', "_"));
+        let (code, s) = run(sc, &out, &[]);
+        assert_eq!(code, Some(1), "{sc}: a violated run exits 1");
+        let o = &s["outcome"];
+        assert_eq!(o["status"], "violated", "{sc}: {o}");
+        let v = &o["violations"][0];
+        assert_eq!(v["kind"], "separation", "{v}");
+        assert_eq!(v["agents"], serde_json::json!(pair), "{v}");
+        // The default: 1.5 INFANTE hull lengths.
+        assert_eq!(v["limit"], 6.323, "{v}");
+        let (d, t) = (v["distance"].as_f64().unwrap(), v["t"].as_f64().unwrap());
+        assert!(d < 6.323 && v["samples"].as_u64().unwrap() > 0, "{v}");
+        assert!(v["message"]
+            .as_str()
+            .unwrap()
+            .contains(&format!("followers {} and {}", pair[0], pair[1])));
+        // The same figure in summary.json's safety and in metrics.
+        assert_eq!(s["safety"]["min_separation"]["distance"].as_f64(), Some(d));
+        assert_eq!(s["metrics"]["min_distance"].as_f64(), Some(d));
+        docs_state(
+            "docs/theory.md",
+            &format!(
+                "`{sc}`: followers {} and {} {d:.2} m apart at t = {t} s",
+                pair[0], pair[1]
+            ),
+        );
+        // Not watched: the same run completes (it still does not settle in
+        // its turns, which is no violation).
+        let off = tmp.path().join(format!("{}-off", sc.replace('/', "_")));
+        let (code, s) = run(sc, &off, &["--set", "safety.distance=0"]);
+        assert_eq!(code, Some(0), "{sc} without a safety distance");
+        assert_eq!(s["outcome"]["status"], "completed");
+        assert!(s["safety"].is_null());
+    }
+}
+
+#[test]
+fn every_other_vessel_and_remus_scenario_keeps_its_distance_and_envelope() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut closest = f64::INFINITY;
+    for sc in common::bundled() {
+        let vessel = sc.starts_with("infante/") || sc.starts_with("remus/");
+        if !vessel || sc.ends_with("survey-law-b") || sc.ends_with("acoustic-law-b") {
+            continue;
+        }
+        let out = tmp.path().join(sc.replace('/', "_"));
+        let (_, s) = run(&sc, &out, &[]);
+        assert_ne!(s["outcome"]["status"], "violated", "{sc}: {}", s["outcome"]);
+        let w = &s["safety"];
+        assert!(w["distance"].as_f64().unwrap() > 2.0, "{sc}: {w}");
+        closest = closest.min(w["min_separation"]["distance"].as_f64().unwrap());
+        if sc.starts_with("remus/") {
+            assert_eq!(w["depth_limits"], serde_json::json!([1.0, 100.0]), "{sc}");
+            assert!(w["depth"]["shallowest"]["z"].as_f64().unwrap() > 1.0);
+            assert_eq!(w["samples_outside_depth"], 0);
+        }
+    }
+    assert!(closest > 12.0, "{closest} m");
+    docs_state(
+        "docs/theory.md",
+        "Every other vessel and REMUS scenario keeps more than 12 m.",
+    );
+}
+
+#[test]
+fn a_follower_below_its_rated_depth_during_the_run_is_a_violation() {
+    // remus/depth-change's formation points reach 35 m; its followers
+    // overshoot them by 0.28 m on the way down (docs/theory.md §12). A
+    // rated depth of 35.1 m admits the file and is broken in the run.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("dc");
+    let o = shoal(&[
+        "run",
+        "remus/depth-change",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--set",
+        "vehicle.envelope.rated_depth=35.1",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let t = text(&o);
+    assert!(t.contains("outcome    VIOLATED"), "{t}");
+    assert!(t.contains("depth envelope: follower 5 at 35.283 m"), "{t}");
+    let s = json(&out.join("summary.json"));
+    let v = &s["outcome"]["violations"][0];
+    assert_eq!(
+        (&v["kind"], &v["agent"]),
+        (&"depth".into(), &5.into()),
+        "{v}"
+    );
+    assert!(v["z"].as_f64().unwrap() > 35.1 && v["first"]["t"].as_f64() <= v["t"].as_f64());
+    // The bundled envelope: no violation.
+    let (code, s) = run("remus/depth-change", &tmp.path().join("ok"), &[]);
+    assert_eq!(
+        (code, &s["outcome"]["status"]),
+        (Some(0), &"completed".into())
+    );
+}
+
+#[test]
+fn a_bad_safety_distance_names_its_field() {
+    let o = shoal(&[
+        "check",
+        "infante/survey-law-b",
+        "--set",
+        "safety.distance=-1.0",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let e = text(&o);
+    assert!(
+        e.contains("safety.distance") && e.contains("must be finite and > 0"),
+        "{e}"
+    );
+    // In a file: its line and column too.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("far.toml");
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/infante/survey-law-b.toml"),
+    )
+    .unwrap();
+    let line = base.lines().count() + 2;
+    std::fs::write(&file, format!("{base}\n[safety]\ndistance = \"far\"\n")).unwrap();
+    let o = shoal(&["check", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let e = text(&o);
+    assert!(
+        e.contains(&format!(
+            "far.toml:{}:12: field `safety.distance`: invalid type",
+            line + 1
+        )),
+        "{e}"
+    );
+    let o = shoal(&["check", "infante/survey-law-b", "--set", "safety.radius=3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("radius"), "{}", text(&o));
+}
+
+#[test]
+fn sweeps_count_violated_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("sep.toml");
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/infante/survey-law-b.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"sep\"\nbase = \"{}\"\nseeds = 1\nmetrics = [\"min_distance\"]\n[[axis]]\nkey = \"safety.distance\"\nvalues = [2.0, 3.0, 6.0]\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = shoal(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let violated: Vec<String> = r
+        .records()
+        .map(|x| x.unwrap()[col("violated")].to_string())
+        .collect();
+    // It passes 2.93 m apart: within 3 m and 6 m, not within 2 m.
+    assert_eq!(violated, ["false", "true", "true"]);
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert!(summary
+        .lines()
+        .next()
+        .unwrap()
+        .contains("diverged_fraction,violated_fraction"));
+}
+
+/// Two followers asked to hold the same point: every candidate that tracks
+/// collides, so tune finds nothing to write.
+#[test]
+fn tune_never_writes_gains_whose_run_collides() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("same-point.toml");
+    std::fs::write(
+        &file,
+        r#"
+description = "two double integrators asked to hold one point"
+[time]
+duration = 60.0
+dt = 0.05
+h = 0.1
+[followers]
+positions = [[-40.0, 0.0], [40.0, 0.0]]
+[graph]
+kind = "edges"
+edges = [[1, 2]]
+leader = [1.0, 1.0]
+[formation]
+offsets = [[0.0, 0.0], [0.0, 0.0]]
+[law]
+kind = "B"
+alpha = 1.0
+beta = 1.0
+gamma = 0.5
+sign = "boundary_layer"
+epsilon = 1.0
+[leader]
+kind = "constant_velocity"
+velocity = [1.0, 0.0]
+[safety]
+distance = 2.0
+"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("tune");
+    let o = shoal(&[
+        "tune",
+        file.to_str().unwrap(),
+        "--budget",
+        "24",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    // Every candidate simulated collides (the others `check` rejects).
+    let violated = hist.lines().filter(|l| l.contains(",violated,")).count();
+    assert!(violated >= 5, "{hist}");
+    assert!(!hist.lines().any(|l| l.contains(",ok,")), "{hist}");
+    assert!(!out.join("tuned.toml").exists());
+}
+
+#[test]
+fn the_separation_plot_marks_the_closest_pair_against_the_safety_distance() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("plots");
+    let o = shoal(&[
+        "run",
+        "infante/survey-law-b",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(out.join("separation.png").is_file());
+    let svg = std::fs::read_to_string(out.join("separation.svg")).unwrap();
+    for label in [
+        "least separation",
+        "d_s = 6.323 m",
+        "violated",
+        "followers 3, 5",
+        "t = 1081",
+    ] {
+        assert!(svg.contains(label), "separation.svg lacks {label:?}");
+    }
+    // Point masses have no hull: no safety distance by default, no panel.
+    let fig5 = tmp.path().join("fig5");
+    let o = shoal(&[
+        "run",
+        "paper/fig5",
+        "--out",
+        fig5.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!fig5.join("separation.png").exists());
+}
