@@ -146,6 +146,30 @@ fn a_bad_safety_distance_names_its_field() {
         e.contains("safety.distance") && e.contains("must be finite and > 0"),
         "{e}"
     );
+    // A value of the wrong type through --set: the field, and in the file
+    // the line of the table it lands in (the override adds the key).
+    let o = shoal(&[
+        "check",
+        "infante/survey-law-b",
+        "--set",
+        "safety.distance=\"far\"",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let e = text(&o);
+    assert!(e.contains("field `safety.distance`: invalid type"), "{e}");
+    let o = shoal(&["check", "infante/survey-law-b", "--set", "time.h=\"far\""]);
+    let e = text(&o);
+    let h_line = 1 + std::fs::read_to_string("scenarios/infante/survey-law-b.toml")
+        .unwrap()
+        .lines()
+        .position(|l| l.starts_with("h ="))
+        .unwrap();
+    assert!(
+        e.contains(&format!(
+            "survey-law-b.toml:{h_line}:1: field `time.h`: invalid type"
+        )),
+        "{e}"
+    );
     // In a file: its line and column too.
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("far.toml");

@@ -5,7 +5,7 @@
 use super::data::PlotData;
 use super::run_panels::{drawn_note, linear_chart};
 use super::style::{
-    chart_builder, color, legend, range, tick_label, with_side, Entry, Mark, LEGEND_MAX,
+    chart_builder, color, fleet_entries, legend, range, tick_label, with_side, Entry, Mark,
 };
 use super::DrawResult;
 use plotters::coord::Shift;
@@ -67,16 +67,7 @@ where
 /// (or their count, for a swarm).
 fn auv_entries(d: &PlotData) -> Vec<Entry> {
     let mut entries = vec![Entry::new("leader", BLACK, Mark::Dashed)];
-    if d.n <= LEGEND_MAX {
-        entries
-            .extend((0..d.n).map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line)));
-    } else {
-        entries.push(Entry::new(
-            format!("{} followers", d.n),
-            color(0),
-            Mark::Line,
-        ));
-    }
+    entries.extend(fleet_entries(d.n));
     entries
 }
 
@@ -166,17 +157,7 @@ where
             ))?;
         }
     }
-    let mut entries: Vec<Entry> = if d.n <= LEGEND_MAX {
-        (0..d.n)
-            .map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line))
-            .collect()
-    } else {
-        vec![Entry::new(
-            format!("{} followers", d.n),
-            color(0),
-            Mark::Line,
-        )]
-    };
+    let mut entries = fleet_entries(d.n);
     if rows.iter().any(|r| r.limits.is_some()) {
         entries.push(Entry::new("limits", RED, Mark::Dashed));
     }

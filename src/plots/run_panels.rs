@@ -4,8 +4,8 @@
 use super::data::{Envelope, PlotData};
 use super::labels::PixelBox;
 use super::style::{
-    chart_builder, color, equal_aspect, legend, plot_pixels, range, tick_label, with_side, Entry,
-    Mark, LEGEND_MAX,
+    chart_builder, color, equal_aspect, fleet_entries, legend, plot_pixels, range, tick_label,
+    with_side, Entry, Mark, LEGEND_MAX,
 };
 use super::DrawResult;
 use plotters::coord::types::RangedCoordf64;
@@ -155,16 +155,7 @@ where
         chart.draw_series([EmptyElement::at(p) + Text::new(text, off, font)])?;
     }
     let mut entries = vec![Entry::new("leader", BLACK, Mark::Dashed)];
-    if d.n <= LEGEND_MAX {
-        entries
-            .extend((0..d.n).map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line)));
-    } else {
-        entries.push(Entry::new(
-            format!("{} followers", d.n),
-            color(0),
-            Mark::Line,
-        ));
-    }
+    entries.extend(fleet_entries(d.n));
     entries.push(Entry::new("start", BLACK, Mark::Ring));
     entries.push(Entry::new("end", BLACK, Mark::Dot));
     if !instants.is_empty() {
@@ -258,12 +249,7 @@ where
         )?;
         draw(&b, ts, None)?;
     }
-    if pts.len() <= LEGEND_MAX {
-        let entries: Vec<Entry> = (0..pts.len())
-            .map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line))
-            .collect();
-        legend(&side, &entries)?;
-    }
+    legend(&side, &fleet_entries(pts.len()))?;
     Ok(())
 }
 
@@ -430,12 +416,7 @@ where
             chart.draw_series(LineSeries::new(s.iter().copied(), color(i).stroke_width(1)))?;
         }
     }
-    if d.n <= LEGEND_MAX {
-        let entries: Vec<Entry> = (0..d.n)
-            .map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line))
-            .collect();
-        legend(&side, &entries)?;
-    }
+    legend(&side, &fleet_entries(d.n))?;
     Ok(())
 }
 
@@ -472,9 +453,7 @@ where
         }
     }
     if d.n <= LEGEND_MAX {
-        let mut entries: Vec<Entry> = (0..d.n)
-            .map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line))
-            .collect();
+        let mut entries = fleet_entries(d.n);
         if estimated {
             entries.push(Entry::new("thin: true".to_string(), BLACK, Mark::Line));
             entries.push(Entry::new("thick: estimate".to_string(), BLACK, Mark::Line));

@@ -170,6 +170,18 @@ pub enum Mark {
     Ring,
 }
 
+/// The followers' legend entries: `AUV 1` … by colour, or their count
+/// when there are more than [`LEGEND_MAX`].
+pub fn fleet_entries(n: usize) -> Vec<Entry> {
+    if n <= LEGEND_MAX {
+        (0..n)
+            .map(|i| Entry::new(format!("AUV {}", i + 1), color(i), Mark::Line))
+            .collect()
+    } else {
+        vec![Entry::new(format!("{n} followers"), color(0), Mark::Line)]
+    }
+}
+
 /// One legend entry.
 #[derive(Debug, Clone)]
 pub struct Entry {

@@ -147,7 +147,8 @@ impl Scenario {
         }
         // With overrides the document is the file's table with the
         // overrides applied, written out again: its spans are not the
-        // file's, so errors are located by field name.
+        // file's. They name the field in the rewritten text, and the field
+        // is then located in the file.
         let mut table: toml::Table = toml::from_str(src).map_err(|e| l.toml_error(&e))?;
         for o in overrides {
             crate::overrides::apply(&mut table, o).map_err(|m| InputError {
@@ -164,7 +165,15 @@ impl Scenario {
             err.at = None;
             err
         })?;
-        convert::build(&l, doc.get_ref(), false, &readers).map_err(|mut e| {
+        let rewritten = Locator {
+            file: path,
+            src: &text,
+        };
+        convert::build(&rewritten, doc.get_ref(), false, &readers).map_err(|mut e| {
+            e.at = e
+                .field
+                .as_deref()
+                .and_then(|f| crate::input::locate(src, f));
             e.message = format!("{} (after --set overrides)", e.message);
             e
         })
