@@ -1,7 +1,8 @@
 //! Swarm scaling (issue: performance): agent-steps per second for law B on
 //! a ring (double integrator), law S on a radius graph at constant density,
 //! and law B with INFANTE vehicles; control every step (h = dt) and every
-//! 30 steps (h = 30 dt). Run with `cargo bench --bench swarm`; set
+//! 30 steps (h = 30 dt); law S at 10⁴ with and without the safety filter.
+//! Run with `cargo bench --bench swarm`; set
 //! `RAYON_NUM_THREADS=1` for single-thread figures.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -9,7 +10,9 @@ use shoal_consensus::trajectory::ConstantVelocity;
 use shoal_consensus::{Formation, Law, LawB, LawS, SignFn};
 use shoal_graph::generators;
 use shoal_hydro::{ComputedTorque, InfanteParams, Vessel};
-use shoal_sim::{Engine, Marine, Plant, PointMass2, SimConfig, TopologySpec};
+use shoal_sim::{
+    Barrier, CommandFilter, Engine, Marine, Plant, PointMass2, SimConfig, TopologySpec,
+};
 use std::time::{Duration, Instant};
 
 const STEPS: u64 = 60;
@@ -309,6 +312,79 @@ fn remus_plant_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// The safety filter's cost (issue 30): law S on radius neighbourhoods at
+/// 10⁴ double integrators, h = 10 dt, with and without the barrier filter
+/// (d_s = 2 m on a 10 m grid, limit 2 m/s²: every vehicle hears its 8
+/// neighbours, whose rows reach into its command box and are built and
+/// checked every sample).
+fn law_s_barrier(c: &mut Criterion) {
+    let n = 10_000;
+    let h_steps = 10;
+    let law = LawS {
+        alpha: 0.5,
+        beta: 0.5,
+        gamma: 0.001,
+        sign: SignFn::Exact,
+    };
+    let init = grid::<2>(n, 10.0);
+    let offsets = init.iter().map(|(p, _)| [p[0], p[1]]).collect();
+    let engine = Engine::new(
+        law,
+        PointMass2::default(),
+        Box::new(ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [1.0, 0.5],
+        }),
+        Formation::new(shoal_consensus::OffsetFrame::Earth, offsets),
+        TopologySpec::Radius {
+            radius: 15.0,
+            b: 1.0,
+            b0: 1.0,
+        },
+        config(h_steps),
+    )
+    .unwrap();
+    let barrier = Barrier {
+        distance: 2.0,
+        rate: 1.0,
+        limit: 2.0,
+        h: 0.01 * h_steps as f64,
+        order: shoal_consensus::Order::Second,
+    };
+    let mut g = c.benchmark_group("law_s_radius_barrier");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_secs(1));
+    g.throughput(Throughput::Elements(n as u64 * STEPS));
+    fn go<F: CommandFilter<2>>(
+        b: &mut criterion::Bencher<'_>,
+        e: &Engine<2, LawS, PointMass2, F>,
+        init: &[([f64; 2], [f64; 2])],
+    ) {
+        let fresh = || {
+            let mut w = e.world(init).unwrap();
+            e.step(&mut w, &mut ());
+            w
+        };
+        let mut w = fresh();
+        b.iter_custom(|iters| {
+            let steps = iters * STEPS;
+            if w.steps() + steps >= e.total_steps() {
+                w = fresh();
+            }
+            let start = Instant::now();
+            let go = e.advance(&mut w, &mut (), steps);
+            let took = start.elapsed();
+            assert!(go, "benchmark run stopped: {:?}", w.outcome());
+            took
+        });
+    }
+    g.bench_function(BenchmarkId::new("unfiltered", n), |b| go(b, &engine, &init));
+    let filtered = engine.with_filter(barrier);
+    g.bench_function(BenchmarkId::new("barrier", n), |b| go(b, &filtered, &init));
+    g.finish();
+}
+
 criterion_group!(
     benches,
     law_b_ring,
@@ -316,6 +392,7 @@ criterion_group!(
     law_b_infante,
     infante_plant_step,
     law_b_remus,
-    remus_plant_step
+    remus_plant_step,
+    law_s_barrier
 );
 criterion_main!(benches);

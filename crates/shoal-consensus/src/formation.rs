@@ -82,6 +82,22 @@ pub struct Offset {
     pub dz: f64,
 }
 
+impl Offset {
+    /// The offset in a `P`-coordinate state, with its first two
+    /// derivatives: the planar part, and for `P = 3` the vertical offset
+    /// when the third coordinate is depth (none for a heading).
+    #[inline(always)]
+    pub fn coords<const P: usize>(&self, third: Third) -> ([f64; P], [f64; P], [f64; P]) {
+        let pad =
+            |v: [f64; 2]| -> [f64; P] { std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 }) };
+        let mut d = pad(self.d);
+        if P == 3 && third == Third::Depth {
+            d[2] = self.dz;
+        }
+        (d, pad(self.d_dot), pad(self.d_ddot))
+    }
+}
+
 /// The frame formation offsets are given in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OffsetFrame {
@@ -190,6 +206,12 @@ enum At<'a> {
 }
 
 impl FormationAt<'_> {
+    /// Whether the offsets move (leader frame): `ḋ ≠ 0` in general.
+    #[inline]
+    pub fn rotates(&self) -> bool {
+        matches!(self.0, At::LeaderFrame { .. })
+    }
+
     /// Follower `i`'s offset.
     #[inline(always)]
     pub fn offset(&self, i: usize) -> Offset {

@@ -32,7 +32,7 @@
 //! the plant holds the filtered command, so any constraint it keeps must
 //! be tightened for the period `h` by the filter itself.
 
-use shoal_consensus::{Inbox, Order, Third};
+use shoal_consensus::{FormationAt, Inbox, Order, Third, LEADER};
 
 /// What a filter reads for follower `i` at a sample (see the module docs).
 #[derive(Debug)]
@@ -55,6 +55,47 @@ pub struct FilterInput<'a, I, const P: usize> {
     pub third: Third,
     /// What follower `i` knows: its own state and what it has heard.
     pub inbox: &'a I,
+    /// The formation at this sample (a plan every vehicle holds): what
+    /// turns a heard formation-shifted state back into where the sender
+    /// is ([`FilterInput::actual`]).
+    pub form: &'a FormationAt<'a>,
+}
+
+impl<I, const P: usize> FilterInput<'_, I, P> {
+    /// Where a sender is and how fast it moves, from the formation-shifted
+    /// state it broadcast (`η_j = ξ_j + d_j`, `η̇_j = ξ̇_j + ḋ_j`; the
+    /// leader's broadcast is not shifted) and its unshifted planar
+    /// position `raw` (which the plane takes as it is). `from` is a
+    /// 0-based follower or [`LEADER`].
+    #[inline]
+    pub fn actual(
+        &self,
+        from: u32,
+        pos: &[f64; P],
+        vel: &[f64; P],
+        raw: &[f64; 2],
+    ) -> ([f64; P], [f64; P]) {
+        if from == LEADER {
+            return (*pos, *vel);
+        }
+        let depth = P == 3 && self.third == Third::Depth;
+        let planar = |z: f64| -> [f64; P] {
+            std::array::from_fn(|c| match c {
+                0 | 1 => raw[c],
+                _ => z,
+            })
+        };
+        if !self.form.rotates() && !depth {
+            // Earth-frame offsets: no ḋ, and no offset to read (a heading
+            // is never shifted).
+            return (planar(pos[P - 1]), *vel);
+        }
+        let (d, dd, _) = self.form.offset(from as usize).coords::<P>(self.third);
+        (
+            planar(pos[P - 1] + d[P - 1]),
+            std::array::from_fn(|c| vel[c] + dd[c]),
+        )
+    }
 }
 
 /// What a filter did to one command.

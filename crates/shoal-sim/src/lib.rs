@@ -13,6 +13,8 @@
 //!   delay, noise), each with state per link if it needs it;
 //! * [`filter`]: the command-filter step between a law's output and the
 //!   plant's input (safety filters, actuator models; none by default);
+//! * [`barrier`]: the safety filter (control barrier functions between
+//!   followers), on the exact small QP of [`projection`];
 //! * [`metrics`]: online accumulators and the run [`Summary`];
 //! * [`safety`]: separation and the depth envelope, watched every sample.
 //!
@@ -23,6 +25,7 @@
 //! `shoal_graph::analysis` for the ZOH check). Exact `sgn` chatters at the
 //! sampling rate; the chattering band is a property of `β`, `dt` and `h`.
 
+pub mod barrier;
 pub mod channel;
 pub mod engine;
 pub mod feasibility;
@@ -30,8 +33,10 @@ pub mod filter;
 pub mod metrics;
 mod parallel;
 pub mod plant;
+pub mod projection;
 pub mod safety;
 
+pub use barrier::{Barrier, BarrierError};
 pub use channel::{Channel, ChannelConfig, PacketStats};
 pub use engine::{
     AgentRecord, Body, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,

@@ -63,7 +63,7 @@ use crate::filter::CommandFilter;
 use crate::plant::Plant;
 use crate::SimError;
 use config::Steps;
-use shoal_consensus::{Formation, FormationAt, Law, LeaderState, Message, Third, Trajectory};
+use shoal_consensus::{Formation, FormationAt, Law, LeaderState, Message, Trajectory};
 
 /// The fixed ingredients of a run: the law, the command filter (none,
 /// `()`, by default; [`Engine::with_filter`]), the plant, the leader, the
@@ -77,10 +77,6 @@ pub struct Engine<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P> =
     topology: TopologySpec,
     config: SimConfig,
     steps: Steps,
-}
-
-fn pad<const P: usize>(v: [f64; 2]) -> [f64; P] {
-    std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 })
 }
 
 impl<const P: usize, L: Law<P>, Pl: Plant<P>> Engine<P, L, Pl> {
@@ -170,14 +166,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
     fn offset(&self, i: usize, form: &FormationAt<'_>) -> ([f64; P], [f64; P], [f64; P]) {
         match self.formation {
             Formation::None => ([0.0; P], [0.0; P], [0.0; P]),
-            _ => {
-                let o = form.offset(i);
-                let mut d = pad(o.d);
-                if P == 3 && Pl::THIRD == Third::Depth {
-                    d[2] = o.dz;
-                }
-                (d, pad(o.d_dot), pad(o.d_ddot))
-            }
+            _ => form.offset(i).coords(Pl::THIRD),
         }
     }
 

@@ -93,6 +93,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                 order,
                 third: Pl::THIRD,
                 inbox,
+                form,
             };
             let f = self.filter.filter(&cx, &mut held);
             slot.acc.filter.add(&f);
