@@ -140,7 +140,8 @@ where
         sc.formation.clone(),
         sc.topology.clone(),
         sc.config.clone(),
-    )?;
+    )?
+    .with_filter(sc.filter);
     let mut world = engine.world(&sc.initial_p::<P>())?;
     let total = engine.total_steps();
     let mut progress = Progress::new(total, quiet);

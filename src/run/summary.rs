@@ -99,6 +99,9 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     if let Some(w) = &s.safety {
         out["safety"] = safety_json(w);
     }
+    if let (Some(b), Some(f)) = (&sc.filter, &s.filter) {
+        out["filter"] = filter_json(b, f, s);
+    }
     if let Some(p) = &s.packets {
         out["packets"] = json!({
             "sent": p.sent,
@@ -146,6 +149,39 @@ fn violation_json(v: &shoal_sim::Violation) -> Value {
     j["kind"] = json!(v.kind());
     j["message"] = json!(v.describe());
     j
+}
+
+/// Followers that end outside the settling band while the safety filter
+/// changed commands: stopped short of the formation, most likely blocked
+/// by one another (a deadlock; 1-based).
+fn stopped_short(f: &shoal_sim::FilterStats, s: &Summary) -> Vec<usize> {
+    if f.changed == 0 || s.diverged() {
+        return Vec::new();
+    }
+    s.per_agent
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.settling_time.is_none() && a.strayed_at.is_none())
+        .map(|(i, _)| i + 1)
+        .collect()
+}
+
+/// `summary.json`'s `filter`: the safety filter's settings and what it did.
+fn filter_json(b: &shoal_sim::Barrier, f: &shoal_sim::FilterStats, s: &Summary) -> Value {
+    json!({
+        "kind": "barrier",
+        "distance": b.distance,
+        "rate": b.rate,
+        "limit": b.limit.is_finite().then_some(b.limit),
+        "braking": (b.order == shoal_consensus::Order::Second).then(|| b.braking()),
+        "margin": b.margin(),
+        "commands": f.commands,
+        "changed": f.changed,
+        "changed_fraction": f.changed_fraction(),
+        "infeasible": f.infeasible,
+        "max_slack": f.max_slack,
+        "stopped_short": stopped_short(f, s),
+    })
 }
 
 /// `summary.json`'s `safety`: what was watched and what it measured.
@@ -408,6 +444,26 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
             b.agent + 1,
             s.safety.and_then(|w| w.limits.depth).map_or(f64::NAN, |d| d.0),
             s.safety.and_then(|w| w.limits.depth).map_or(f64::NAN, |d| d.1),
+        );
+    }
+    if let (Some(b), Some(f)) = (&sc.filter, &s.filter) {
+        let short = stopped_short(f, s);
+        let _ = writeln!(
+            t,
+            "filter     barrier at {} m: changed {:.1} % of commands, {} infeasible sample(s) (largest slack {:.3}){}",
+            b.distance,
+            100.0 * f.changed_fraction(),
+            f.infeasible,
+            f.max_slack,
+            if short.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; {} follower(s) stopped short of the formation with the filter active (deadlock?): {:?}",
+                    short.len(),
+                    short
+                )
+            }
         );
     }
     if o.saturation_time > 0.0 {

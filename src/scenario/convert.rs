@@ -280,10 +280,12 @@ pub(super) fn build(
         };
         l.err(field, why)
     })?;
+    let filter = safety_filter(l, &f.safety, &config, law.order(), vehicle.point_mass())?;
     Ok(Scenario {
         name,
         description: f.description.unwrap_or_default(),
         path: l.file.to_path_buf(),
+        filter,
         law,
         vehicle,
         initial,
@@ -294,6 +296,69 @@ pub(super) fn build(
         config,
         tolerance: pos(l, "metrics.tolerance", m.tolerance, 1.0)?,
     })
+}
+
+/// `[safety] filter`: the barrier filter (docs/theory.md §14), for point
+/// masses, keeping the watched distance; its rules are
+/// [`shoal_sim::Barrier::validate`]'s.
+fn safety_filter(
+    l: &Locator<'_>,
+    s: &super::schema::SafetySpec,
+    config: &SimConfig,
+    order: shoal_consensus::Order,
+    point_mass: bool,
+) -> Result<Option<shoal_sim::Barrier>, InputError> {
+    if s.filter != Some(true) {
+        for (field, set) in [
+            ("safety.rate", s.rate.is_some()),
+            ("safety.limit", s.limit.is_some()),
+        ] {
+            if set {
+                return Err(l.err(
+                    field,
+                    "is a setting of the safety filter, which is off: add `filter = true`",
+                ));
+            }
+        }
+        return Ok(None);
+    }
+    if !point_mass {
+        return Err(l.err(
+            "safety.filter",
+            "the safety filter acts on point masses only (single and double integrators); for INFANTE and REMUS 100 it is not built",
+        ));
+    }
+    let Some(distance) = config.safety.separation else {
+        return Err(l.err(
+            "safety.filter",
+            "needs a safety distance to keep: set `safety.distance` (m, > 0)",
+        ));
+    };
+    let second = order == shoal_consensus::Order::Second;
+    let limit = match s.limit {
+        Some(v) => v,
+        None if second => return Err(l.err(
+            "safety.limit",
+            "is needed with an acceleration-command law (m/s²: the braking the barrier counts on)",
+        )),
+        None => f64::INFINITY,
+    };
+    let b = shoal_sim::Barrier {
+        distance,
+        rate: s.rate.unwrap_or_else(|| (1.0_f64).min(1.0 / config.h)),
+        limit,
+        h: config.h,
+        order,
+    };
+    b.validate().map_err(|e| {
+        let field = match e.setting {
+            "distance" => "safety.distance",
+            "rate" => "safety.rate",
+            _ => "safety.limit",
+        };
+        l.err(field, e.why)
+    })?;
+    Ok(Some(b))
 }
 
 /// The default model read from an empty table (every field its default).

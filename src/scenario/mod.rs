@@ -110,6 +110,8 @@ pub struct Scenario {
     pub formation: Formation,
     /// Engine configuration.
     pub config: SimConfig,
+    /// The safety filter (`[safety] filter`; `None`: off).
+    pub filter: Option<shoal_sim::Barrier>,
     /// `check`'s tolerance on ‖x‖ for the predicted convergence time.
     pub tolerance: f64,
 }

@@ -60,6 +60,13 @@ pub(super) struct FileSpec {
 pub(super) struct SafetySpec {
     /// The least distance two followers may come to (m); 0: not watched.
     pub distance: Option<f64>,
+    /// Whether the safety filter keeps `distance` (point masses).
+    pub filter: Option<bool>,
+    /// The filter's barrier rate κ (1/s).
+    pub rate: Option<f64>,
+    /// The filter's command limit per coordinate (m/s² for acceleration
+    /// commands, m/s for velocity commands).
+    pub limit: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

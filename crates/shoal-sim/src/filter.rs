@@ -137,6 +137,21 @@ impl<const P: usize> CommandFilter<P> for () {
     }
 }
 
+/// A filter chosen at run time: `None` passes the command as it is (the
+/// call and its counters still run; the summary's figures then count
+/// commands only). One engine type serves runs with and without it.
+impl<const P: usize, F: CommandFilter<P>> CommandFilter<P> for Option<F> {
+    const ACTIVE: bool = F::ACTIVE;
+
+    #[inline]
+    fn filter<I: Inbox<P>>(&self, cx: &FilterInput<'_, I, P>, command: &mut [f64; P]) -> Filtered {
+        match self {
+            Some(f) => f.filter(cx, command),
+            None => Filtered::default(),
+        }
+    }
+}
+
 /// A rate limit on the command: each coordinate moves at most
 /// `rate[c] · h` from the last held command per sample (units of the
 /// command per second: m/s² per s for an acceleration command). An

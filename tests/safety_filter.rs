@@ -1,0 +1,197 @@
+//! End-to-end: the safety filter from a scenario file (`[safety] filter`,
+//! docs/theory.md §14): four double integrators swapping across a circle
+//! pass within centimetres of each other without it and keep the safety
+//! distance with it, reaching their goals; its settings are checked at
+//! load.
+
+mod common;
+use common::{json, shoal, text};
+use serde_json::Value;
+use std::path::Path;
+
+/// Four double integrators on a 15 m circle (angles slightly jittered, so
+/// that nobody meets exactly at the centre), each sent to the antipode of
+/// its start; law B on a complete graph, the leader at rest at the centre.
+/// `safety` is the `[safety]` table's body.
+fn swap(safety: &str) -> String {
+    let jitter = [0.013, -0.02, 0.031, 0.013];
+    let mut starts = Vec::new();
+    let mut goals = Vec::new();
+    for (k, j) in jitter.iter().enumerate() {
+        let th = std::f64::consts::TAU * k as f64 / 4.0 + j;
+        let (x, y) = (15.0 * th.cos(), 15.0 * th.sin());
+        starts.push(format!("[{x:.6}, {y:.6}]"));
+        goals.push(format!("[{:.6}, {:.6}]", -x, -y));
+    }
+    format!(
+        r#"description = "Four double integrators swap across a 15 m circle"
+
+[time]
+duration = 80.0
+dt = 0.02
+h = 0.1
+
+[followers]
+positions = [{}]
+
+[formation]
+frame = "earth"
+offsets = [{}]
+
+[graph]
+kind = "complete"
+weight = 0.05
+leader = [0.5, 0.5, 0.5, 0.5]
+
+[law]
+kind = "B"
+alpha = 2.0
+beta = 0.05
+gamma = 0.3
+sign = "boundary_layer"
+epsilon = 1.0
+
+[leader]
+kind = "constant_velocity"
+start = [0.0, 0.0]
+velocity = [0.0, 0.0]
+
+[safety]
+{safety}
+"#,
+        starts.join(", "),
+        goals.join(", ")
+    )
+}
+
+fn run(dir: &Path, name: &str, safety: &str) -> (Option<i32>, Value, String) {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, swap(safety)).unwrap();
+    let out = dir.join(name);
+    let o = shoal(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    (o.status.code(), json(&out.join("summary.json")), text(&o))
+}
+
+#[test]
+fn a_swap_collides_without_the_filter_and_keeps_its_distance_with_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (code, plain, _) = run(tmp.path(), "plain", "distance = 2.0");
+    assert_eq!(code, Some(1), "{plain}");
+    assert_eq!(plain["outcome"]["status"], "violated");
+    let closest = plain["safety"]["min_separation"]["distance"]
+        .as_f64()
+        .unwrap();
+    assert!(closest < 0.5, "{closest}");
+    assert!(plain.get("filter").is_none(), "no filter, no figures");
+
+    let (code, kept, said) = run(
+        tmp.path(),
+        "kept",
+        "distance = 2.0\nfilter = true\nlimit = 1.0\nrate = 1.0",
+    );
+    assert_eq!(code, Some(0), "{said}");
+    assert_eq!(
+        kept["outcome"]["status"], "completed",
+        "{}",
+        kept["outcome"]
+    );
+    let least = kept["safety"]["min_separation"]["distance"]
+        .as_f64()
+        .unwrap();
+    // The documented sampled-data margin: d_s - 2 limit h^2 between
+    // samples; at the samples the filter keeps d_s itself.
+    assert!(least >= 2.0, "{least}");
+    let f = &kept["filter"];
+    assert_eq!(f["kind"], "barrier");
+    assert_eq!(f["braking"], 0.25, "{f}");
+    assert!((f["margin"].as_f64().unwrap() - 0.01).abs() < 1e-15, "{f}");
+    assert_eq!(f["infeasible"], 0, "{f}");
+    let changed = f["changed_fraction"].as_f64().unwrap();
+    assert!(changed > 0.0 && changed < 1.0, "{f}");
+    // Every follower reaches its antipode: no deadlock.
+    assert_eq!(f["stopped_short"], serde_json::json!([]), "{f}");
+    assert!(kept["metrics"]["final_error"].as_f64().unwrap() < 0.5);
+    assert!(
+        said.contains("filter     barrier at 2 m: changed"),
+        "{said}"
+    );
+}
+
+#[test]
+fn the_filter_is_deterministic_across_thread_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("swap.toml");
+    std::fs::write(&file, swap("distance = 2.0\nfilter = true\nlimit = 1.0")).unwrap();
+    let [one, two] = common::series_on_one_and_two_threads(&file, tmp.path());
+    assert_eq!(one, two);
+}
+
+#[test]
+fn bad_filter_settings_name_their_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, safety, field, why) in [
+        (
+            "no-distance",
+            "filter = true\nlimit = 1.0",
+            "safety.filter",
+            "needs a safety distance",
+        ),
+        (
+            "no-limit",
+            "distance = 2.0\nfilter = true",
+            "safety.limit",
+            "acceleration-command law",
+        ),
+        (
+            "fast",
+            "distance = 2.0\nfilter = true\nlimit = 1.0\nrate = 20.0",
+            "safety.rate",
+            "at most 10",
+        ),
+        (
+            "negative",
+            "distance = 2.0\nfilter = true\nlimit = -1.0",
+            "safety.limit",
+            "> 0",
+        ),
+        (
+            "off",
+            "distance = 2.0\nrate = 1.0",
+            "safety.rate",
+            "add `filter = true`",
+        ),
+        (
+            "typo",
+            "distance = 2.0\nfilter = true\nlimt = 1.0",
+            "limt",
+            "unknown field",
+        ),
+    ] {
+        let file = tmp.path().join(format!("{name}.toml"));
+        std::fs::write(&file, swap(safety)).unwrap();
+        let o = shoal(&["check", file.to_str().unwrap()]);
+        let err = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(&format!("{name}.toml:")), "{name}: {err}");
+        assert!(err.contains(field) && err.contains(why), "{name}: {err}");
+    }
+    // On a vessel: not built, said so.
+    let o = shoal(&[
+        "check",
+        "infante/survey-law-b",
+        "--set",
+        "safety.filter=true",
+    ]);
+    let err = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("safety.filter") && err.contains("point masses only"),
+        "{err}"
+    );
+}
