@@ -82,32 +82,39 @@ fn bench_engine_from<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
                         config(h_steps),
                     )
                     .unwrap();
-                    let init = init(n, spacing);
-                    let fresh = || {
-                        let mut w = engine.world(&init).unwrap();
-                        engine.step(&mut w, &mut ()); // first sample: t = 0 record
-                        w
-                    };
-                    // Steady state, as in a long run: one world advances
-                    // across iterations (rebuilt, untimed, only when it
-                    // nears the end of its simulated duration).
-                    let mut w = fresh();
-                    b.iter_custom(|iters| {
-                        let steps = iters * STEPS;
-                        if w.steps() + steps >= engine.total_steps() {
-                            w = fresh();
-                        }
-                        let start = Instant::now();
-                        let go = engine.advance(&mut w, &mut (), steps);
-                        let took = start.elapsed();
-                        assert!(go, "benchmark run stopped: {:?}", w.outcome());
-                        took
-                    });
+                    steady(b, &engine, &init(n, spacing));
                 },
             );
         }
     }
     g.finish();
+}
+
+/// Times `STEPS` plant steps at a time in steady state, as in a long run:
+/// one world advances across iterations (rebuilt, untimed, only when it
+/// nears the end of its simulated duration).
+fn steady<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>>(
+    b: &mut criterion::Bencher<'_>,
+    engine: &Engine<P, L, Pl, F>,
+    init: &[([f64; P], [f64; P])],
+) {
+    let fresh = || {
+        let mut w = engine.world(init).unwrap();
+        engine.step(&mut w, &mut ()); // first sample: t = 0 record
+        w
+    };
+    let mut w = fresh();
+    b.iter_custom(|iters| {
+        let steps = iters * STEPS;
+        if w.steps() + steps >= engine.total_steps() {
+            w = fresh();
+        }
+        let start = Instant::now();
+        let go = engine.advance(&mut w, &mut (), steps);
+        let took = start.elapsed();
+        assert!(go, "benchmark run stopped: {:?}", w.outcome());
+        took
+    });
 }
 
 fn law_b_ring(c: &mut Criterion) {
@@ -356,32 +363,13 @@ fn law_s_barrier(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(3))
         .warm_up_time(Duration::from_secs(1));
     g.throughput(Throughput::Elements(n as u64 * STEPS));
-    fn go<F: CommandFilter<2>>(
-        b: &mut criterion::Bencher<'_>,
-        e: &Engine<2, LawS, PointMass2, F>,
-        init: &[([f64; 2], [f64; 2])],
-    ) {
-        let fresh = || {
-            let mut w = e.world(init).unwrap();
-            e.step(&mut w, &mut ());
-            w
-        };
-        let mut w = fresh();
-        b.iter_custom(|iters| {
-            let steps = iters * STEPS;
-            if w.steps() + steps >= e.total_steps() {
-                w = fresh();
-            }
-            let start = Instant::now();
-            let go = e.advance(&mut w, &mut (), steps);
-            let took = start.elapsed();
-            assert!(go, "benchmark run stopped: {:?}", w.outcome());
-            took
-        });
-    }
-    g.bench_function(BenchmarkId::new("unfiltered", n), |b| go(b, &engine, &init));
+    g.bench_function(BenchmarkId::new("unfiltered", n), |b| {
+        steady(b, &engine, &init)
+    });
     let filtered = engine.with_filter(barrier);
-    g.bench_function(BenchmarkId::new("barrier", n), |b| go(b, &filtered, &init));
+    g.bench_function(BenchmarkId::new("barrier", n), |b| {
+        steady(b, &filtered, &init)
+    });
     g.finish();
 }
 

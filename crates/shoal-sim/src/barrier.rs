@@ -45,7 +45,9 @@
 //!   period, along which `r(τ)` is convex, so `r(τ) ≥ r + τṙ ≥ d + (1 − κτ)(r − d)`:
 //!   with `κh ≤ 1` ([`Barrier::validate`]) a pair of single integrators that
 //!   hear each other's current positions stays at least `d_s` apart between
-//!   samples too; `δ = 0`.
+//!   samples too; `δ = 0`. (A double integrator driven by a first-order law
+//!   follows the velocity command through its velocity loop, whose lag this
+//!   argument does not cover.)
 //! * second order: the distance is tightened by `δ = limit·h²`, what two
 //!   vehicles whose held accelerations are up to `2·limit` apart from what
 //!   the barrier assumed close in one period (`½·2·limit·h²`): a margin,
@@ -100,8 +102,9 @@ pub struct Barrier {
     /// (`Ḃ ≥ −κB`); `κh ≤ 1`.
     pub rate: f64,
     /// The command limit per coordinate (m/s for velocity commands, m/s²
-    /// for accelerations: also the braking acceleration `a_b`);
-    /// `f64::INFINITY` for none (velocity commands only).
+    /// for accelerations, of which the barrier counts on a quarter for
+    /// braking, [`Barrier::braking`]); `f64::INFINITY` for none (velocity
+    /// commands only).
     pub limit: f64,
     /// The control period `h` (s), which sets the tightening `δ`.
     pub h: f64,

@@ -18,6 +18,9 @@
 //!   never another vehicle's true state);
 //! * the command it held over the last period (`previous`), the sample's
 //!   time and period, the command's order;
+//! * the formation at the sample, a plan every vehicle holds
+//!   ([`FilterInput::actual`] turns a heard formation-shifted state back
+//!   into where its sender is);
 //! * its own settings (limits, distances), which the caller gives it when
 //!   it builds the filter.
 //!

@@ -33,10 +33,10 @@
 
 use arrayvec::ArrayVec;
 
-/// Most rows a problem holds: the filter's 2·D box rows and its 10–12
-/// tightest barrier rows (a vehicle seldom has more neighbours whose rows
-/// reach into its box; the rows live on the stack, and their size is what
-/// a filtered sample copies).
+/// Most rows a problem holds: the filter's 2·D box rows and 34–36 barrier
+/// rows (a vehicle seldom hears more neighbours whose rows reach into its
+/// box; the filter keeps the most demanding and reports the sample when it
+/// must drop one). Held on the stack, uninitialised until pushed.
 pub const MAX_ROWS: usize = 40;
 
 /// How far past a row a point may be and still meet it (m/s or m/s² for
