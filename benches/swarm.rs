@@ -146,29 +146,33 @@ fn law_s_radius(c: &mut Criterion) {
         c,
         "law_s_radius_constant_density",
         &[100, 1_000, 10_000, 100_000],
-        |n| {
-            let law = LawS {
-                alpha: 0.5,
-                beta: 0.5,
-                gamma: 0.001,
-                sign: SignFn::Exact,
-            };
-            let init = grid::<2>(n, 10.0);
-            let offsets = init.iter().map(|(p, _)| [p[0], p[1]]).collect();
-            let topo = TopologySpec::Radius {
-                radius: 15.0,
-                b: 1.0,
-                b0: 1.0,
-            };
-            (
-                law,
-                PointMass2::default(),
-                topo,
-                Formation::new(shoal_consensus::OffsetFrame::Earth, offsets),
-                10.0,
-            )
-        },
+        law_s_swarm,
     );
+}
+
+/// Law S on 15 m radius neighbourhoods, `n` double integrators on a 10 m
+/// grid holding it as their formation.
+fn law_s_swarm(n: usize) -> (LawS, PointMass2, TopologySpec, Formation, f64) {
+    let law = LawS {
+        alpha: 0.5,
+        beta: 0.5,
+        gamma: 0.001,
+        sign: SignFn::Exact,
+    };
+    let init = grid::<2>(n, 10.0);
+    let offsets = init.iter().map(|(p, _)| [p[0], p[1]]).collect();
+    let topo = TopologySpec::Radius {
+        radius: 15.0,
+        b: 1.0,
+        b0: 1.0,
+    };
+    (
+        law,
+        PointMass2::default(),
+        topo,
+        Formation::new(shoal_consensus::OffsetFrame::Earth, offsets),
+        10.0,
+    )
 }
 
 fn law_b_infante(c: &mut Criterion) {
@@ -327,27 +331,17 @@ fn remus_plant_step(c: &mut Criterion) {
 fn law_s_barrier(c: &mut Criterion) {
     let n = 10_000;
     let h_steps = 10;
-    let law = LawS {
-        alpha: 0.5,
-        beta: 0.5,
-        gamma: 0.001,
-        sign: SignFn::Exact,
-    };
-    let init = grid::<2>(n, 10.0);
-    let offsets = init.iter().map(|(p, _)| [p[0], p[1]]).collect();
+    let (law, plant, topology, formation, spacing) = law_s_swarm(n);
+    let init = grid::<2>(n, spacing);
     let engine = Engine::new(
         law,
-        PointMass2::default(),
+        plant,
         Box::new(ConstantVelocity {
             start: [0.0, 0.0],
             vel: [1.0, 0.5],
         }),
-        Formation::new(shoal_consensus::OffsetFrame::Earth, offsets),
-        TopologySpec::Radius {
-            radius: 15.0,
-            b: 1.0,
-            b0: 1.0,
-        },
+        formation,
+        topology,
         config(h_steps),
     )
     .unwrap();
