@@ -189,6 +189,7 @@ fn law_b_infante(c: &mut Criterion) {
                     .unwrap(),
                 k_v: 0.5,
                 estimator: None,
+                rates: shoal_hydro::RateLimits::unlimited(),
             };
             let law = LawB {
                 alpha: 4.0,
@@ -251,6 +252,7 @@ fn infante_plant_step(c: &mut Criterion) {
         controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
         k_v: 0.5,
         estimator: None,
+        rates: shoal_hydro::RateLimits::unlimited(),
     };
     let n = 10_000;
     let states: Vec<_> = (0..n)

@@ -98,6 +98,7 @@ impl Plant<2> for DragPoint {
             Actuation {
                 effort: a[0].hypot(a[1]),
                 saturated,
+                ..Actuation::default()
             },
         )
     }

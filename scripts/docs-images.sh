@@ -39,8 +39,8 @@ for s in current-infante-unknown current-infante-dvl current-remus-unknown; do
   sweep "sweeps/$s"
   copy "sweeps/$s" settling_time_heatmap "$s"
 done
-run infante/survey-law-b
-copy infante/survey-law-b separation separation-survey-law-b
+run infante/acoustic-law-b
+copy infante/acoustic-law-b separation separation-acoustic-law-b
 run remus/survey
 copy remus/survey attitude remus-survey-attitude
 copy remus/survey actuators remus-survey-actuators

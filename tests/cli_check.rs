@@ -76,13 +76,16 @@ fn check_reports_only_the_gains_a_law_has_in_aligned_rows() {
 #[test]
 fn the_sampled_sign_band_estimate_is_within_a_factor_3_of_the_late_band() {
     let tmp = tempfile::tempdir().unwrap();
-    // Bundled scenarios with exact sgn that settle (laws B, C, S, A).
+    // Scenarios with exact sgn that settle (laws B, C, S, A): bundled, and
+    // INFANTE's two with their boundary layers taken out.
+    let exact = ["infante/survey-law-b", "infante/straight-law-a"]
+        .map(|sc| with_exact_sign(sc, tmp.path()));
     for sc in [
         "paper/fig5",
         "paper/fig6",
         "paper/fig7-paper-gains",
-        "infante/survey-law-b",
-        "infante/straight-law-a",
+        &exact[0],
+        &exact[1],
     ] {
         let o = shoal(&["check", sc, "--json"]);
         let j: Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -195,9 +198,12 @@ fn the_leader_frame_lawn_mower_surveys_fail_the_thrust_check_and_their_runs_conf
 #[test]
 fn an_unknown_current_is_weighed_against_beta() {
     let tmp = tempfile::tempdir().unwrap();
+    // The condition is the exact sign term's: law A on INFANTE without the
+    // thin boundary layer it ships with.
+    let sc = with_exact_sign("infante/straight-law-a", tmp.path());
     let verdict = |current: &str| {
         let set = format!("environment.current={current}");
-        let o = shoal(&["check", "infante/straight-law-a", "--json", "--set", &set]);
+        let o = shoal(&["check", &sc, "--json", "--set", &set]);
         let j: Value = serde_json::from_slice(&o.stdout).unwrap();
         let c = j["conditions"]
             .as_array()
@@ -212,7 +218,7 @@ fn an_unknown_current_is_weighed_against_beta() {
     let (weak, d_weak) = verdict("[0.3, 0.2]");
     assert_eq!(weak.as_deref(), Some("holds"));
     let (_, s) = run_into(
-        "infante/straight-law-a",
+        &sc,
         tmp.path(),
         &["--no-plots", "--set", "environment.current=[0.3, 0.2]"],
     );
@@ -222,7 +228,7 @@ fn an_unknown_current_is_weighed_against_beta() {
     assert_eq!(strong.as_deref(), Some("fails"));
     assert!(d_strong > 0.05 && d_strong > d_weak, "{d_weak} {d_strong}");
     let (_, s) = run_into(
-        "infante/straight-law-a",
+        &sc,
         tmp.path(),
         &["--no-plots", "--set", "environment.current=[0.6, 0.4]"],
     );

@@ -473,8 +473,9 @@ fn a_completed_run_that_does_not_track_says_so() {
     let tmp = tempfile::tempdir().unwrap();
     // Law S with a sensing radius too short to keep the column connected.
     // Its followers 2 and 3 also pass 5.9 m apart, inside the 6.3 m safety
-    // distance (a violation: tests/safety.rs); not watched here, the run
-    // completes and says what it did not track.
+    // distance (a violation: tests/safety.rs), and the lost followers' sway
+    // force reverses in 6 % of the samples (a chatter violation); neither
+    // watched here, the run completes and says what it did not track.
     let (o, summary) = run_into(
         "infante/switching-law-s",
         tmp.path(),
@@ -483,6 +484,8 @@ fn a_completed_run_that_does_not_track_says_so() {
             "law.radius=40",
             "--set",
             "safety.distance=0",
+            "--set",
+            "safety.chatter=1",
             "--no-plots",
         ],
     );
@@ -529,6 +532,8 @@ fn a_completed_run_that_does_not_track_says_so() {
         "law.radius=40",
         "--set",
         "safety.distance=0",
+        "--set",
+        "safety.chatter=1",
         "--no-plots",
         "--out",
         tmp.path().join("unwatched").to_str().unwrap(),

@@ -14,10 +14,16 @@ use std::path::Path;
 const FIRST_LEG: f64 = 330.0;
 
 fn run(scenario: &str, out: &Path, extra: &[&str]) {
+    assert_eq!(run_code(scenario, out, extra), Some(0));
+}
+
+/// `shoal run scenario --quiet` into `out`: its exit code.
+fn run_code(scenario: &str, out: &Path, extra: &[&str]) -> Option<i32> {
     let mut args = vec!["run", scenario, "--out", out.to_str().unwrap(), "--quiet"];
     args.extend_from_slice(extra);
     let o = shoal(&args);
-    assert!(o.status.success(), "{}", text(&o));
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    o.status.code()
 }
 
 /// The largest distance between the current a follower meets and its
@@ -66,10 +72,24 @@ fn the_survey_holds_its_formation_in_an_unknown_tide_with_the_on_board_estimate(
 fn without_the_estimate_the_same_tide_breaks_the_formation_and_check_warns() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("unknown");
-    run("infante/survey-tidal-unknown", &out, &["--no-plots"]);
+    // Lost, the vehicles slip sideways with the sway thruster pinned, and
+    // the surge force swings from limit to limit as their headings wander:
+    // a chatter violation, exit 1.
+    let code = run_code("infante/survey-tidal-unknown", &out, &["--no-plots"]);
+    assert_eq!(code, Some(1));
     let s = json(&out.join("summary.json"));
+    let v = &s["outcome"]["violations"];
+    assert_eq!(
+        (v[0]["kind"].as_str(), v[0]["actuator"].as_str()),
+        (Some("chatter"), Some("tau_u")),
+        "{v}"
+    );
     let final_error = s["metrics"]["final_error"].as_f64().unwrap();
     assert!(final_error > 100.0, "{final_error}");
+    docs_state(
+        "docs/theory.md",
+        &format!("the run ends {final_error:.0} m off"),
+    );
     let o = shoal(&["check", "infante/survey-tidal-unknown"]);
     let t = text(&o);
     // The feed-forward and the sign term's amplitude exceed the sway limit
@@ -557,148 +577,6 @@ fn a_formation_that_strays_after_the_first_leg_has_not_settled() {
     );
     let s = json(&out.join("summary.json"));
     assert_eq!(s["outcome"]["settled"], true, "{}", s["outcome"]);
-}
-
-/// Why the INFANTE survey loses an unknown current (docs/theory.md §10): at
-/// 0.1 m/s it strays 63 m after the first leg, and holds with unlimited
-/// thrust, h = 0.1 s or a steady leader speed — the exact sign term's
-/// chatter clipped at the thrusters, not a lack of β.
-#[test]
-fn the_infante_survey_loses_an_unknown_current_to_thrust_clipping() {
-    let tmp = tempfile::tempdir().unwrap();
-    let tide = "environment.current.amplitude=0.1";
-    // Measured, and found in docs/theory.md §10 as printed.
-    for (extra, quote) in [
-        (None, "at 0.1 m/s it strays {:.0} m"),
-        (
-            Some("vehicle.unlimited=true"),
-            "(`vehicle.unlimited = true`, {:.1} m)",
-        ),
-        (Some("time.h=0.1"), "with `h` = 0.1 s ({:.1} m)"),
-        (
-            Some("leader.speed_max=1.5"),
-            "a steady leader speed ({:.1} m)",
-        ),
-    ] {
-        let out = tmp.path().join(extra.unwrap_or("plain").replace('=', "-"));
-        let mut args = vec!["--no-plots", "--set", tide];
-        if let Some(e) = extra {
-            args.extend(["--set", e]);
-        }
-        run("infante/survey-tidal-unknown", &out, &args);
-        let late = max_error_after(&out, 330.0);
-        let printed = if quote.contains("{:.0}") {
-            format!("{late:.0}")
-        } else {
-            format!("{late:.1}")
-        };
-        docs_state(
-            "docs/theory.md",
-            &quote.replace("{:.0}", &printed).replace("{:.1}", &printed),
-        );
-    }
-}
-
-/// The eight directions the current sweeps step through (degrees).
-const DIRECTIONS: [u32; 8] = [0, 45, 90, 135, 180, 225, 270, 315];
-
-/// The directions towards which the INFANTE survey (`scenario` with
-/// `extra`) holds a tide of `speed` m/s: back within 5 m by the end of the
-/// first leg.
-fn held_towards(tmp: &Path, scenario: &str, speed: f64, extra: &[&str]) -> Vec<u32> {
-    let mut held = Vec::new();
-    for d in DIRECTIONS {
-        let out = tmp.join(format!(
-            "{}-{speed}-{d}-{}",
-            scenario.replace('/', "_"),
-            extra.len()
-        ));
-        let (a, b) = (
-            format!("environment.current.amplitude={speed}"),
-            format!("environment.current.direction={d}"),
-        );
-        let mut args = vec![
-            "--no-plots",
-            "--set",
-            &a,
-            "--set",
-            &b,
-            "--set",
-            "metrics.settle_band=5.0",
-        ];
-        for e in extra {
-            args.extend(["--set", e]);
-        }
-        run(scenario, &out, &args);
-        let s = json(&out.join("summary.json"));
-        if s["metrics"]["settling_time"]
-            .as_f64()
-            .is_some_and(|t| t <= FIRST_LEG)
-        {
-            held.push(d);
-        }
-        std::fs::remove_dir_all(&out).unwrap();
-    }
-    held
-}
-
-/// "0°, 45° and 90°".
-fn towards(dirs: &[u32]) -> String {
-    let d: Vec<String> = dirs.iter().map(|d| format!("{d}°")).collect();
-    match d.split_last() {
-        Some((last, [])) => last.clone(),
-        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
-        None => String::new(),
-    }
-}
-
-/// docs/theory.md §4's table of how much current the INFANTE survey holds
-/// (what `sweeps/current-infante-*.toml` map): for each design the fastest
-/// tide held from every direction, and the directions held at the speeds
-/// above it, measured here and found in the table as printed.
-#[test]
-fn the_table_of_currents_the_infante_survey_holds_is_what_it_measures() {
-    let tmp = tempfile::tempdir().unwrap();
-    let t30 = ["vehicle.estimator.time_constant=30"];
-    for (row, scenario, extra, speeds) in [
-        (
-            "no estimate (`survey-tidal-unknown`)",
-            "infante/survey-tidal-unknown",
-            &[][..],
-            &[0.025, 0.05][..],
-        ),
-        (
-            "DVL estimate, T = 10 s (`survey-tidal-dvl`)",
-            "infante/survey-tidal-dvl",
-            &[][..],
-            &[0.3, 0.4, 0.5][..],
-        ),
-        (
-            "DVL estimate, T = 30 s",
-            "infante/survey-tidal-dvl",
-            &t30[..],
-            &[0.2, 0.3][..],
-        ),
-    ] {
-        let all = held_towards(tmp.path(), scenario, speeds[0], extra);
-        assert_eq!(all, DIRECTIONS, "{row}: {} m/s", speeds[0]);
-        let some: Vec<String> = speeds[1..]
-            .iter()
-            .map(|&v| {
-                let h = held_towards(tmp.path(), scenario, v, extra);
-                assert!(
-                    !h.is_empty() && h.len() < 8,
-                    "{row}: {v} m/s held towards {h:?}"
-                );
-                format!("{v} m/s towards {}", towards(&h))
-            })
-            .collect();
-        docs_state(
-            "docs/theory.md",
-            &format!("| {row} | {} m/s | {} |", speeds[0], some.join("; ")),
-        );
-    }
-    docs_state("README.md", "without the estimate it holds 0.025 m/s");
 }
 
 /// `sweeps/current-remus-unknown.toml` against `check`'s estimate, point by

@@ -128,7 +128,20 @@ fn the_remus_survey_keeps_every_follower_within_five_metres_after_the_first_leg(
     assert_ne!(exact, file);
     std::fs::write(tmp.path().join("exact.toml"), exact).unwrap();
     let chatter = tmp.path().join("exact");
-    run(tmp.path().join("exact.toml").to_str().unwrap(), &chatter);
+    let o = shoal(&[
+        "run",
+        tmp.path().join("exact.toml").to_str().unwrap(),
+        "--out",
+        chatter.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ]);
+    // And the rudder swings back across half its range too often: a
+    // chatter violation, exit 1.
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let v = &json(&chatter.join("summary.json"))["outcome"]["violations"];
+    assert_eq!(v[0]["kind"], "chatter", "{v}");
+    assert_eq!(v[0]["actuator"], "rudder", "{v}");
     let sgn = max_depth_error_after(&chatter, FIRST_LEG);
     assert!(sgn > 10.0 * layer, "exact sgn {sgn} m, layer {layer} m");
     docs_state(
@@ -280,6 +293,9 @@ velocity = [1.5, 0.0]
 [leader.depth]
 kind = "constant"
 z = 25.0
+# Ten samples of start-up: one swing back is 10 % of them.
+[safety]
+chatter = 1.0
 "#,
     )
     .unwrap();

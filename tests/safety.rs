@@ -26,73 +26,87 @@ fn run(scenario: &str, out: &Path, extra: &[&str]) -> (Option<i32>, Value) {
 }
 
 #[test]
-fn two_infante_surveys_let_hulls_pass_closer_than_the_safety_distance_and_say_so() {
+fn the_acoustic_infante_survey_lets_hulls_pass_closer_than_the_safety_distance_and_says_so() {
     let tmp = tempfile::tempdir().unwrap();
-    for (sc, pair) in [
-        ("infante/survey-law-b", [3, 5]),
-        ("infante/acoustic-law-b", [2, 4]),
-    ] {
-        let out = tmp.path().join(sc.replace('/', "_"));
-        let (code, s) = run(sc, &out, &[]);
-        assert_eq!(code, Some(1), "{sc}: a violated run exits 1");
-        let o = &s["outcome"];
-        assert_eq!(o["status"], "violated", "{sc}: {o}");
-        let v = &o["violations"][0];
-        assert_eq!(v["kind"], "separation", "{v}");
-        assert_eq!(v["agents"], serde_json::json!(pair), "{v}");
-        // The default: 1.5 INFANTE hull lengths.
-        assert_eq!(v["limit"], 6.323, "{v}");
-        let (d, t) = (v["distance"].as_f64().unwrap(), v["t"].as_f64().unwrap());
-        assert!(d < 6.323 && v["samples"].as_u64().unwrap() > 0, "{v}");
-        assert!(v["message"]
-            .as_str()
-            .unwrap()
-            .contains(&format!("followers {} and {}", pair[0], pair[1])));
-        // The same figure in summary.json's safety and in metrics.
-        assert_eq!(s["safety"]["min_separation"]["distance"].as_f64(), Some(d));
-        assert_eq!(s["metrics"]["min_distance"].as_f64(), Some(d));
-        docs_state(
-            "docs/theory.md",
-            &format!(
-                "`{sc}`: followers {} and {} {d:.2} m apart at t = {t} s",
-                pair[0], pair[1]
-            ),
-        );
-        // Not watched: the same run completes (it still does not settle in
-        // its turns, which is no violation).
-        let off = tmp.path().join(format!("{}-off", sc.replace('/', "_")));
-        let (code, s) = run(sc, &off, &["--set", "safety.distance=0"]);
-        assert_eq!(code, Some(0), "{sc} without a safety distance");
-        assert_eq!(s["outcome"]["status"], "completed");
-        assert!(s["safety"].is_null());
-    }
+    let (sc, pair) = ("infante/acoustic-law-b", [3, 5]);
+    let out = tmp.path().join("acoustic");
+    let (code, s) = run(sc, &out, &[]);
+    assert_eq!(code, Some(1), "{sc}: a violated run exits 1");
+    let o = &s["outcome"];
+    assert_eq!(o["status"], "violated", "{sc}: {o}");
+    let v = &o["violations"][0];
+    assert_eq!(v["kind"], "separation", "{v}");
+    assert_eq!(v["agents"], serde_json::json!(pair), "{v}");
+    // The default: 1.5 INFANTE hull lengths.
+    assert_eq!(v["limit"], 6.323, "{v}");
+    let (d, t) = (v["distance"].as_f64().unwrap(), v["t"].as_f64().unwrap());
+    assert!(d < 6.323 && v["samples"].as_u64().unwrap() > 0, "{v}");
+    assert!(v["message"]
+        .as_str()
+        .unwrap()
+        .contains(&format!("followers {} and {}", pair[0], pair[1])));
+    // The same figure in summary.json's safety and in metrics.
+    assert_eq!(s["safety"]["min_separation"]["distance"].as_f64(), Some(d));
+    assert_eq!(s["metrics"]["min_distance"].as_f64(), Some(d));
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "`{sc}`: followers {} and {} {d:.2} m apart at t = {t} s",
+            pair[0], pair[1]
+        ),
+    );
+    // Not watched: the same run completes (it still does not settle in
+    // its turns, which is no violation).
+    let off = tmp.path().join("acoustic-off");
+    let (code, s) = run(sc, &off, &["--set", "safety.distance=0"]);
+    assert_eq!(code, Some(0), "{sc} without a safety distance");
+    assert_eq!(s["outcome"]["status"], "completed");
+    assert!(s["safety"].is_null());
 }
 
 #[test]
 fn every_other_vessel_and_remus_scenario_keeps_its_distance_and_envelope() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut closest = f64::INFINITY;
+    let mut closest = (f64::INFINITY, String::new());
     for sc in common::bundled() {
         let vessel = sc.starts_with("infante/") || sc.starts_with("remus/");
-        if !vessel || sc.ends_with("survey-law-b") || sc.ends_with("acoustic-law-b") {
+        if !vessel || sc.ends_with("acoustic-law-b") {
             continue;
         }
         let out = tmp.path().join(sc.replace('/', "_"));
         let (_, s) = run(&sc, &out, &[]);
-        assert_ne!(s["outcome"]["status"], "violated", "{sc}: {}", s["outcome"]);
+        let kinds: Vec<&str> = s["outcome"]["violations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v["kind"].as_str().unwrap())
+            .collect();
+        assert!(
+            !kinds.contains(&"separation") && !kinds.contains(&"depth"),
+            "{sc}: {}",
+            s["outcome"]
+        );
         let w = &s["safety"];
         assert!(w["distance"].as_f64().unwrap() > 2.0, "{sc}: {w}");
-        closest = closest.min(w["min_separation"]["distance"].as_f64().unwrap());
+        let d = w["min_separation"]["distance"].as_f64().unwrap();
+        if d < closest.0 {
+            closest = (d, sc.clone());
+        }
         if sc.starts_with("remus/") {
             assert_eq!(w["depth_limits"], serde_json::json!([1.0, 100.0]), "{sc}");
             assert!(w["depth"]["shallowest"]["z"].as_f64().unwrap() > 1.0);
             assert_eq!(w["samples_outside_depth"], 0);
         }
     }
-    assert!(closest > 12.0, "{closest} m");
+    // The leader-frame survey comes closest: above its 6.323 m.
+    assert_eq!(closest.1, "infante/survey-law-b");
+    assert!(closest.0 > 6.323, "{closest:?}");
     docs_state(
         "docs/theory.md",
-        "Every other vessel and REMUS scenario keeps more than 12 m.",
+        &format!(
+            "`infante/survey-law-b` keeps {:.2} m; every other vessel and REMUS scenario more than 12 m",
+            closest.0
+        ),
     );
 }
 
@@ -198,11 +212,11 @@ fn a_bad_safety_distance_names_its_field() {
 fn sweeps_count_violated_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("sep.toml");
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/infante/survey-law-b.toml");
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/infante/acoustic-law-b.toml");
     std::fs::write(
         &file,
         format!(
-            "name = \"sep\"\nbase = \"{}\"\nseeds = 1\nmetrics = [\"min_distance\"]\n[[axis]]\nkey = \"safety.distance\"\nvalues = [2.0, 3.0, 6.0]\n",
+            "name = \"sep\"\nbase = \"{}\"\nseeds = 1\nmetrics = [\"min_distance\"]\n[[axis]]\nkey = \"safety.distance\"\nvalues = [3.0, 4.0, 6.0]\n",
             base.display()
         ),
     )
@@ -224,7 +238,8 @@ fn sweeps_count_violated_runs() {
         .records()
         .map(|x| x.unwrap()[col("violated")].to_string())
         .collect();
-    // It passes 2.93 m apart: within 3 m and 6 m, not within 2 m.
+    // With the sweep's seed (0; the file's is 1) it passes 3.57 m apart:
+    // within 4 m and 6 m, not within 3 m.
     assert_eq!(violated, ["false", "true", "true"]);
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     assert!(summary
@@ -296,7 +311,7 @@ fn the_separation_plot_marks_the_closest_pair_against_the_safety_distance() {
     let out = tmp.path().join("plots");
     let o = shoal(&[
         "run",
-        "infante/survey-law-b",
+        "infante/acoustic-law-b",
         "--out",
         out.to_str().unwrap(),
         "--quiet",
@@ -309,7 +324,7 @@ fn the_separation_plot_marks_the_closest_pair_against_the_safety_distance() {
         "d_s = 6.323 m",
         "violated",
         "followers 3, 5",
-        "t = 1081",
+        "t = 362",
     ] {
         assert!(svg.contains(label), "separation.svg lacks {label:?}");
     }
@@ -324,4 +339,164 @@ fn the_separation_plot_marks_the_closest_pair_against_the_safety_distance() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(!fig5.join("separation.png").exists());
+}
+
+/// The worst follower's fraction of the samples in which actuator `name`
+/// reversed across more than half its range, from a summary.
+fn reversing(s: &Value, name: &str) -> f64 {
+    s["actuators"][name]["worst"]["fraction"].as_f64().unwrap()
+}
+
+/// The largest fraction over a summary's actuators, and its actuator.
+fn worst_actuator(s: &Value) -> (f64, String) {
+    let a = s["actuators"].as_object().unwrap();
+    a.iter()
+        .filter(|(_, v)| v.is_object())
+        .map(|(k, v)| (v["worst"]["fraction"].as_f64().unwrap(), k.clone()))
+        .fold((0.0, String::new()), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+#[test]
+fn no_bundled_vessel_chatters_but_the_lost_survey_and_exact_signs_would() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut most = (0.0, String::new());
+    for sc in common::bundled() {
+        let vessel = sc.starts_with("infante/") || sc.starts_with("remus/");
+        if !vessel {
+            continue;
+        }
+        let out = tmp.path().join(sc.replace('/', "_"));
+        let (_, s) = run(&sc, &out, &[]);
+        assert_eq!(s["actuators"]["limit"], 0.05, "{sc}");
+        let (f, name) = worst_actuator(&s);
+        let chatter = s["outcome"]["violations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|v| v["kind"] == "chatter");
+        // The one run over the limit is the one that shows a failure.
+        if sc == "infante/survey-tidal-unknown" {
+            assert!(chatter && name == "tau_u" && f > 0.05, "{sc}: {f} {name}");
+            docs_state(
+                "docs/theory.md",
+                &format!(
+                    "`infante/survey-tidal-unknown`'s surge force ({:.1} %)",
+                    100.0 * f
+                ),
+            );
+            continue;
+        }
+        assert!(!chatter && f <= 0.05, "{sc}: {name} reverses in {f}");
+        if f > most.0 {
+            most = (f, sc);
+        }
+    }
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "every bundled vessel actuator reverses in at most {:.1} % of the samples",
+            100.0 * most.0
+        ),
+    );
+    // The same law B surveys with an exact sgn: the yaw moment swings back
+    // across half its range in a large part of the samples.
+    let mut yaw = Vec::new();
+    for sc in [
+        "infante/survey-law-b",
+        "infante/acoustic-law-b",
+        "infante/survey-tidal-dvl",
+        "infante/survey-gyre-dvl",
+    ] {
+        let file = common::with_exact_sign(sc, tmp.path());
+        let out = tmp.path().join(format!("{}-exact", sc.replace('/', "_")));
+        let (code, s) = run(&file, &out, &[]);
+        assert_eq!(code, Some(1), "{sc} exact");
+        yaw.push(reversing(&s, "tau_r"));
+    }
+    let (lo, hi) = yaw
+        .iter()
+        .fold((f64::MAX, 0.0_f64), |(l, h), &x| (l.min(x), h.max(x)));
+    assert!(lo > 0.25, "{yaw:?}");
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "reversed the yaw moment across half its range in {:.0}–{:.0} % of their samples",
+            100.0 * lo,
+            100.0 * hi
+        ),
+    );
+    // The REMUS fleet with the weights it had: a weave, and a violation.
+    let out = tmp.path().join("weave");
+    let (code, s) = run(
+        "remus/fleet-law-s",
+        &out,
+        &["--set", "law.b=0.004", "--set", "law.b0=0.08"],
+    );
+    assert_eq!(code, Some(1));
+    let f = reversing(&s, "rudder");
+    assert!(f > 0.1, "{f}");
+    docs_state(
+        "docs/theory.md",
+        &format!("every 16 s ({:.1} % of the samples)", 100.0 * f),
+    );
+}
+
+#[test]
+fn chatter_is_reported_named_and_its_limit_settable() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = common::with_exact_sign("infante/survey-tidal-dvl", tmp.path());
+    let out = tmp.path().join("exact");
+    let o = shoal(&["run", &file, "--out", out.to_str().unwrap(), "--no-plots"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let t = text(&o);
+    assert!(t.contains("outcome    VIOLATED"), "{t}");
+    assert!(
+        t.contains("chatter    samples reversing across half the range"),
+        "{t}"
+    );
+    let s = json(&out.join("summary.json"));
+    let v = &s["outcome"]["violations"];
+    let kinds: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["actuator"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["tau_u", "tau_v", "tau_r"], "{v}");
+    assert!(v[2]["message"]
+        .as_str()
+        .unwrap()
+        .contains("tau_r reversed across more than half its range"));
+    let a = &s["actuators"];
+    assert_eq!(a["tau_v"]["range"], 1600.0);
+    assert_eq!(a["tau_v"]["rate_limit"], 800.0);
+    assert_eq!(a["tau_v"]["reversing"].as_array().unwrap().len(), 5);
+    assert!(a["rate_limited_time"].as_f64().unwrap() > 0.0);
+    // A limit of 1: reported, never a violation.
+    let out = tmp.path().join("allowed");
+    let (code, s) = run(&file, &out, &["--set", "safety.chatter=1"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(s["outcome"]["status"], "completed");
+    assert!(reversing(&s, "tau_r") > 0.25);
+    // Out of range: exit 2 naming the field.
+    let o = shoal(&[
+        "check",
+        "infante/survey-tidal-dvl",
+        "--set",
+        "safety.chatter=1.5",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("safety.chatter"), "{}", text(&o));
+    let o = shoal(&[
+        "check",
+        "infante/survey-tidal-dvl",
+        "--set",
+        "vehicle.rate_limits=[800.0, 0.0, 1.0]",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("vehicle.rate_limits"), "{}", text(&o));
+    // Point masses have no actuators: nothing reported.
+    let out = tmp.path().join("fig5");
+    let (_, s) = run("paper/fig5", &out, &[]);
+    assert!(s["actuators"].is_null());
 }

@@ -102,6 +102,9 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
     if let (Some(b), Some(f)) = (&sc.filter, &s.filter) {
         out["filter"] = filter_json(b, f, s);
     }
+    if let Some(c) = &s.chatter {
+        out["actuators"] = actuators_json(c, s.overall.rate_limited_time);
+    }
     if let Some(p) = &s.packets {
         out["packets"] = json!({
             "sent": p.sent,
@@ -145,6 +148,19 @@ fn violation_json(v: &shoal_sim::Violation) -> Value {
             "first": {"agent": first.agent + 1, "t": first.t, "z": first.z},
             "samples": samples,
         }),
+        shoal_sim::Violation::Chatter {
+            actuator,
+            agent,
+            fraction,
+            limit,
+            followers,
+        } => json!({
+            "actuator": actuator,
+            "agent": agent + 1,
+            "fraction": fraction,
+            "limit": limit,
+            "followers": followers,
+        }),
     };
     j["kind"] = json!(v.kind());
     j["message"] = json!(v.describe());
@@ -182,6 +198,30 @@ fn filter_json(b: &shoal_sim::Barrier, f: &shoal_sim::FilterStats, s: &Summary) 
         "max_slack": f.max_slack,
         "stopped_short": stopped_short(f, s),
     })
+}
+
+/// `summary.json`'s `actuators`: per actuator, its range and rate limit,
+/// the fraction of the samples each follower reversed it across more than
+/// half its range, the worst follower (1-based) and how many are over the
+/// limit; the longest time a follower's actuators were rate-limited.
+fn actuators_json(c: &shoal_sim::actuators::Chatter, rate_limited_time: f64) -> Value {
+    let (worst, over) = (c.worst(), c.over());
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let mut out = json!({
+        "limit": c.limit,
+        "samples": c.samples,
+        "rate_limited_time": rate_limited_time,
+    });
+    for k in 0..3 {
+        out[c.actuators.names[k]] = json!({
+            "range": finite(c.actuators.ranges[k]),
+            "rate_limit": finite(c.actuators.rates[k]),
+            "reversing": c.per_agent.iter().map(|f| f[k]).collect::<Vec<_>>(),
+            "worst": worst[k].map(|(i, f)| json!({"agent": i + 1, "fraction": f})),
+            "over_limit": over[k],
+        });
+    }
+    out
 }
 
 /// `summary.json`'s `safety`: what was watched and what it measured.
@@ -466,11 +506,34 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
             }
         );
     }
-    if o.saturation_time > 0.0 {
+    if o.saturation_time > 0.0 || o.rate_limited_time > 0.0 {
         let _ = writeln!(
             t,
-            "actuators  saturated up to {:.2} s per vehicle",
-            o.saturation_time
+            "actuators  saturated up to {:.2} s, rate-limited up to {:.2} s per vehicle",
+            o.saturation_time, o.rate_limited_time
+        );
+    }
+    if let Some(c) = &s.chatter {
+        let worst = c.worst();
+        let parts: Vec<String> = (0..3)
+            .filter_map(|k| {
+                worst[k].map(|(i, f)| {
+                    format!(
+                        "{} {:.1} % (follower {})",
+                        c.actuators.names[k],
+                        100.0 * f,
+                        i + 1
+                    )
+                })
+            })
+            .collect();
+        let limit = c
+            .limit
+            .map_or(String::new(), |l| format!(", limit {:.1} %", 100.0 * l));
+        let _ = writeln!(
+            t,
+            "chatter    samples reversing across half the range, worst follower: {}{limit}",
+            parts.join(", ")
         );
     }
     if let Some(c) = &s.connectivity {

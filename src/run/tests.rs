@@ -16,6 +16,7 @@ fn summary_json_is_what_serde_json_pretty_prints_for_the_whole_object() {
             effort: 1e6 + i as f64,
             chattering: if i % 7 == 0 { f64::INFINITY } else { 0.0 },
             saturation_time: -0.0,
+            rate_limited_time: 0.0,
         })
         .collect();
     let json = json!({

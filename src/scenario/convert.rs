@@ -254,6 +254,11 @@ pub(super) fn build(
             depth: vehicle
                 .envelope()
                 .map(|e| (e.surface_clearance, e.rated_depth)),
+            chatter: Some(
+                f.safety
+                    .chatter
+                    .unwrap_or(crate::vehicles::CHATTER_FRACTION),
+            ),
         },
     };
     config.validate().map_err(|e| {

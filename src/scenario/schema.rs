@@ -60,6 +60,9 @@ pub(super) struct FileSpec {
 pub(super) struct SafetySpec {
     /// The least distance two followers may come to (m); 0: not watched.
     pub distance: Option<f64>,
+    /// The largest fraction of the samples an actuator may reverse across
+    /// more than half its range in (vehicles with actuators).
+    pub chatter: Option<f64>,
     /// Whether the safety filter keeps `distance` (point masses).
     pub filter: Option<bool>,
     /// The filter's barrier rate κ (1/s).

@@ -4,7 +4,7 @@
 use super::vessel::{params, Fleet, VesselSetup, VesselSpec};
 use super::{Context, VehicleDecl};
 use crate::input::InputError;
-use shoal_hydro::{ActuatorLimits, FossenParams};
+use shoal_hydro::{ActuatorLimits, FossenParams, RateLimits};
 
 /// The generic vessel's declaration.
 #[derive(Debug)]
@@ -19,7 +19,11 @@ impl VehicleDecl for Fossen {
     type Vehicle = Built;
     fn build(s: VesselSpec, cx: &Context<'_>) -> Result<Built, InputError> {
         let l = cx.l;
-        let vessel = VesselSetup::read(l, &s, ActuatorLimits::unlimited())?;
+        let vessel = VesselSetup::read(
+            l,
+            &s,
+            (ActuatorLimits::unlimited(), RateLimits::unlimited()),
+        )?;
         let t = s
             .params
             .as_ref()

@@ -19,7 +19,14 @@ impl VehicleDecl for Infante {
     type Vehicle = Built;
     fn build(s: VesselSpec, cx: &Context<'_>) -> Result<Built, InputError> {
         let l = cx.l;
-        let vessel = VesselSetup::read(l, &s, InfanteParams::default_limits())?;
+        let vessel = VesselSetup::read(
+            l,
+            &s,
+            (
+                InfanteParams::default_limits(),
+                InfanteParams::default_rate_limits(),
+            ),
+        )?;
         let mut p = InfanteParams::default();
         if let Some(t) = &s.params {
             let given_iz = t.contains_key("iz");

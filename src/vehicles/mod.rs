@@ -92,6 +92,13 @@ pub struct Knowledge {
 /// `[safety] distance` sets another (0: not watched).
 pub const SAFETY_DISTANCE_HULLS: f64 = 1.5;
 
+/// The default largest fraction of the control samples in which an
+/// actuator may reverse across more than half its range
+/// (`shoal_sim::actuators`): one full swing back every 20 samples. Exact
+/// `sgn` at the sampling rate scores near 1, a smooth controller near 0;
+/// `[safety] chatter` sets another (1: never a violation).
+pub const CHATTER_FRACTION: f64 = 0.05;
+
 /// The depths a vehicle may be asked to fly between (m, positive down).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DepthEnvelope {

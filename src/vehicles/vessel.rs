@@ -7,7 +7,7 @@ use super::{AnyVehicle, Flight, Knowledge, UsePlant, VehicleModel};
 use crate::input::{finite2, pos, InputError, Locator};
 use serde::Deserialize;
 use shoal_consensus::Third;
-use shoal_hydro::{ActuatorLimits, ComputedTorque, Hydrodynamics, Vessel};
+use shoal_hydro::{ActuatorLimits, ComputedTorque, Hydrodynamics, RateLimits, Vessel};
 use shoal_sim::feasibility::{feedforward_peaks, Assumed, Feasibility, Water};
 use shoal_sim::Marine;
 
@@ -18,6 +18,7 @@ pub struct VesselSpec {
     pub(super) k_v: Option<f64>,
     pub(super) params: Option<toml::Table>,
     pub(super) limits: Option<[f64; 3]>,
+    pub(super) rate_limits: Option<[f64; 3]>,
     pub(super) unlimited: Option<bool>,
     pub(super) model_error: Option<f64>,
     pub(super) current_estimate: Option<[f64; 2]>,
@@ -39,6 +40,8 @@ pub struct VesselSetup {
     pub model_error: f64,
     /// Thrust limits.
     pub limits: ActuatorLimits,
+    /// Thruster slew rates.
+    pub rates: RateLimits,
     /// Velocity-loop gain (1/s).
     pub k_v: f64,
     /// The controller's fixed estimate of the current (m/s).
@@ -49,11 +52,13 @@ pub struct VesselSetup {
 
 impl VesselSetup {
     /// Reads the current estimate or estimator, the model error, the
-    /// velocity-loop gain and the thrust limits (`default` unless given).
+    /// velocity-loop gain, the thrust limits and the thrusters' slew rates
+    /// (the model's `default`s unless given; `unlimited = true` lifts
+    /// both).
     pub(super) fn read(
         l: &Locator<'_>,
         v: &VesselSpec,
-        default: ActuatorLimits,
+        default: (ActuatorLimits, RateLimits),
     ) -> Result<Self, InputError> {
         let (current_estimate, estimator) =
             current_knowledge(l, v.current_estimate, v.estimator.as_ref())?;
@@ -67,7 +72,17 @@ impl VesselSetup {
                 ActuatorLimits::new(lim).map_err(|e| l.err("vehicle.limits", e.to_string()))?
             }
             (None, Some(true)) => ActuatorLimits::unlimited(),
-            (None, _) => default,
+            (None, _) => default.0,
+        };
+        let rates = match (v.rate_limits, v.unlimited) {
+            (Some(_), Some(true)) => {
+                return Err(l.err("vehicle.unlimited", "conflicts with vehicle.rate_limits"))
+            }
+            (Some(r), _) => {
+                RateLimits::new(r).map_err(|e| l.err("vehicle.rate_limits", e.to_string()))?
+            }
+            (None, Some(true)) => RateLimits::unlimited(),
+            (None, _) => default.1,
         };
         Ok(Self {
             current_estimate,
@@ -75,6 +90,7 @@ impl VesselSetup {
             model_error,
             k_v,
             limits,
+            rates,
         })
     }
 
@@ -98,6 +114,7 @@ impl VesselSetup {
             controller: ComputedTorque::new(controller, self.limits, self.current_estimate)?,
             k_v: self.k_v,
             estimator: self.estimator,
+            rates: self.rates,
         })
     }
 

@@ -105,6 +105,31 @@ pub fn run_into(scenario: &str, dir: &Path, extra: &[&str]) -> (Output, Option<V
     (o, summary)
 }
 
+/// A copy in `dir` of bundled `scenario` with an exact sign term (its
+/// boundary layer's `sign` and `epsilon` lines left out of `[law]`), for what the
+/// exact `sgn` does on a scenario that ships with a layer; the copy's path.
+pub fn with_exact_sign(scenario: &str, dir: &Path) -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let text = std::fs::read_to_string(root.join(format!("{scenario}.toml"))).unwrap();
+    let mut table = "";
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            if l.starts_with('[') {
+                table = l;
+            }
+            !(table == "[law]" && (l.starts_with("sign = ") || l.starts_with("epsilon = ")))
+        })
+        .collect();
+    assert!(
+        kept.len() + 2 == text.lines().count(),
+        "{scenario} has no layer"
+    );
+    let path = dir.join(format!("{}-exact.toml", scenario.replace('/', "_")));
+    std::fs::write(&path, kept.join("\n")).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
 /// The output directory `run_into` uses for `scenario`.
 pub fn out_dir(dir: &Path, scenario: &str) -> PathBuf {
     dir.join(scenario.replace('/', "_"))

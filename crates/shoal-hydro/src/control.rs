@@ -96,6 +96,69 @@ impl ActuatorLimits {
     }
 }
 
+/// Slew-rate limits of the thrusters, `|dτ_k/dt| ≤ ρ_k` (N/s, N/s,
+/// N·m/s): a propeller cannot change its thrust at once. Applied after
+/// saturation, against the force of the step before
+/// ([`RateLimits::limit`]); infinite rates (the default,
+/// [`RateLimits::unlimited`]) leave every force as it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateLimits {
+    per_s: [f64; 3],
+}
+
+impl Default for RateLimits {
+    fn default() -> Self {
+        Self::unlimited()
+    }
+}
+
+impl RateLimits {
+    /// Rates on `[τ_u, τ_v, τ_r]`; each must be `> 0` (may be infinite).
+    pub fn new(per_s: [f64; 3]) -> Result<Self, HydroError> {
+        for (k, &v) in per_s.iter().enumerate() {
+            if v.is_nan() || v <= 0.0 {
+                return Err(HydroError::NotPositive {
+                    name: ["tau_u_rate", "tau_v_rate", "tau_r_rate"][k],
+                    value: v,
+                });
+            }
+        }
+        Ok(Self { per_s })
+    }
+
+    /// No rate limits.
+    pub fn unlimited() -> Self {
+        Self {
+            per_s: [f64::INFINITY; 3],
+        }
+    }
+
+    /// The rates (per second).
+    pub fn per_s(&self) -> [f64; 3] {
+        self.per_s
+    }
+
+    /// Whether every rate is infinite.
+    pub fn is_unlimited(&self) -> bool {
+        self.per_s.iter().all(|r| r.is_infinite())
+    }
+
+    /// `tau` moved at most `ρ_k dt` from `previous` per component, and
+    /// whether any component was held back.
+    #[inline]
+    pub fn limit(&self, previous: [f64; 3], tau: [f64; 3], dt: f64) -> ([f64; 3], bool) {
+        let mut held = false;
+        let out = std::array::from_fn(|k| {
+            let step = self.per_s[k] * dt;
+            // max/min rather than clamp: never a panic, whatever comes in.
+            let t = tau[k].max(previous[k] - step).min(previous[k] + step);
+            held |= t != tau[k];
+            t
+        });
+        (out, held)
+    }
+}
+
 /// Computed-torque inverse dynamics with the controller's own model.
 #[derive(Debug, Clone)]
 pub struct ComputedTorque<H: Hydrodynamics> {
@@ -319,6 +382,27 @@ mod tests {
     use crate::Vehicle;
     use nalgebra::Vector3;
     use proptest::prelude::*;
+
+    #[test]
+    fn rate_limits_move_each_force_at_most_rate_times_dt() {
+        let r = RateLimits::new([800.0, 800.0, 1500.0]).unwrap();
+        // From rest toward the opposite limits: 40 N, 40 N, 75 N·m in 0.05 s.
+        let (t, held) = r.limit([0.0; 3], [800.0, -800.0, 10.0], 0.05);
+        assert_eq!(t, [40.0, -40.0, 10.0]);
+        assert!(held);
+        let (t, held) = r.limit([100.0, 0.0, 0.0], [120.0, 30.0, -70.0], 0.05);
+        assert_eq!(t, [120.0, 30.0, -70.0]);
+        assert!(!held);
+        // Unlimited changes nothing; zero or NaN rates are refused.
+        let u = RateLimits::unlimited();
+        assert!(u.is_unlimited() && !r.is_unlimited());
+        assert_eq!(
+            u.limit([0.0; 3], [800.0, -800.0, 1.0], 0.05),
+            ([800.0, -800.0, 1.0], false)
+        );
+        assert!(RateLimits::new([0.0, 1.0, 1.0]).is_err());
+        assert!(RateLimits::new([1.0, f64::NAN, 1.0]).is_err());
+    }
 
     fn earth_accel(
         v: &Vessel<InfanteParams>,

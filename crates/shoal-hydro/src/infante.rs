@@ -30,7 +30,7 @@
 //! **Actuator limits** are not in the paper either; see
 //! [`InfanteParams::default_limits`].
 
-use crate::control::ActuatorLimits;
+use crate::control::{ActuatorLimits, RateLimits};
 use crate::fossen::{Hydrodynamics, QuadraticForces};
 use crate::HydroError;
 use nalgebra::{Matrix3, Vector3};
@@ -103,6 +103,16 @@ impl InfanteParams {
     /// (0.2 m/s² of sway), `|τ_r| ≤ 1500 N·m` (0.32 rad/s² of yaw).
     pub fn default_limits() -> ActuatorLimits {
         ActuatorLimits::new([800.0, 800.0, 1500.0]).expect("positive limits")
+    }
+
+    /// Default thruster slew rates (an assumption, like the limits): each
+    /// force crosses its whole range, `−τ_max` to `+τ_max`, in 2 s —
+    /// `800 N/s`, `800 N/s`, `1500 N·m/s`. A first-order propeller lag of
+    /// 1 s (the REMUS 100 propeller's in Fossen's model) covers 86 % of a
+    /// step in that time; INFANTE's own thruster dynamics are not
+    /// published.
+    pub fn default_rate_limits() -> RateLimits {
+        RateLimits::new([800.0, 800.0, 1500.0]).expect("positive rates")
     }
 
     /// Every coefficient (mass, inertia, hydrodynamic derivatives) times

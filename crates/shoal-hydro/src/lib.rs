@@ -56,7 +56,7 @@ pub mod point;
 pub mod remus;
 pub mod rk4;
 
-pub use control::{ActuatorLimits, ComputedTorque};
+pub use control::{ActuatorLimits, ComputedTorque, RateLimits};
 pub use current::{Current, CurrentField, Water};
 pub use estimator::DvlEstimator;
 pub use fossen::{FossenParams, Hydrodynamics, QuadraticForces, Vessel};

@@ -16,7 +16,9 @@
 //! * [`barrier`]: the safety filter (control barrier functions between
 //!   followers), on the exact small QP of [`projection`];
 //! * [`metrics`]: online accumulators and the run [`Summary`];
-//! * [`safety`]: separation and the depth envelope, watched every sample.
+//! * [`safety`]: separation and the depth envelope, watched every sample;
+//! * [`actuators`]: how often each actuator swings back across most of its
+//!   range (chatter), counted at every plant step.
 //!
 //! Invariant: no files, no TOML, no terminal — the runner owns those.
 //!
@@ -25,6 +27,7 @@
 //! `shoal_graph::analysis` for the ZOH check). Exact `sgn` chatters at the
 //! sampling rate; the chattering band is a property of `β`, `dt` and `h`.
 
+pub mod actuators;
 pub mod barrier;
 pub mod channel;
 pub mod engine;

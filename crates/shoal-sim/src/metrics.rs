@@ -12,7 +12,9 @@
 //! * `effort = ∫‖u‖dt` (point masses) or `∫‖τ‖dt` (vessels, N·s);
 //! * `chattering`: total variation of the command per second,
 //!   `Σ_k ‖u_k − u_{k−1}‖₁ / T` over control samples;
-//! * `saturation_time`: time with any actuator clipped (s).
+//! * `saturation_time`: time with any actuator clipped (s);
+//! * `rate_limited_time`: time with any actuator held back by its rate
+//!   limit (s; vessels with thruster rate limits).
 //!
 //! Overall figures: RMS over all followers and time, and the max over
 //! followers of the others. Connectivity (law S: `λ_min(M̂(t))` at the
@@ -33,6 +35,7 @@ pub(crate) struct AgentAcc {
     pub effort: f64,
     pub chatter: f64,
     pub sat_time: f64,
+    pub rate_time: f64,
     /// What the command filter did to this follower's commands.
     pub filter: crate::filter::FilterStats,
 }
@@ -61,6 +64,8 @@ pub struct ErrorStats {
     pub chattering: f64,
     /// Time with saturated actuators (s).
     pub saturation_time: f64,
+    /// Time with an actuator held back by its rate limit (s).
+    pub rate_limited_time: f64,
 }
 
 impl AgentAcc {
@@ -80,6 +85,7 @@ impl AgentAcc {
             effort: self.effort,
             chattering: self.chatter / t,
             saturation_time: self.sat_time,
+            rate_limited_time: self.rate_time,
         }
     }
 }
@@ -113,6 +119,7 @@ pub(crate) fn overall(
         o.effort += a.effort;
         o.chattering += a.chatter / t;
         o.saturation_time = o.saturation_time.max(a.sat_time);
+        o.rate_limited_time = o.rate_limited_time.max(a.rate_time);
     }
     o.settling_time = settling;
     o.rms_error = (sum_sq / (n * t)).sqrt();
@@ -283,6 +290,9 @@ pub struct Summary {
     pub packets: Option<PacketStats>,
     /// What the command filter did (`None` without one).
     pub filter: Option<crate::filter::FilterStats>,
+    /// How often each actuator reversed across most of its range (plants
+    /// with actuators; `None` for point masses).
+    pub chatter: Option<crate::actuators::Chatter>,
 }
 
 impl Summary {
@@ -296,9 +306,14 @@ impl Summary {
         matches!(self.outcome, Outcome::Stopped { .. })
     }
 
-    /// The safety limits the run broke (none when nothing was watched).
+    /// The limits the run broke: separation, depth envelope, chatter
+    /// (none when nothing was watched).
     pub fn violations(&self) -> Vec<crate::safety::Violation> {
-        self.safety.map_or_else(Vec::new, |s| s.violations())
+        let mut v = self.safety.map_or_else(Vec::new, |s| s.violations());
+        if let Some(c) = &self.chatter {
+            v.extend(c.violations());
+        }
+        v
     }
 }
 

@@ -22,6 +22,10 @@ pub struct Safety {
     /// The depths the vehicles must stay between, `(shallowest, deepest)`
     /// (m, positive down; 3-D runs in depth only; `None`: not watched).
     pub depth: Option<(f64, f64)>,
+    /// The largest fraction of control samples in which an actuator may
+    /// reverse across more than half its range ([`crate::actuators`];
+    /// `None`: reported, never a violation).
+    pub chatter: Option<f64>,
 }
 
 impl Safety {
@@ -39,6 +43,14 @@ impl Safety {
                 return bad(
                     "safety.distance",
                     format!("must be finite and > 0, got {d}"),
+                );
+            }
+        }
+        if let Some(c) = self.chatter {
+            if !(0.0..=1.0).contains(&c) {
+                return bad(
+                    "safety.chatter",
+                    format!("is a fraction of the samples, between 0 and 1, got {c}"),
                 );
             }
         }
@@ -122,14 +134,29 @@ pub enum Violation {
         /// Samples outside.
         samples: u64,
     },
+    /// An actuator reversing across more than half its range in more of
+    /// the samples than allowed.
+    Chatter {
+        /// The actuator's name.
+        actuator: &'static str,
+        /// The follower reversing most often (0-based).
+        agent: usize,
+        /// Its fraction of the samples.
+        fraction: f64,
+        /// The allowed fraction.
+        limit: f64,
+        /// Followers over the limit.
+        followers: usize,
+    },
 }
 
 impl Violation {
-    /// Its name in outputs (`separation`, `depth`).
+    /// Its name in outputs (`separation`, `depth`, `chatter`).
     pub fn kind(&self) -> &'static str {
         match self {
             Violation::Separation { .. } => "separation",
             Violation::Depth { .. } => "depth",
+            Violation::Chatter { .. } => "chatter",
         }
     }
 
@@ -165,6 +192,18 @@ impl Violation {
                 limits.1,
                 first.agent + 1,
                 first.t,
+            ),
+            Violation::Chatter {
+                actuator,
+                agent,
+                fraction,
+                limit,
+                followers,
+            } => format!(
+                "chatter: follower {}'s {actuator} reversed across more than half its range in {:.1} % of the samples, more than the {:.1} % allowed ({followers} follower(s) over)",
+                agent + 1,
+                100.0 * fraction,
+                100.0 * limit,
             ),
         }
     }
@@ -250,6 +289,7 @@ mod tests {
             limits: Safety {
                 separation: Some(5.0),
                 depth: None,
+                chatter: None,
             },
             ..SafetyStats::default()
         };
@@ -280,6 +320,7 @@ mod tests {
             limits: Safety {
                 separation: None,
                 depth: Some((1.0, 100.0)),
+                chatter: None,
             },
             ..SafetyStats::default()
         };
@@ -310,14 +351,25 @@ mod tests {
             Safety {
                 separation: Some(0.0),
                 depth: None,
+                chatter: None,
             },
             Safety {
                 separation: Some(f64::NAN),
                 depth: None,
+                chatter: None,
             },
             Safety {
                 separation: None,
                 depth: Some((5.0, 5.0)),
+                chatter: None,
+            },
+            Safety {
+                chatter: Some(1.5),
+                ..Safety::default()
+            },
+            Safety {
+                chatter: Some(f64::NAN),
+                ..Safety::default()
             },
         ] {
             assert!(bad.validate().is_err(), "{bad:?}");

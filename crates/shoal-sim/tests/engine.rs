@@ -95,6 +95,7 @@ fn infante_with_matched_computed_torque_tracks_like_point_masses() {
         controller: ComputedTorque::new(p, ActuatorLimits::unlimited(), [0.0, 0.0]).unwrap(),
         k_v: 1.0,
         estimator: None,
+        rates: shoal_hydro::RateLimits::unlimited(),
     };
     let auv = Engine::new(
         law,
@@ -148,6 +149,7 @@ fn thrust_limits_saturate_and_are_reported() {
         controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
         k_v: 1.0,
         estimator: None,
+        rates: shoal_hydro::RateLimits::unlimited(),
     };
     let leader = ConstantVelocity {
         start: [0.0, 0.0],
@@ -329,6 +331,7 @@ fn vessel_fleet_run(threads: usize, parallel: bool) -> (shoal_sim::Summary, u64)
         controller: ComputedTorque::new(p, InfanteParams::default_limits(), [0.0, 0.0]).unwrap(),
         k_v: 0.5,
         estimator: None,
+        rates: shoal_hydro::RateLimits::unlimited(),
     };
     let cfg = SimConfig {
         duration: 2.0,

@@ -11,6 +11,7 @@
 
 use super::world::Slot;
 use super::Engine;
+use crate::actuators::ActuatorWatch;
 use crate::filter::CommandFilter;
 use crate::parallel::each_group_mut2;
 use crate::plant::{Actuation, Plant, PlantState};
@@ -36,16 +37,19 @@ pub(super) struct StepConsts<'a, const P: usize> {
     pub(super) band: f64,
     pub(super) bound: f64,
     pub(super) any_bad: &'a AtomicBool,
+    /// The actuators' full ranges ([`Plant::actuators`]; infinite when
+    /// there are none).
+    pub(super) ranges: [f64; 3],
 }
 
 /// What a plant-step pass does first for each follower: nothing (`()`), or
 /// on a fused sample its new command (the sample's `Hold`). A trait rather
 /// than a closure so that it is always inlined into the pass.
-pub(super) trait PreStep<S, const P: usize>: Sync {
+pub(super) trait PreStep<S: PlantState, const P: usize>: Sync {
     fn apply(&self, i: usize, slot: &mut Slot<S, P>);
 }
 
-impl<S, const P: usize> PreStep<S, P> for () {
+impl<S: PlantState, const P: usize> PreStep<S, P> for () {
     #[inline(always)]
     fn apply(&self, _: usize, _: &mut Slot<S, P>) {}
 }
@@ -165,6 +169,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         k: &StepConsts<'_, P>,
     ) {
         slot.state = s;
+        slot.watch.observe(&self.plant.force(&s), &k.ranges);
         let (pos, _) = self.plant.pose(&s);
         let (d, _, _) = self.offset(i, &k.form);
         let e = position_error(&tracking_error(&pos, &k.lp, &d, Pl::THIRD), Pl::THIRD);
@@ -178,6 +183,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         a.effort += act.effort * k.dt;
         if act.saturated {
             a.sat_time += k.dt;
+        }
+        if act.rate_limited {
+            a.rate_time += k.dt;
         }
         if !is_sound(&s, e, k.bound) {
             k.any_bad.store(true, Ordering::Relaxed);

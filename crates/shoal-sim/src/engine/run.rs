@@ -8,6 +8,7 @@ use super::integrate::{is_sound, StepConsts};
 use super::sample::FusedStep;
 use super::world::World;
 use super::Engine;
+use crate::actuators::ActuatorWatch;
 use crate::filter::CommandFilter;
 use crate::metrics::{self, AgentAcc, Outcome, Summary};
 use crate::plant::{Plant, PlantState};
@@ -70,6 +71,10 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
             band: self.config.settle_band,
             bound: self.config.divergence_bound,
             any_bad: &any_bad,
+            ranges: self
+                .plant
+                .actuators()
+                .map_or([f64::INFINITY; 3], |a| a.ranges),
         };
         let bound = consts.bound;
         if fuse {
@@ -266,6 +271,23 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                     f.merge(&a.filter);
                 }
                 f
+            }),
+            chatter: self.plant.actuators().map(|actuators| {
+                let samples = w.clock.samples;
+                let per = samples.max(1) as f64;
+                crate::actuators::Chatter {
+                    actuators,
+                    samples,
+                    per_agent: w
+                        .fleet
+                        .iter()
+                        .map(|s| {
+                            let n = s.watch.reversing_samples().unwrap_or([0; 3]);
+                            n.map(|k| k as f64 / per)
+                        })
+                        .collect(),
+                    limit: self.config.safety.chatter,
+                }
             }),
         }
     }

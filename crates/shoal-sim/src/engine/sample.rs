@@ -14,10 +14,11 @@
 use super::integrate::{PreStep, StepConsts};
 use super::world::{Mailbox, Slot, TopologyState, World};
 use super::Engine;
+use crate::actuators::ActuatorWatch;
 use crate::channel::ChannelInbox;
 use crate::filter::{CommandFilter, FilterInput};
 use crate::parallel::each_mut;
-use crate::plant::Plant;
+use crate::plant::{Plant, PlantState};
 use shoal_consensus::{
     FormationAt, Inbox, Law, LeaderState, Message, Order, SnapshotInbox, Topology,
 };
@@ -50,7 +51,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>, I: Inbox<P>>
 }
 
 /// What steps 3–5 of one sample read and write, apart from the topology.
-struct Decide<'a, 'f, S, const P: usize> {
+struct Decide<'a, 'f, S: PlantState, const P: usize> {
     fleet: &'a mut [Slot<S, P>],
     mailbox: &'a mut Mailbox<P>,
     fused: Option<FusedStep<'f, 'f, P>>,
@@ -98,6 +99,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
             let f = self.filter.filter(&cx, &mut held);
             slot.acc.filter.add(&f);
         }
+        slot.watch.close_sample();
         if !first_sample {
             slot.acc.chatter += held
                 .iter()

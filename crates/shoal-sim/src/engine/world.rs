@@ -6,7 +6,7 @@ use super::Engine;
 use crate::channel::ChannelState;
 use crate::filter::CommandFilter;
 use crate::metrics::{AgentAcc, Connectivity, Outcome};
-use crate::plant::Plant;
+use crate::plant::{Plant, PlantState};
 use crate::{SimError, TopologySpec};
 use shoal_consensus::{
     position_error, tracking_error, Law, Link, MaintainedEdges, Message, RadiusNeighbours, Reach,
@@ -18,10 +18,12 @@ use super::frame::AgentRecord;
 
 /// One follower's plant state, held command and metric accumulators.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Slot<S, const P: usize> {
+pub(crate) struct Slot<S: PlantState, const P: usize> {
     pub(crate) state: S,
     pub(crate) held: [f64; P],
     pub(crate) acc: AgentAcc,
+    /// The actuators' reversals (nothing for plants without actuators).
+    pub(crate) watch: S::Watch,
 }
 
 /// The simulated time.
@@ -90,7 +92,7 @@ pub(crate) struct Recording<const P: usize> {
 
 /// Everything that changes during a run.
 #[derive(Debug, Clone)]
-pub struct World<S, const P: usize> {
+pub struct World<S: PlantState, const P: usize> {
     pub(crate) clock: Clock,
     pub(crate) fleet: Vec<Slot<S, P>>,
     pub(crate) mailbox: Mailbox<P>,
@@ -100,7 +102,7 @@ pub struct World<S, const P: usize> {
     pub(crate) outcome: Outcome,
 }
 
-impl<S: Copy, const P: usize> World<S, P> {
+impl<S: PlantState, const P: usize> World<S, P> {
     /// Simulated time (s).
     pub fn t(&self) -> f64 {
         self.clock.t
@@ -223,6 +225,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                         last_outside: 0.0,
                         ..AgentAcc::default()
                     },
+                    watch: Default::default(),
                 }
             })
             .collect();

@@ -25,14 +25,18 @@ use crate::SimError;
 mod spatial;
 mod torpedo;
 
+use crate::actuators::{ActuatorWatch, Actuators, Reversals};
 use shoal_consensus::{Order, Third};
-use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand};
+use shoal_hydro::control::{velocity_loop, ComputedTorque, ForceCommand, RateLimits};
 use shoal_hydro::kinematics::Trig;
 use shoal_hydro::{rk4, DvlEstimator, Hydrodynamics, SingleIntegrator, Vehicle, Vessel, Water};
 pub use torpedo::{Torpedo, TorpedoState};
 
 /// What the engine needs of a plant state besides copying it.
 pub trait PlantState: Copy + Send + Sync + std::fmt::Debug + Default {
+    /// What a follower keeps to count its actuators' reversals
+    /// ([`crate::actuators`]): `()` for plants without actuators.
+    type Watch: ActuatorWatch;
     /// Whether every component is finite.
     fn is_finite(&self) -> bool;
 }
@@ -42,6 +46,7 @@ impl<const N: usize> PlantState for [f64; N]
 where
     [f64; N]: Default,
 {
+    type Watch = ();
     #[inline]
     fn is_finite(&self) -> bool {
         self.iter().all(|v| v.is_finite())
@@ -141,6 +146,7 @@ impl Default for VesselState {
 }
 
 impl PlantState for VesselState {
+    type Watch = Reversals;
     #[inline]
     fn is_finite(&self) -> bool {
         self.x.is_finite()
@@ -155,6 +161,8 @@ pub struct Actuation {
     pub effort: f64,
     /// Whether the actuators saturated.
     pub saturated: bool,
+    /// Whether a rate limit held an actuator back.
+    pub rate_limited: bool,
 }
 
 /// A plant driven by `P`-dimensional consensus commands.
@@ -177,6 +185,12 @@ pub trait Plant<const P: usize>: Sync {
     /// (vessels; zero for point masses, which have none).
     fn force(&self, _s: &Self::State) -> [f64; 3] {
         [0.0; 3]
+    }
+    /// The actuators [`Plant::force`] reports, with their ranges, whose
+    /// reversals the engine counts ([`crate::actuators`]); `None` for
+    /// plants without any (point masses).
+    fn actuators(&self) -> Option<Actuators> {
+        None
     }
     /// The on-board current estimate in `s` (vessels with an estimator;
     /// `None` for every other plant).
@@ -402,6 +416,9 @@ pub struct Marine<H: Hydrodynamics> {
     /// The on-board current estimator, whose estimate replaces the
     /// controller's fixed one (`None`: the fixed one, zero when unknown).
     pub estimator: Option<DvlEstimator>,
+    /// The thrusters' slew rates ([`RateLimits::unlimited`]: none), applied
+    /// to the saturated forces against the previous step's.
+    pub rates: RateLimits,
 }
 
 impl<H: Hydrodynamics> Plant<3> for Marine<H> {
@@ -419,6 +436,15 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
     }
     fn force(&self, s: &VesselState) -> [f64; 3] {
         s.tau
+    }
+    /// The surge and sway forces and the yaw moment, across twice their
+    /// limits.
+    fn actuators(&self) -> Option<Actuators> {
+        Some(Actuators {
+            names: ["tau_u", "tau_v", "tau_r"],
+            ranges: self.controller.limits().tau_max().map(|l| 2.0 * l),
+            rates: self.rates.per_s(),
+        })
     }
     fn current_estimate(&self, s: &VesselState) -> Option<[f64; 2]> {
         self.estimator.map(|_| s.estimate)
@@ -439,14 +465,15 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
             None => self.controller.forces_at(&s.x, s.trig, *cmd),
             Some(_) => self.controller.forces_with(&s.x, s.trig, *cmd, s.estimate),
         };
-        let next = self.plant.rk4_at(&s.x, s.trig, &f.tau, dt, water);
-        (
-            self.estimated(s.stepped(next, f.tau), water, dt),
-            actuation(&f),
-        )
+        let (tau, slewed) = self.rates.limit(s.tau, f.tau, dt);
+        let next = self.plant.rk4_at(&s.x, s.trig, &tau, dt, water);
+        let mut act = actuation(&f);
+        act.effort = effort(&tau);
+        act.rate_limited = slewed;
+        (self.estimated(s.stepped(next, tau), water, dt), act)
     }
     /// A second-order command held over the step without an on-board
-    /// estimator goes through hydro's grouped step
+    /// estimator or thruster rate limits goes through hydro's grouped step
     /// ([`ComputedTorque::held_steps`]); the rest one vessel at a time.
     #[inline(always)]
     fn step_group<const G: usize>(
@@ -457,7 +484,7 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
         dt: f64,
         water: Water<'_>,
     ) -> [(VesselState, Actuation); G] {
-        let held = if !first && self.estimator.is_none() {
+        let held = if !first && self.estimator.is_none() && self.rates.is_unlimited() {
             let (x, trig) = (s.map(|s| &s.x), s.map(|s| s.trig));
             self.controller
                 .held_steps(&self.plant, x, trig, cmd, dt, water)
@@ -472,6 +499,7 @@ impl<H: Hydrodynamics> Plant<3> for Marine<H> {
                     let act = Actuation {
                         effort: effort(&h.tau),
                         saturated: h.saturated,
+                        rate_limited: false,
                     };
                     (s[k].stepped_to(h.x, h.trig, h.tau), act)
                 },
@@ -499,6 +527,7 @@ impl<H: Hydrodynamics> Marine<H> {
         water: Water<'_>,
     ) -> (VesselState, Actuation) {
         let (mut forces, mut n) = ([ForceCommand::default(); 4], 0);
+        let mut slewed_any = false;
         let next = rk4(
             &s.x,
             dt,
@@ -510,10 +539,14 @@ impl<H: Hydrodynamics> Marine<H> {
                 };
                 let [xd, yd] = trig.to_earth([x[3], x[4]]);
                 let a = velocity_loop(self.k_v, *u, [xd, yd, x[5]]);
-                let f = match self.estimator {
+                let mut f = match self.estimator {
                     None => self.controller.forces_at(x, trig, a),
                     Some(_) => self.controller.forces_with(x, trig, a, s.estimate),
                 };
+                // Every stage within one step's slew of the last step's force.
+                let (tau, slewed) = self.rates.limit(s.tau, f.tau, dt);
+                f.tau = tau;
+                slewed_any |= slewed;
                 forces[n] = f;
                 n += 1;
                 let current = water.at(x[0], x[1], offset);
@@ -527,6 +560,7 @@ impl<H: Hydrodynamics> Marine<H> {
         let act = Actuation {
             effort: effort(&tau),
             saturated: f1.saturated || f2.saturated || f3.saturated || f4.saturated,
+            rate_limited: slewed_any,
         };
         (self.estimated(s.stepped(next, tau), water, dt), act)
     }
@@ -554,6 +588,7 @@ fn actuation(f: &ForceCommand) -> Actuation {
     Actuation {
         effort: effort(&f.tau),
         saturated: f.saturated,
+        rate_limited: false,
     }
 }
 

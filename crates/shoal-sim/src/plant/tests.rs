@@ -13,6 +13,7 @@ fn infante(
         controller: ComputedTorque::new(p, limits, estimate).unwrap(),
         k_v: 1.0,
         estimator: None,
+        rates: shoal_hydro::RateLimits::unlimited(),
     }
 }
 
@@ -273,4 +274,40 @@ fn rk4_stages_see_the_current_where_and_when_they_are() {
         s
     };
     assert!((frozen[0] - fine[0]).hypot(frozen[1] - fine[1]) > 100.0 * err);
+}
+
+#[test]
+fn thruster_slew_rates_hold_each_force_back_step_by_step() {
+    let mut m = infante(shoal_hydro::InfanteParams::default_limits(), [0.0; 2]);
+    m.rates = shoal_hydro::InfanteParams::default_rate_limits();
+    let rho = m.rates.per_s();
+    let dt = 0.05;
+    for first in [false, true] {
+        // From rest, a command far beyond the limits, then its opposite.
+        let mut s = m.state_at([0.0, 0.0, 0.0], [1.5, 0.0, 0.0]);
+        let (mut slewed, mut steps) = (0, 0);
+        // (No yaw acceleration: the heading stays, and with it the axes.)
+        for cmd in [[3.0, -3.0, 0.0], [-3.0, 3.0, 0.0]] {
+            for _ in 0..100 {
+                let (next, act) = m.step(&s, &cmd, first, dt, Water::STILL);
+                for k in 0..3 {
+                    let moved = (next.tau[k] - s.tau[k]).abs();
+                    assert!(moved <= rho[k] * dt * (1.0 + 1e-12), "{k}: {moved}");
+                }
+                slewed += act.rate_limited as u32;
+                steps += 1;
+                s = next;
+            }
+        }
+        // Full range in 2 s: 0 to the limit in 20 steps, across to the
+        // other in 40; the accelerations end with their forces there.
+        assert!((50..100).contains(&slewed), "{slewed} of {steps}");
+        if !first {
+            assert_eq!([s.tau[0], s.tau[1]], [-800.0, 800.0]);
+        }
+        // Rate-limited vessels take the one-at-a-time step in groups.
+        let cmds = [&[3.0, -3.0, 1.0]; 4];
+        let quad = m.step_group([&s; 4], cmds, first, dt, Water::STILL);
+        assert_eq!(quad[0], m.step(&s, cmds[0], first, dt, Water::STILL));
+    }
 }

@@ -109,6 +109,7 @@ impl Default for TorpedoState {
 }
 
 impl PlantState for TorpedoState {
+    type Watch = crate::actuators::Reversals;
     #[inline]
     fn is_finite(&self) -> bool {
         self.x.is_finite()
@@ -159,6 +160,18 @@ impl Plant<3> for Torpedo {
     /// rpm): the actuator columns of a REMUS time series.
     fn force(&self, s: &TorpedoState) -> [f64; 3] {
         s.commands
+    }
+
+    /// Rudder and stern plane across `±δ_max`, the propeller across
+    /// `±n_max`.
+    fn actuators(&self) -> Option<crate::actuators::Actuators> {
+        let p = self.model.params();
+        Some(crate::actuators::Actuators {
+            names: ["rudder", "stern", "rpm"],
+            ranges: [2.0 * p.delta_max, 2.0 * p.delta_max, 2.0 * p.n_max],
+            // First-order lags (`Remus100`), not rate limits.
+            rates: [f64::INFINITY; 3],
+        })
     }
 
     fn current_estimate(&self, s: &TorpedoState) -> Option<[f64; 2]> {
@@ -296,6 +309,7 @@ impl Torpedo {
             Actuation {
                 effort: thrust.abs(),
                 saturated,
+                rate_limited: false,
             },
         )
     }
