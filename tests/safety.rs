@@ -147,6 +147,76 @@ fn a_follower_below_its_rated_depth_during_the_run_is_a_violation() {
 }
 
 #[test]
+fn a_seabed_bounds_the_envelope_at_load_and_in_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    // remus/depth-change's formation points reach 35 m and its followers
+    // overshoot them by 0.28 m: a seabed at 36.1 m (1 m of bottom
+    // clearance: 35.1 m) admits the file and is broken in the run.
+    let out = tmp.path().join("seabed");
+    let (code, s) = run(
+        "remus/depth-change",
+        &out,
+        &["--set", "environment.seabed=36.1"],
+    );
+    assert_eq!(code, Some(1));
+    assert_eq!(s["safety"]["depth_limits"], serde_json::json!([1.0, 35.1]));
+    let v = &s["outcome"]["violations"][0];
+    assert_eq!(v["kind"], "depth", "{v}");
+    assert!(v["z"].as_f64().unwrap() > 35.1, "{v}");
+    // Deep enough: the rated depth again.
+    let (code, s) = run(
+        "remus/depth-change",
+        &tmp.path().join("deep"),
+        &["--set", "environment.seabed=500"],
+    );
+    assert_eq!(code, Some(0));
+    assert_eq!(s["safety"]["depth_limits"], serde_json::json!([1.0, 100.0]));
+    // At load: a formation point below the seabed's clearance, a seabed
+    // with no water left, one that is not a depth, point masses, and a
+    // planar fleet flying at or below it. Exit 2, naming the field.
+    for (sc, set, field, says) in [
+        (
+            "remus/depth-change",
+            "environment.seabed=35.5",
+            "formation.offsets",
+            "1 m above the seabed at 35.5 m",
+        ),
+        (
+            "remus/survey",
+            "environment.seabed=1.5",
+            "environment.seabed",
+            "leaves no water",
+        ),
+        (
+            "remus/survey",
+            "environment.seabed=-3",
+            "environment.seabed",
+            "> 0",
+        ),
+        (
+            "paper/fig5",
+            "environment.seabed=30",
+            "environment.seabed",
+            "point masses",
+        ),
+        (
+            "infante/survey-tidal-dvl",
+            "environment.seabed=15",
+            "environment.depth",
+            "seabed at 15 m",
+        ),
+    ] {
+        let o = shoal(&["check", sc, "--set", set]);
+        let e = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{sc} {set}: {e}");
+        assert!(
+            e.contains(&format!("field `{field}`")) && e.contains(says),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn a_bad_safety_distance_names_its_field() {
     let o = shoal(&[
         "check",

@@ -198,10 +198,11 @@ pub(super) fn build(
         vehicle.spatial(),
         &l0_state,
     )?;
+    let seabed = envelope::seabed(l, &f.environment, &*vehicle)?;
     if let Some(env) = vehicle.envelope() {
         envelope::check(
             l,
-            env,
+            (env, seabed),
             vehicle.name(),
             &leader_spec,
             &leader,
@@ -253,7 +254,7 @@ pub(super) fn build(
             },
             depth: vehicle
                 .envelope()
-                .map(|e| (e.surface_clearance, e.rated_depth)),
+                .map(|e| (e.surface_clearance, e.deepest(seabed))),
             chatter: Some(
                 f.safety
                     .chatter

@@ -113,6 +113,8 @@ pub(super) struct EnvironmentSpec {
     /// `convert::current`, which names the field of any mistake).
     pub current: Option<toml::Value>,
     pub depth: Option<f64>,
+    /// A flat seabed's depth (m, positive down).
+    pub seabed: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -107,6 +107,19 @@ pub struct DepthEnvelope {
     pub surface_clearance: f64,
     /// The greatest depth the hull is rated for.
     pub rated_depth: f64,
+    /// The least height above a seabed (m; a seabed is `[environment]
+    /// seabed`, none by default).
+    pub bottom_clearance: f64,
+}
+
+impl DepthEnvelope {
+    /// The greatest depth over a flat seabed at `seabed` m (or none): the
+    /// rated depth, or the seabed less the bottom clearance if shallower.
+    pub fn deepest(&self, seabed: Option<f64>) -> f64 {
+        seabed.map_or(self.rated_depth, |b| {
+            self.rated_depth.min(b - self.bottom_clearance)
+        })
+    }
 }
 
 /// The water a feasibility estimate flies through.

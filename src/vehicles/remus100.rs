@@ -30,6 +30,7 @@ pub struct Spec {
 pub struct EnvelopeSpec {
     surface_clearance: Option<f64>,
     rated_depth: Option<f64>,
+    bottom_clearance: Option<f64>,
 }
 
 /// REMUS 100's least depth (m): five hull diameters (0.19 m). Nearer, the
@@ -40,6 +41,11 @@ pub const SURFACE_CLEARANCE: f64 = 1.0;
 /// REMUS 100's rated depth (m): the "100" of its name, the manufacturer's
 /// depth rating.
 pub const RATED_DEPTH: f64 = 100.0;
+
+/// REMUS 100's least height above a seabed (m): five hull diameters, as at
+/// the surface; nearer, the bottom's own effects (suction, the wake off the
+/// bed; not modelled) and an unsurveyed bump would decide.
+pub const BOTTOM_CLEARANCE: f64 = 1.0;
 
 /// `[vehicle.autopilot]`: the torpedo's loop bandwidths.
 #[derive(Debug, Deserialize)]
@@ -150,6 +156,12 @@ impl VehicleDecl for Remus100 {
                 "vehicle.envelope.rated_depth",
                 e.and_then(|e| e.rated_depth),
                 RATED_DEPTH,
+            )?,
+            bottom_clearance: pos(
+                l,
+                "vehicle.envelope.bottom_clearance",
+                e.and_then(|e| e.bottom_clearance),
+                BOTTOM_CLEARANCE,
             )?,
         };
         if envelope.surface_clearance >= envelope.rated_depth {
