@@ -64,26 +64,40 @@ impl VesselSetup {
             current_knowledge(l, v.current_estimate, v.estimator.as_ref())?;
         let model_error = pos(l, "vehicle.model_error", v.model_error, 1.0)?;
         let k_v = pos(l, "vehicle.k_v", v.k_v, 1.0)?;
-        let limits = match (v.limits, v.unlimited) {
-            (Some(_), Some(true)) => {
-                return Err(l.err("vehicle.unlimited", "conflicts with vehicle.limits"))
+        // A given value, or none with `unlimited = true`, or the default.
+        fn read<T>(
+            l: &Locator<'_>,
+            (field, given, unlimited): (&str, Option<[f64; 3]>, Option<bool>),
+            new: impl Fn([f64; 3]) -> Result<T, shoal_hydro::HydroError>,
+            none: T,
+            default: T,
+        ) -> Result<T, InputError> {
+            match (given, unlimited) {
+                (Some(_), Some(true)) => Err(l.err(
+                    "vehicle.unlimited",
+                    format!("conflicts with vehicle.{field}"),
+                )),
+                (Some(v), _) => {
+                    new(v).map_err(|e| l.err(&format!("vehicle.{field}"), e.to_string()))
+                }
+                (None, Some(true)) => Ok(none),
+                (None, _) => Ok(default),
             }
-            (Some(lim), _) => {
-                ActuatorLimits::new(lim).map_err(|e| l.err("vehicle.limits", e.to_string()))?
-            }
-            (None, Some(true)) => ActuatorLimits::unlimited(),
-            (None, _) => default.0,
-        };
-        let rates = match (v.rate_limits, v.unlimited) {
-            (Some(_), Some(true)) => {
-                return Err(l.err("vehicle.unlimited", "conflicts with vehicle.rate_limits"))
-            }
-            (Some(r), _) => {
-                RateLimits::new(r).map_err(|e| l.err("vehicle.rate_limits", e.to_string()))?
-            }
-            (None, Some(true)) => RateLimits::unlimited(),
-            (None, _) => default.1,
-        };
+        }
+        let limits = read(
+            l,
+            ("limits", v.limits, v.unlimited),
+            ActuatorLimits::new,
+            ActuatorLimits::unlimited(),
+            default.0,
+        )?;
+        let rates = read(
+            l,
+            ("rate_limits", v.rate_limits, v.unlimited),
+            RateLimits::new,
+            RateLimits::unlimited(),
+            default.1,
+        )?;
         Ok(Self {
             current_estimate,
             estimator,

@@ -19,6 +19,18 @@ use crate::kinematics::Trig;
 use crate::lanes::{f64x4, pack, unpack, Lanes};
 use crate::{HydroError, GROUP};
 
+/// Every value `> 0` (infinite allowed), else the first that is not, by
+/// name.
+fn positive(values: [f64; 3], names: [&'static str; 3]) -> Result<(), HydroError> {
+    match values.iter().position(|v| v.is_nan() || *v <= 0.0) {
+        Some(k) => Err(HydroError::NotPositive {
+            name: names[k],
+            value: values[k],
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Symmetric force limits `|τ_k| ≤ τ_max,k` (N, N, N·m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatorLimits {
@@ -28,14 +40,7 @@ pub struct ActuatorLimits {
 impl ActuatorLimits {
     /// Limits on `[τ_u, τ_v, τ_r]`; each must be `> 0` (may be infinite).
     pub fn new(tau_max: [f64; 3]) -> Result<Self, HydroError> {
-        for (k, &v) in tau_max.iter().enumerate() {
-            if v.is_nan() || v <= 0.0 {
-                return Err(HydroError::NotPositive {
-                    name: ["tau_u_max", "tau_v_max", "tau_r_max"][k],
-                    value: v,
-                });
-            }
-        }
+        positive(tau_max, ["tau_u_max", "tau_v_max", "tau_r_max"])?;
         Ok(Self { tau_max })
     }
 
@@ -115,14 +120,7 @@ impl Default for RateLimits {
 impl RateLimits {
     /// Rates on `[τ_u, τ_v, τ_r]`; each must be `> 0` (may be infinite).
     pub fn new(per_s: [f64; 3]) -> Result<Self, HydroError> {
-        for (k, &v) in per_s.iter().enumerate() {
-            if v.is_nan() || v <= 0.0 {
-                return Err(HydroError::NotPositive {
-                    name: ["tau_u_rate", "tau_v_rate", "tau_r_rate"][k],
-                    value: v,
-                });
-            }
-        }
+        positive(per_s, ["tau_u_rate", "tau_v_rate", "tau_r_rate"])?;
         Ok(Self { per_s })
     }
 
