@@ -5,13 +5,13 @@
 //! names up to three and gives each its full range `R` (`2·τ_max` for a
 //! thruster force limited to `±τ_max`, `2·δ_max` for a fin). The engine
 //! feeds every plant step's command ([`Plant::force`](crate::Plant::force):
-//! the forces after saturation, the torpedo's fin and rpm commands) to a
-//! [`Reversals`] per follower, which finds the *swings* by hysteresis: the
-//! command has turned when it has come back more than `R/2` from its
-//! latest extreme. A swing that turns back counts as a **reversal**; the
-//! first swing of a run does not (a single step from one limit to the
-//! other is a manoeuvre, not chatter), nor does any excursion smaller than
-//! `R/2` (noise, a controller's fine corrections).
+//! the forces applied, after saturation and slew limits; the torpedo's fin
+//! and rpm commands) to a [`Reversals`] per follower, which finds the
+//! *swings* by hysteresis: the command has turned when it has come back
+//! more than `R/2` from its latest extreme. A swing that turns back counts
+//! as a **reversal**; the first swing of a run does not (a single step from
+//! one limit to the other is a manoeuvre, not chatter), nor does any
+//! excursion smaller than `R/2` (noise, a controller's fine corrections).
 //!
 //! The chatter figure of an actuator is the fraction of control samples
 //! (intervals of `h`) in which it reversed: exact `sgn` swinging a force
@@ -24,7 +24,7 @@
 //! wear, not chatter, and show in the `chattering` total variation), and
 //! actuators without a finite range.
 
-/// The actuators of a plant: names and full ranges.
+/// The actuators of a plant: names, full ranges and rate limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuators {
     /// Names in outputs (e.g. `tau_v`, `rudder`).
