@@ -20,6 +20,13 @@ run() {
   # Exit 1 is a run that diverged or broke a safety limit: still drawn.
   "$bin" run "$1" --out "$tmp/$1" --quiet || [ $? -eq 1 ]
 }
+# `run_as TAG NAME ARGS...`: the scenario with overrides, into $tmp/TAG.
+run_as() {
+  local tag=$1 name=$2
+  shift 2
+  [ -d "$tmp/$tag" ] && return 0
+  "$bin" run "$name" --out "$tmp/$tag" --quiet "$@" || [ $? -eq 1 ]
+}
 sweep() {
   [ -d "$tmp/$1" ] && return 0
   "$bin" sweep "scenarios/$1.toml" --out "$tmp/$1" --quiet
@@ -44,3 +51,7 @@ copy infante/acoustic-law-b separation separation-acoustic-law-b
 run remus/survey
 copy remus/survey attitude remus-survey-attitude
 copy remus/survey actuators remus-survey-actuators
+run swarm/circle-swap
+copy swarm/circle-swap trajectories circle-swap-right-hand
+run_as circle-swap-no-crowd swarm/circle-swap --set safety.crowd=none
+copy circle-swap-no-crowd trajectories circle-swap-no-crowd-rule

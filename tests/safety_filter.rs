@@ -5,7 +5,7 @@
 //! load.
 
 mod common;
-use common::{json, shoal, text};
+use common::{docs_state, json, shoal, text};
 use serde_json::Value;
 use std::path::Path;
 
@@ -167,6 +167,18 @@ fn bad_filter_settings_name_their_field() {
             "add `filter = true`",
         ),
         (
+            "crowd",
+            "distance = 2.0\nfilter = true\nlimit = 1.0\ncrowd = \"left_hand\"",
+            "safety.crowd",
+            "`left_hand` is not one of: none, right_hand",
+        ),
+        (
+            "crowd-off",
+            "distance = 2.0\ncrowd = \"right_hand\"",
+            "safety.crowd",
+            "add `filter = true`",
+        ),
+        (
             "typo",
             "distance = 2.0\nfilter = true\nlimt = 1.0",
             "limt",
@@ -193,5 +205,77 @@ fn bad_filter_settings_name_their_field() {
     assert!(
         err.contains("safety.filter") && err.contains("point masses only"),
         "{err}"
+    );
+}
+
+/// `swarm/circle-swap` as shipped (filter and right-hand rule), without
+/// the filter, and with the filter but no crowd rule; the figures
+/// docs/theory.md §14 and the scenario's file quote.
+#[test]
+fn the_circle_swap_keeps_its_distance_with_the_filter_and_the_right_hand_rule() {
+    let tmp = tempfile::tempdir().unwrap();
+    let go = |tag: &str, set: &[&str]| {
+        let out = tmp.path().join(tag);
+        let mut args = vec![
+            "run",
+            "swarm/circle-swap",
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+        ];
+        for s in set {
+            args.extend(["--set", s]);
+        }
+        let o = shoal(&args);
+        (o.status.code(), json(&out.join("summary.json")), text(&o))
+    };
+    let least = |s: &Value| s["safety"]["min_separation"]["distance"].as_f64().unwrap();
+
+    let (code, kept, said) = go("kept", &[]);
+    assert_eq!(code, Some(0), "{said}");
+    assert_eq!(kept["outcome"]["status"], "completed");
+    let f = &kept["filter"];
+    assert_eq!(f["crowd"], "right_hand", "{f}");
+    assert_eq!(f["infeasible"], 0, "{f}");
+    assert_eq!(f["stopped_short"], serde_json::json!([]), "{f}");
+    assert!(least(&kept) >= 2.0, "{}", least(&kept));
+    let settled = kept["metrics"]["settling_time"].as_f64().unwrap();
+    assert!(kept["metrics"]["final_error"].as_f64().unwrap() < 0.5);
+    assert!(said.contains("barrier at 2 m, right-hand rule"), "{said}");
+
+    let (code, plain, said) = go("plain", &["safety.filter=false"]);
+    assert_eq!(code, Some(1), "{said}");
+    assert_eq!(plain["outcome"]["violations"][0]["kind"], "separation");
+    assert!(least(&plain) < 0.1, "{}", least(&plain));
+    let plain_settled = plain["metrics"]["settling_time"].as_f64().unwrap();
+
+    let (code, jammed, said) = go("jammed", &["safety.crowd=none"]);
+    assert_eq!(code, Some(1), "{said}");
+    let f = &jammed["filter"];
+    assert!(f["infeasible"].as_u64().unwrap() > 1000, "{f}");
+    assert_eq!(f["stopped_short"].as_array().unwrap().len(), 20, "{f}");
+    assert!(least(&jammed) < 2.0, "{}", least(&jammed));
+    assert!(
+        said.contains("try [safety] crowd = \"right_hand\""),
+        "{said}"
+    );
+
+    for page in ["docs/theory.md", "scenarios/swarm/circle-swap.toml"] {
+        docs_state(page, &format!("keep {:.3} m", least(&kept)));
+    }
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "settle by {settled:.1} s (without the filter {plain_settled:.1} s, passing {:.3} m apart)",
+            least(&plain)
+        ),
+    );
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "{} infeasible samples, {:.3} m, and all twenty stop short",
+            f["infeasible"],
+            least(&jammed)
+        ),
     );
 }

@@ -182,6 +182,14 @@ fn stopped_short(f: &shoal_sim::FilterStats, s: &Summary) -> Vec<usize> {
         .collect()
 }
 
+/// The `[safety] crowd` name of a crowd rule.
+fn crowd_name(c: shoal_sim::Crowd) -> &'static str {
+    match c {
+        shoal_sim::Crowd::None => "none",
+        shoal_sim::Crowd::RightHand => "right_hand",
+    }
+}
+
 /// `summary.json`'s `filter`: the safety filter's settings and what it did.
 fn filter_json(b: &shoal_sim::Barrier, f: &shoal_sim::FilterStats, s: &Summary) -> Value {
     json!({
@@ -191,6 +199,7 @@ fn filter_json(b: &shoal_sim::Barrier, f: &shoal_sim::FilterStats, s: &Summary) 
         "limit": b.limit.is_finite().then_some(b.limit),
         "braking": (b.order == shoal_consensus::Order::Second).then(|| b.braking()),
         "margin": b.margin(),
+        "crowd": crowd_name(b.crowd),
         "commands": f.commands,
         "changed": f.changed,
         "changed_fraction": f.changed_fraction(),
@@ -490,8 +499,12 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
         let short = stopped_short(f, s);
         let _ = writeln!(
             t,
-            "filter     barrier at {} m: changed {:.1} % of commands, {} infeasible sample(s) (largest slack {:.3}){}",
+            "filter     barrier at {} m{}: changed {:.1} % of commands, {} infeasible sample(s) (largest slack {:.3}){}",
             b.distance,
+            match b.crowd {
+                shoal_sim::Crowd::None => "",
+                shoal_sim::Crowd::RightHand => ", right-hand rule",
+            },
             100.0 * f.changed_fraction(),
             f.infeasible,
             f.max_slack,
@@ -499,9 +512,14 @@ pub fn text_summary(sc: &Scenario, r: &RunResult) -> String {
                 String::new()
             } else {
                 format!(
-                    "; {} follower(s) stopped short of the formation with the filter active (deadlock?): {:?}",
+                    "; {} follower(s) stopped short of the formation with the filter active (deadlock?): {:?}{}",
                     short.len(),
-                    short
+                    short,
+                    if b.crowd == shoal_sim::Crowd::None {
+                        " (a crowd? try [safety] crowd = \"right_hand\")"
+                    } else {
+                        ""
+                    }
                 )
             }
         );

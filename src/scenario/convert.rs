@@ -314,18 +314,24 @@ fn safety_filter(
     order: shoal_consensus::Order,
     point_mass: bool,
 ) -> Result<Option<shoal_sim::Barrier>, InputError> {
-    if s.filter != Some(true) {
+    // With `filter = false` said outright, the filter's settings may stay
+    // (a scenario compared with and without it); with no `filter` at all
+    // a setting of it is most likely a forgotten switch.
+    if s.filter.is_none() {
         for (field, set) in [
             ("safety.rate", s.rate.is_some()),
             ("safety.limit", s.limit.is_some()),
+            ("safety.crowd", s.crowd.is_some()),
         ] {
             if set {
                 return Err(l.err(
                     field,
-                    "is a setting of the safety filter, which is off: add `filter = true`",
+                    "is a setting of the safety filter, which is off: add `filter = true` (or `filter = false` to keep it off)",
                 ));
             }
         }
+    }
+    if s.filter != Some(true) {
         return Ok(None);
     }
     if !point_mass {
@@ -355,6 +361,16 @@ fn safety_filter(
         limit,
         h: config.h,
         order,
+        crowd: match s.crowd.as_deref().unwrap_or("none") {
+            "none" => shoal_sim::Crowd::None,
+            "right_hand" => shoal_sim::Crowd::RightHand,
+            other => {
+                return Err(l.err(
+                    "safety.crowd",
+                    format!("`{other}` is not one of: none, right_hand"),
+                ))
+            }
+        },
     };
     b.validate().map_err(|e| {
         let field = match e.setting {

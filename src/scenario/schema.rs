@@ -70,6 +70,9 @@ pub(super) struct SafetySpec {
     /// The filter's command limit per coordinate (m/s² for acceleration
     /// commands, m/s for velocity commands).
     pub limit: Option<f64>,
+    /// How the filter's vehicles give way in a crowd: `none` or
+    /// `right_hand`.
+    pub crowd: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -65,12 +65,29 @@
 //! (`MAX_ROWS` less the box) keeps the most demanding (least `b`) and
 //! reports the sample infeasible too. This happens in crowds: vehicles
 //! swapping across a circle meet at its centre, where some are squeezed
-//! between neighbours closing from opposite sides. Measured
-//! (crates/shoal-sim/tests/barrier.rs): eight at h = 0.1 s keep
+//! between neighbours closing from opposite sides. Measured without a
+//! crowd rule (crates/shoal-sim/tests/barrier.rs): eight at h = 0.1 s keep
 //! `d_s − 2·limit·h²` through their infeasible samples but stop short of
 //! their goals (a deadlock); twenty on a 30 m circle have thousands of
-//! infeasible samples and pass closer than `d_s`. The filter is not a
-//! crowd planner.
+//! infeasible samples and pass closer than `d_s`.
+//!
+//! **Crowds** ([`Crowd::RightHand`], `[safety] crowd = "right_hand"`).
+//! Before the rows act, a vehicle that closes on a heard neighbour (or
+//! whose command points at it) turns its nominal command clockwise by
+//! `θ = θ_max·w`, `θ_max` = 1 rad, `w` rising from 0 at `3·d_s` beyond the
+//! gap's edge to 1 at it, the largest `w` over its neighbours; the barrier
+//! rows then act on the turned command as before. Every vehicle turning to
+//! its right makes a meeting at a circle's centre a roundabout: each
+//! circulates until its goal lies outward, then leaves. A heuristic (the
+//! classical right-hand rule of ship and robot traffic), not a planner:
+//! it breaks the symmetry that deadlocks the plain filter. Measured
+//! (crates/shoal-sim/tests/barrier.rs): 8 on a 15 m circle and 20 or 30
+//! on a 30 m one reach their goals with no infeasible sample and the least
+//! distance above `d_s`; over random swaps of 2–30 at `h` = 0.05–0.5 s it
+//! stays above `d_s − 2·limit·h²`; fifty on a 30 m circle are too many
+//! (infeasible samples, a deadlock, reported). It changes commands within
+//! `4·d_s` of a neighbour even when no row binds: formations tighter than
+//! that fly a little differently with it.
 //!
 //! **The limit** clamps every command (an actuator limit assumed by the
 //! braking barrier); [`Filtered::changed`] counts only what the barrier rows
@@ -78,7 +95,7 @@
 //!
 //! **Not guaranteed**: the barrier keeps pairs apart, not the formation:
 //! vehicles whose goals lie across each other's paths can stop short of
-//! them (a deadlock); the split assumes the neighbour runs the same filter
+//! them (a deadlock), with or without the right-hand rule; the split assumes the neighbour runs the same filter
 //! on the same broadcasts.
 
 use crate::filter::{CommandFilter, FilterInput, Filtered};
@@ -92,6 +109,18 @@ const SHARE_FLOOR: f64 = 0.05;
 /// How near the gap's edge the braking barrier's slope is taken (m): it
 /// is infinite at the edge itself.
 const GAP_FLOOR: f64 = 1e-3;
+
+/// The right-hand rule's largest turn of the nominal command (rad, about
+/// 57°): enough that vehicles meeting at a circle's centre circulate
+/// instead of pressing inwards (with a sideways push of half the limit
+/// instead, eight on a 15 m circle still formed a ring that turned too
+/// slowly to let anyone through in 80 s).
+const TURN_MAX: f64 = 1.0;
+
+/// How far beyond the gap's edge the right-hand rule starts to turn, in
+/// safety distances: from `d_s + δ + 3·d_s` to full turn at `d_s + δ`.
+/// Formations whose neighbours keep more than `4·d_s` apart never turn.
+const REACH: f64 = 3.0;
 
 /// The safety filter's settings (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,6 +139,23 @@ pub struct Barrier {
     pub h: f64,
     /// What the command is.
     pub order: Order,
+    /// How a vehicle gives way in a crowd (none by default).
+    pub crowd: Crowd,
+}
+
+/// How a vehicle gives way to the neighbours ahead of it, before the
+/// barrier rows act (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Crowd {
+    /// No giving way: the barrier alone.
+    #[default]
+    None,
+    /// The right-hand rule: a vehicle that closes on a heard neighbour
+    /// within reach, or whose command points at it, turns its nominal
+    /// command to the right (clockwise seen from above) before the barrier
+    /// rows act, so that encounters become roundabouts instead of
+    /// squeezes. The horizontal coordinates only.
+    RightHand,
 }
 
 /// Why a [`Barrier`] cannot be built.
@@ -221,6 +267,28 @@ impl Barrier {
         Some((a, share * room))
     }
 
+    /// How strongly a vehicle gives way to one neighbour at relative
+    /// position `p` (own minus theirs), from 0 to 1: only while the pair
+    /// closes or the nominal command `u0` points at the neighbour, rising
+    /// from 0 at [`REACH`] safety distances beyond the gap's edge to 1 at
+    /// it.
+    fn give_way<const D: usize>(
+        &self,
+        p: &[f64; D],
+        vi: &[f64; D],
+        vj: &[f64; D],
+        u0: &[f64; D],
+    ) -> f64 {
+        let r = p.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let closing: f64 = -(0..D).map(|c| p[c] * (vi[c] - vj[c])).sum::<f64>();
+        let toward: f64 = -(0..D).map(|c| p[c] * u0[c]).sum::<f64>();
+        if closing <= 0.0 && toward <= 0.0 {
+            return 0.0;
+        }
+        let gap = r - self.distance - self.margin();
+        (1.0 - gap / (REACH * self.distance)).clamp(0.0, 1.0)
+    }
+
     /// The braking acceleration the barrier assumes of a pair (m/s²): a
     /// quarter of the limit, so that a vehicle braking for one neighbour
     /// keeps authority for the others (with half the limit, four-vehicle
@@ -249,6 +317,7 @@ impl Barrier {
         // `b`: nearest or closing fastest) are kept, and the sample is
         // reported infeasible.
         let mut dropped = false;
+        let mut turn = 0.0_f64;
         inbox.for_each_heard(cx.i, |m| {
             if m.from == LEADER {
                 return;
@@ -260,6 +329,9 @@ impl Barrier {
                 coincident = true;
                 return;
             };
+            if self.crowd == Crowd::RightHand {
+                turn = turn.max(self.give_way(&p, &vi, &vj, &u0));
+            }
             // A row the whole box meets constrains nothing.
             if boxed && b >= self.limit * a.iter().map(|x| x.abs()).sum::<f64>() {
                 return;
@@ -284,6 +356,18 @@ impl Barrier {
             infeasible: coincident || dropped,
             ..Filtered::default()
         };
+        let mut u0 = u0;
+        if turn > 0.0 {
+            // The right-hand rule: the nominal command turned clockwise by
+            // up to TURN_MAX, for the neighbour that asks most.
+            let th = -TURN_MAX * turn;
+            let (sn, cs) = th.sin_cos();
+            let (x, y) = (u0[0], u0[1]);
+            u0[0] = cs * x - sn * y;
+            u0[1] = sn * x + cs * y;
+            out.changed = true;
+            command[..D].copy_from_slice(&u0);
+        }
         // The command clamped to the limit: the nearest point of the box,
         // so the answer whenever it meets every barrier row too (most
         // samples: the rows that reach into the box are not active).
@@ -350,6 +434,7 @@ mod tests {
             limit: f64::INFINITY,
             h: 0.1,
             order: Order::First,
+            crowd: Crowd::None,
         }
     }
 
@@ -388,6 +473,7 @@ mod tests {
             limit: 1.0,
             h: 0.1,
             order: Order::Second,
+            crowd: Crowd::None,
         };
         // j closes on a resting i at 2 m/s from 3 m: both must brake.
         let p = [3.0, 0.0];
@@ -400,5 +486,26 @@ mod tests {
             (closing / resting - 2.05 / 0.05).abs() < 1e-9,
             "{closing} {resting}"
         );
+    }
+
+    #[test]
+    fn the_right_hand_rule_turns_only_near_a_neighbour_it_closes_on() {
+        let b = Barrier {
+            crowd: Crowd::RightHand,
+            ..first(1.0)
+        };
+        let toward = [-1.0, 0.0];
+        // i 3 m east of j (the gap's edge is 2 m, full reach 6 m beyond).
+        let near = [3.0, 0.0];
+        assert!(
+            (b.give_way(&near, &[0.0; 2], &[0.0; 2], &toward) - (1.0 - 1.0 / 6.0)).abs() < 1e-12
+        );
+        // At the edge: full turn; beyond the reach: none.
+        assert_eq!(b.give_way(&[2.0, 0.0], &[0.0; 2], &[0.0; 2], &toward), 1.0);
+        assert_eq!(b.give_way(&[8.5, 0.0], &[0.0; 2], &[0.0; 2], &toward), 0.0);
+        // Moving away and commanded away: none, however near.
+        assert_eq!(b.give_way(&near, &[1.0, 0.0], &[0.0; 2], &[1.0, 0.0]), 0.0);
+        // Commanded away but closing (j catches up): it gives way.
+        assert!(b.give_way(&near, &[0.0; 2], &[1.0, 0.0], &[1.0, 0.0]) > 0.0);
     }
 }

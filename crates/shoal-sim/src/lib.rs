@@ -39,7 +39,7 @@ pub mod plant;
 pub mod projection;
 pub mod safety;
 
-pub use barrier::{Barrier, BarrierError};
+pub use barrier::{Barrier, BarrierError, Crowd};
 pub use channel::{Channel, ChannelConfig, PacketStats};
 pub use engine::{
     AgentRecord, Body, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,

@@ -10,7 +10,7 @@ use shoal_consensus::{Formation, LawB, Order, SignFn};
 use shoal_graph::generators;
 use shoal_sim::projection::{Rows, Solution, MAX_ROWS};
 use shoal_sim::{
-    Barrier, Engine, FilterStats, Frame, Observer, PointMass2, SimConfig, TopologySpec,
+    Barrier, Crowd, Engine, FilterStats, Frame, Observer, PointMass2, SimConfig, TopologySpec,
 };
 
 /// clarabel's answer to `min ‖u − u0‖²` s.t. `a_kᵀu ≤ b_k`: `None` when it
@@ -248,6 +248,15 @@ fn barrier(h: f64) -> Barrier {
         limit: 1.0,
         h,
         order: Order::Second,
+        crowd: Crowd::None,
+    }
+}
+
+/// The same with the right-hand rule.
+fn right_hand(h: f64) -> Barrier {
+    Barrier {
+        crowd: Crowd::RightHand,
+        ..barrier(h)
     }
 }
 
@@ -285,11 +294,11 @@ fn an_eight_vehicle_swap_keeps_its_distance_and_deadlocks() {
 }
 
 #[test]
-fn a_twenty_vehicle_swap_is_beyond_the_filter_and_says_so() {
-    // Twenty meeting at the centre of a 30 m circle: the squeeze is
-    // everywhere, thousands of samples are infeasible, pairs pass closer
-    // than d_s and the vehicles stop short of their goals (a deadlock).
-    // What the filter does not do (docs/theory.md §14).
+fn a_twenty_vehicle_swap_is_beyond_the_plain_filter_and_says_so() {
+    // Twenty meeting at the centre of a 30 m circle without a crowd rule:
+    // the squeeze is everywhere, thousands of samples are infeasible, pairs
+    // pass closer than d_s and the vehicles stop short of their goals (a
+    // deadlock; docs/theory.md §14).
     let jitter = [0.013, -0.02, 0.031, 0.007];
     let (plain, _) = swap(20, 30.0, &jitter, 0.1, None);
     let (kept, f) = swap(20, 30.0, &jitter, 0.1, Some(barrier(0.1)));
@@ -301,6 +310,45 @@ fn a_twenty_vehicle_swap_is_beyond_the_filter_and_says_so() {
         kept.least,
         plain.least
     );
+    assert!(kept.final_err > 10.0, "{}", kept.final_err);
+}
+
+#[test]
+fn with_the_right_hand_rule_crowds_swap_keeping_their_distance() {
+    // The swaps the plain filter deadlocks in or cannot keep apart: eight
+    // on a 15 m circle, twenty and thirty on a 30 m one. Turning right
+    // makes the meeting a roundabout: every vehicle reaches its antipode,
+    // no sample is infeasible, no pair comes within d_s.
+    let jitter = [0.013, -0.02, 0.031, 0.007];
+    for (n, r) in [(8, 15.0), (20, 30.0), (30, 30.0)] {
+        let (kept, f) = swap(n, r, &jitter, 0.1, Some(right_hand(0.1)));
+        let f = f.unwrap();
+        assert_eq!(f.infeasible, 0, "{n}: {f:?}");
+        assert!(kept.least >= 2.0, "{n}: {} at {}", kept.least, kept.at);
+        assert!(kept.final_err < 0.5, "{n}: {}", kept.final_err);
+    }
+    // Without jitter (exact antipodes, every vehicle aimed at the centre)
+    // the rule breaks the symmetry the same way.
+    let (kept, f) = swap(20, 30.0, &[0.0], 0.1, Some(right_hand(0.1)));
+    assert_eq!(f.unwrap().infeasible, 0);
+    assert!(
+        kept.least >= 2.0 && kept.final_err < 0.5,
+        "{} {}",
+        kept.least,
+        kept.final_err
+    );
+}
+
+#[test]
+fn fifty_on_a_thirty_metre_circle_are_too_many_even_turning_right() {
+    // 3.8 m apart at the start, a ring of fifty at the centre cannot
+    // circulate: infeasible samples, a deadlock; the relaxed rows still
+    // keep the sampled-data margin.
+    let jitter = [0.013, -0.02, 0.031, 0.007];
+    let (kept, f) = swap(50, 30.0, &jitter, 0.1, Some(right_hand(0.1)));
+    let f = f.unwrap();
+    assert!(f.infeasible > 1000, "{f:?}");
+    assert!(kept.least >= 2.0 - 2.0 * 0.01, "{}", kept.least);
     assert!(kept.final_err > 10.0, "{}", kept.final_err);
 }
 
@@ -322,6 +370,24 @@ proptest! {
         let (c, f) = swap(n, r, &jitter, h, Some(barrier(h)));
         let f = f.unwrap();
         prop_assert_eq!(f.infeasible, 0);
+        prop_assert!(c.least >= 2.0 - 2.0 * h * h, "least {} at t = {}", c.least, c.at);
+    }
+
+    /// Random swaps of 2–30 vehicles with the right-hand rule (the
+    /// circle at least n metres across, the angles jittered by up to a
+    /// fifth of their spacing), periods 0.05–0.5 s: the least distance at
+    /// every `dt` is at least `d_s − 2·limit·h²`.
+    #[test]
+    fn crowds_with_the_right_hand_rule_keep_the_safety_distance(
+        n in 2usize..=30,
+        spread in 0.0f64..1.0,
+        jitter in proptest::collection::vec(-0.2f64..0.2, 1..4),
+        h in prop_oneof![Just(0.05), Just(0.1), Just(0.2), Just(0.5)],
+    ) {
+        let r = (n as f64).max(8.0) + spread * (30.0 - (n as f64).max(8.0));
+        let step = (std::f64::consts::TAU / n as f64).min(1.0);
+        let jitter: Vec<f64> = jitter.iter().map(|j| j * step).collect();
+        let (c, _) = swap(n, r, &jitter, h, Some(right_hand(h)));
         prop_assert!(c.least >= 2.0 - 2.0 * h * h, "least {} at t = {}", c.least, c.at);
     }
 }
