@@ -367,6 +367,16 @@ fn law_s_barrier(c: &mut Criterion) {
     g.bench_function(BenchmarkId::new("barrier", n), |b| {
         steady(b, &filtered, &init)
     });
+    // The right-hand rule: one more test per heard neighbour, and a turn of
+    // the command for the vehicles within reach (on this grid, 10 m apart
+    // against a reach of 8 m beyond the gap's edge, those closing).
+    let turning = engine.with_filter(Barrier {
+        crowd: shoal_sim::Crowd::RightHand,
+        ..barrier
+    });
+    g.bench_function(BenchmarkId::new("barrier_right_hand", n), |b| {
+        steady(b, &turning, &init)
+    });
     g.finish();
 }
 

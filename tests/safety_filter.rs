@@ -193,7 +193,8 @@ fn bad_filter_settings_name_their_field() {
         assert!(err.contains(&format!("{name}.toml:")), "{name}: {err}");
         assert!(err.contains(field) && err.contains(why), "{name}: {err}");
     }
-    // On a vessel: not built, said so.
+    // On a vessel it needs the acceleration it may count on; on REMUS 100
+    // (flown through guidance) it is not built, said so.
     let o = shoal(&[
         "check",
         "infante/survey-law-b",
@@ -202,10 +203,31 @@ fn bad_filter_settings_name_their_field() {
     ]);
     let err = text(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("safety.limit"), "{err}");
+    let o = shoal(&["check", "remus/survey", "--set", "safety.filter=true"]);
+    let err = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("safety.filter") && err.contains("point masses only"),
+        err.contains("safety.filter") && err.contains("guidance (REMUS 100)"),
         "{err}"
     );
+}
+
+/// Runs bundled scenario `name` with overrides `set` into `dir/tag`: exit
+/// code, summary.json, terminal text.
+fn bundled(dir: &Path, name: &str, tag: &str, set: &[&str]) -> (Option<i32>, Value, String) {
+    let out = dir.join(tag);
+    let mut args = vec!["run", name, "--out", out.to_str().unwrap(), "--no-plots"];
+    for s in set {
+        args.extend(["--set", s]);
+    }
+    let o = shoal(&args);
+    (o.status.code(), json(&out.join("summary.json")), text(&o))
+}
+
+/// The least separation a summary reports (m).
+fn least(s: &Value) -> f64 {
+    s["safety"]["min_separation"]["distance"].as_f64().unwrap()
 }
 
 /// `swarm/circle-swap` as shipped (filter and right-hand rule), without
@@ -214,22 +236,7 @@ fn bad_filter_settings_name_their_field() {
 #[test]
 fn the_circle_swap_keeps_its_distance_with_the_filter_and_the_right_hand_rule() {
     let tmp = tempfile::tempdir().unwrap();
-    let go = |tag: &str, set: &[&str]| {
-        let out = tmp.path().join(tag);
-        let mut args = vec![
-            "run",
-            "swarm/circle-swap",
-            "--out",
-            out.to_str().unwrap(),
-            "--no-plots",
-        ];
-        for s in set {
-            args.extend(["--set", s]);
-        }
-        let o = shoal(&args);
-        (o.status.code(), json(&out.join("summary.json")), text(&o))
-    };
-    let least = |s: &Value| s["safety"]["min_separation"]["distance"].as_f64().unwrap();
+    let go = |tag: &str, set: &[&str]| bundled(tmp.path(), "swarm/circle-swap", tag, set);
 
     let (code, kept, said) = go("kept", &[]);
     assert_eq!(code, Some(0), "{said}");
@@ -276,6 +283,95 @@ fn the_circle_swap_keeps_its_distance_with_the_filter_and_the_right_hand_rule() 
             "{} infeasible samples, {:.3} m, and all twenty stop short",
             f["infeasible"],
             least(&jammed)
+        ),
+    );
+}
+
+/// `infante/crossing-law-b`: five INFANTE swap sides on the move; the
+/// filter acts on their desired accelerations. As shipped, without the
+/// filter, without the crowd rule; the figures its file and
+/// docs/theory.md §14 quote.
+#[test]
+fn infante_crossing_keeps_its_distance_with_the_filter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let go = |tag: &str, set: &[&str]| bundled(tmp.path(), "infante/crossing-law-b", tag, set);
+    let file = "scenarios/infante/crossing-law-b.toml";
+
+    let (code, kept, said) = go("kept", &[]);
+    assert_eq!(code, Some(0), "{said}");
+    assert_eq!(
+        kept["outcome"]["status"], "completed",
+        "{}",
+        kept["outcome"]
+    );
+    assert_eq!(kept["filter"]["infeasible"], 0, "{}", kept["filter"]);
+    // 1.5 hull lengths of 4.215 m, as the summary rounds it.
+    assert_eq!(kept["safety"]["distance"], 6.323, "{}", kept["safety"]);
+    assert!(least(&kept) > 2.0 * 6.323 * 0.9, "{}", least(&kept));
+    let settled = kept["metrics"]["settling_time"].as_f64().unwrap();
+    // The thrusters do not chatter under the filter.
+    let worst = kept["actuators"]["tau_v"]["worst"]["fraction"]
+        .as_f64()
+        .unwrap();
+    assert!(worst < 0.05, "{}", kept["actuators"]);
+
+    let (code, plain, said) = go("plain", &["safety.filter=false"]);
+    assert_eq!(code, Some(1), "{said}");
+    assert_eq!(plain["outcome"]["violations"][0]["kind"], "separation");
+    assert!(least(&plain) < 0.5, "{}", least(&plain));
+
+    let (code, plainer, said) = go("no-rule", &["safety.crowd=none"]);
+    assert_eq!(code, Some(0), "{said}");
+    let f = &plainer["filter"];
+    assert!(f["infeasible"].as_u64().unwrap() > 0, "{f}");
+    let squeezed = least(&plainer);
+    assert!((6.323..least(&kept)).contains(&squeezed), "{squeezed}");
+    let later = plainer["metrics"]["settling_time"].as_f64().unwrap();
+    assert!(later > settled, "{later} vs {settled}");
+
+    // The filter sees only linked pairs: on a ring, 2 and 4 are not.
+    let (_, ring, _) = go(
+        "ring",
+        &[
+            "graph.kind=\"ring\"",
+            "graph.weight=0.02",
+            "safety.crowd=none",
+        ],
+    );
+    let pair = &ring["safety"]["min_separation"]["agents"];
+    assert_eq!(pair, &serde_json::json!([2, 4]), "{}", ring["safety"]);
+    docs_state(
+        "docs/theory.md",
+        &format!(
+            "followers 2 and 4, not linked, passed {:.3} m apart",
+            least(&ring)
+        ),
+    );
+
+    for page in [file, "docs/theory.md"] {
+        docs_state(
+            page,
+            &format!(
+                "keep {:.3} m against the 6.323 m safety distance",
+                least(&kept)
+            ),
+        );
+        docs_state(page, &format!("settle by {settled:.1} s"));
+        docs_state(
+            page,
+            &format!(
+                "keep {squeezed:.3} m, just, through {} infeasible samples",
+                f["infeasible"]
+            ),
+        );
+    }
+    docs_state(
+        file,
+        &format!(
+            "followers {} and {} meet ({:.3} m, exit 1)",
+            plain["safety"]["min_separation"]["agents"][0],
+            plain["safety"]["min_separation"]["agents"][1],
+            least(&plain)
         ),
     );
 }

@@ -286,7 +286,7 @@ pub(super) fn build(
         };
         l.err(field, why)
     })?;
-    let filter = safety_filter(l, &f.safety, &config, law.order(), vehicle.point_mass())?;
+    let filter = safety_filter(l, &f.safety, &config, law.order(), vehicle.guided())?;
     Ok(Scenario {
         name,
         description: f.description.unwrap_or_default(),
@@ -312,7 +312,7 @@ fn safety_filter(
     s: &super::schema::SafetySpec,
     config: &SimConfig,
     order: shoal_consensus::Order,
-    point_mass: bool,
+    guided: bool,
 ) -> Result<Option<shoal_sim::Barrier>, InputError> {
     // With `filter = false` said outright, the filter's settings may stay
     // (a scenario compared with and without it); with no `filter` at all
@@ -334,10 +334,10 @@ fn safety_filter(
     if s.filter != Some(true) {
         return Ok(None);
     }
-    if !point_mass {
+    if guided {
         return Err(l.err(
             "safety.filter",
-            "the safety filter acts on point masses only (single and double integrators); for INFANTE and REMUS 100 it is not built",
+            "the safety filter acts on point masses and force-controlled vessels (INFANTE, Fossen); for vehicles flown through guidance (REMUS 100) it is not built",
         ));
     }
     let Some(distance) = config.safety.separation else {
