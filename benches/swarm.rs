@@ -333,20 +333,24 @@ fn remus_plant_step(c: &mut Criterion) {
 fn law_s_barrier(c: &mut Criterion) {
     let n = 10_000;
     let h_steps = 10;
-    let (law, plant, topology, formation, spacing) = law_s_swarm(n);
+    let build = || {
+        let (law, plant, topology, formation, _) = law_s_swarm(n);
+        Engine::new(
+            law,
+            plant,
+            Box::new(ConstantVelocity {
+                start: [0.0, 0.0],
+                vel: [1.0, 0.5],
+            }),
+            formation,
+            topology,
+            config(h_steps),
+        )
+        .unwrap()
+    };
+    let spacing = law_s_swarm(n).4;
     let init = grid::<2>(n, spacing);
-    let engine = Engine::new(
-        law,
-        plant,
-        Box::new(ConstantVelocity {
-            start: [0.0, 0.0],
-            vel: [1.0, 0.5],
-        }),
-        formation,
-        topology,
-        config(h_steps),
-    )
-    .unwrap();
+    let engine = build();
     let barrier = Barrier {
         distance: 2.0,
         rate: 1.0,
@@ -370,7 +374,7 @@ fn law_s_barrier(c: &mut Criterion) {
     // The right-hand rule: one more test per heard neighbour, and a turn of
     // the command for the vehicles within reach (on this grid, 10 m apart
     // against a reach of 8 m beyond the gap's edge, those closing).
-    let turning = engine.with_filter(Barrier {
+    let turning = build().with_filter(Barrier {
         crowd: shoal_sim::Crowd::RightHand,
         ..barrier
     });
