@@ -255,6 +255,28 @@ fn the_circle_swap_keeps_its_distance_with_the_filter_and_the_right_hand_rule() 
     assert_eq!(plain["outcome"]["violations"][0]["kind"], "separation");
     assert!(least(&plain) < 0.1, "{}", least(&plain));
     let plain_settled = plain["metrics"]["settling_time"].as_f64().unwrap();
+    // Its file says the law's commands stay near the filter's limit even
+    // without the filter: the same authority with and without it.
+    let mut r = csv::Reader::from_path(tmp.path().join("plain/timeseries.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let (agent, ux, uy) = (col("agent"), col("ux"), col("uy"));
+    let peak = r
+        .records()
+        .map(|x| x.unwrap())
+        .filter(|x| &x[agent] != "0")
+        .map(|x| {
+            x[ux]
+                .parse::<f64>()
+                .unwrap()
+                .abs()
+                .max(x[uy].parse::<f64>().unwrap().abs())
+        })
+        .fold(0.0, f64::max);
+    docs_state(
+        "scenarios/swarm/circle-swap.toml",
+        &format!("(at most {peak:.1} m/s² without the filter)"),
+    );
 
     let (code, jammed, said) = go("jammed", &["safety.crowd=none"]);
     assert_eq!(code, Some(1), "{said}");
