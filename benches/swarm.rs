@@ -70,24 +70,36 @@ fn bench_engine_from<const P: usize, L: Law<P> + Clone, Pl: Plant<P> + Clone>(
                 &n,
                 |b, &n| {
                     let (law, plant, topo, formation, spacing) = make(n);
-                    let engine = Engine::new(
-                        law,
-                        plant,
-                        Box::new(ConstantVelocity {
-                            start: [0.0, 0.0],
-                            vel: [1.0, 0.5],
-                        }),
-                        formation,
-                        topo,
-                        config(h_steps),
-                    )
-                    .unwrap();
+                    let engine = moving(law, plant, formation, topo, h_steps);
                     steady(b, &engine, &init(n, spacing));
                 },
             );
         }
     }
     g.finish();
+}
+
+/// The engine of the scaling benches: the leader moving at (1, 0.5) m/s
+/// from the origin, the control period `h_steps` plant steps.
+fn moving<const P: usize, L: Law<P>, Pl: Plant<P>>(
+    law: L,
+    plant: Pl,
+    formation: Formation,
+    topology: TopologySpec,
+    h_steps: u64,
+) -> Engine<P, L, Pl> {
+    Engine::new(
+        law,
+        plant,
+        Box::new(ConstantVelocity {
+            start: [0.0, 0.0],
+            vel: [1.0, 0.5],
+        }),
+        formation,
+        topology,
+        config(h_steps),
+    )
+    .unwrap()
 }
 
 /// Times `STEPS` plant steps at a time in steady state, as in a long run:
@@ -335,18 +347,7 @@ fn law_s_barrier(c: &mut Criterion) {
     let h_steps = 10;
     let build = || {
         let (law, plant, topology, formation, _) = law_s_swarm(n);
-        Engine::new(
-            law,
-            plant,
-            Box::new(ConstantVelocity {
-                start: [0.0, 0.0],
-                vel: [1.0, 0.5],
-            }),
-            formation,
-            topology,
-            config(h_steps),
-        )
-        .unwrap()
+        moving(law, plant, formation, topology, h_steps)
     };
     let spacing = law_s_swarm(n).4;
     let init = grid::<2>(n, spacing);
