@@ -359,6 +359,7 @@ fn law_s_barrier(c: &mut Criterion) {
         h: 0.01 * h_steps as f64,
         order: shoal_consensus::Order::Second,
         crowd: shoal_sim::Crowd::None,
+        min_speed: 0.0,
     };
     let mut g = c.benchmark_group("law_s_radius_barrier");
     g.sample_size(10)

@@ -68,6 +68,7 @@ fn the_acoustic_infante_survey_lets_hulls_pass_closer_than_the_safety_distance_a
 fn every_other_vessel_and_remus_scenario_keeps_its_distance_and_envelope() {
     let tmp = tempfile::tempdir().unwrap();
     let mut closest = (f64::INFINITY, String::new());
+    let mut others = f64::INFINITY;
     for sc in common::bundled() {
         let vessel = sc.starts_with("infante/") || sc.starts_with("remus/");
         if !vessel || sc.ends_with("acoustic-law-b") {
@@ -89,18 +90,26 @@ fn every_other_vessel_and_remus_scenario_keeps_its_distance_and_envelope() {
         let w = &s["safety"];
         assert!(w["distance"].as_f64().unwrap() > 2.0, "{sc}: {w}");
         let d = w["min_separation"]["distance"].as_f64().unwrap();
-        if d < closest.0 {
-            closest = (d, sc.clone());
-        }
         if sc.starts_with("remus/") {
             assert_eq!(w["depth_limits"], serde_json::json!([1.0, 100.0]), "{sc}");
             assert!(w["depth"]["shallowest"]["z"].as_f64().unwrap() > 1.0);
             assert_eq!(w["samples_outside_depth"], 0);
         }
+        // The crossings come close by design (tests/safety_filter.rs).
+        if sc.contains("crossing") {
+            continue;
+        }
+        if d < closest.0 {
+            others = others.min(closest.0);
+            closest = (d, sc.clone());
+        } else {
+            others = others.min(d);
+        }
     }
     // The leader-frame survey comes closest: above its 6.323 m.
     assert_eq!(closest.1, "infante/survey-law-b");
     assert!(closest.0 > 6.323, "{closest:?}");
+    assert!(others > 12.0, "{others}");
     docs_state(
         "docs/theory.md",
         &format!(

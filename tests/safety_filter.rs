@@ -204,11 +204,35 @@ fn bad_filter_settings_name_their_field() {
     let err = text(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("safety.limit"), "{err}");
-    let o = shoal(&["check", "remus/survey", "--set", "safety.filter=true"]);
+    // On REMUS 100 the braking must be what the guidance passes, and the
+    // law a second-order one.
+    for (set, field, why) in [(
+        vec!["safety.filter=true", "safety.limit=0.5"],
+        "safety.limit",
+        "vehicle.guidance.a_max = 0.1",
+    )] {
+        let mut args = vec!["check", "remus/survey"];
+        for s in &set {
+            args.extend(["--set", s]);
+        }
+        let o = shoal(&args);
+        let err = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{set:?}: {err}");
+        assert!(err.contains(field) && err.contains(why), "{set:?}: {err}");
+    }
+    let first = std::fs::read_to_string("scenarios/remus/crossing-law-b.toml")
+        .unwrap()
+        .replace("kind = \"B\"", "kind = \"F\"")
+        .replace("gamma = 0.01\n", "");
+    let file = tmp.path().join("remus-law-f.toml");
+    std::fs::write(&file, first).unwrap();
+    let o = shoal(&["check", file.to_str().unwrap()]);
     let err = text(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("safety.filter") && err.contains("guidance (REMUS 100)"),
+        err.contains("remus-law-f.toml:")
+            && err.contains("safety.filter")
+            && err.contains("needs a second-order law"),
         "{err}"
     );
 }
@@ -396,4 +420,80 @@ fn infante_crossing_keeps_its_distance_with_the_filter() {
             least(&plain)
         ),
     );
+}
+
+/// `remus/crossing-law-b`: five REMUS 100 swap sides at 1.5 m/s; the
+/// filter steers the guidance's acceleration without slowing below u_min.
+/// As shipped, without the filter, without the crowd rule, and started
+/// ahead of their points (they must slow and weave: not covered); the
+/// figures its file quotes.
+#[test]
+fn remus_crossing_keeps_its_distance_by_turning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let go = |tag: &str, set: &[&str]| bundled(tmp.path(), "remus/crossing-law-b", tag, set);
+    let file = "scenarios/remus/crossing-law-b.toml";
+
+    let (code, kept, said) = go("kept", &[]);
+    assert_eq!(code, Some(0), "{said}");
+    assert_eq!(
+        kept["outcome"]["status"], "completed",
+        "{}",
+        kept["outcome"]
+    );
+    assert_eq!(kept["safety"]["distance"], 2.4, "{}", kept["safety"]);
+    assert!(least(&kept) > 2.0 * 2.4, "{}", least(&kept));
+    assert!(kept["metrics"]["settling_time"].as_f64().is_some());
+    for a in ["rudder", "stern", "rpm"] {
+        let worst = kept["actuators"][a]["worst"]["fraction"].as_f64().unwrap();
+        assert!(worst < 0.05, "{a}: {}", kept["actuators"]);
+    }
+    // The barrier is 3-D: it climbs and dives them too, within a few
+    // metres of the planned 20 m.
+    let depth = &kept["safety"]["depth"];
+    let (top, bottom) = (
+        depth["shallowest"]["z"].as_f64().unwrap(),
+        depth["deepest"]["z"].as_f64().unwrap(),
+    );
+    assert!(top > 15.0 && bottom < 25.0 && top < 20.0, "{depth}");
+
+    let (code, plain, said) = go("plain", &["safety.filter=false"]);
+    assert_eq!(code, Some(1), "{said}");
+    assert_eq!(plain["outcome"]["violations"][0]["kind"], "separation");
+    let (code, plainer, said) = go("no-rule", &["safety.crowd=none"]);
+    assert_eq!(code, Some(0), "{said}");
+    let squeezed = least(&plainer);
+    assert!((2.4..least(&kept)).contains(&squeezed), "{squeezed}");
+
+    let ahead = "followers.positions=[[0.0, 20.0, 20.0], [0.0, 10.0, 20.0], [0.0, 0.0, 20.0], [0.0, -10.0, 20.0], [0.0, -20.0, 20.0]]";
+    let (code, weaving, said) = go("ahead", &[ahead]);
+    assert_eq!(code, Some(1), "{said}");
+    assert!(least(&weaving) < 2.4, "{}", least(&weaving));
+
+    docs_state(
+        file,
+        &format!(
+            "keep {:.3} m against the 2.4 m safety distance",
+            least(&kept)
+        ),
+    );
+    docs_state(
+        file,
+        &format!(
+            "followers {} and {} pass {:.3} m apart (exit 1)",
+            plain["safety"]["min_separation"]["agents"][0],
+            plain["safety"]["min_separation"]["agents"][1],
+            least(&plain)
+        ),
+    );
+    docs_state(file, &format!("keep {squeezed:.3} m. Measured"));
+    docs_state(file, &format!("they pass {:.3} m apart", least(&weaving)));
+    for quote in [
+        format!(
+            "keep {:.3} m against the 2.4 m safety distance",
+            least(&kept)
+        ),
+        format!("ahead of their points pass {:.3} m apart", least(&weaving)),
+    ] {
+        docs_state("docs/theory.md", &quote);
+    }
 }

@@ -286,7 +286,7 @@ pub(super) fn build(
         };
         l.err(field, why)
     })?;
-    let filter = safety_filter(l, &f.safety, &config, law.order(), vehicle.guided())?;
+    let filter = safety_filter(l, &f.safety, &config, law.order(), vehicle.guidance())?;
     Ok(Scenario {
         name,
         description: f.description.unwrap_or_default(),
@@ -312,7 +312,7 @@ fn safety_filter(
     s: &super::schema::SafetySpec,
     config: &SimConfig,
     order: shoal_consensus::Order,
-    guided: bool,
+    guidance: Option<shoal_hydro::guidance::GuidanceLimits>,
 ) -> Result<Option<shoal_sim::Barrier>, InputError> {
     // With `filter = false` said outright, the filter's settings may stay
     // (a scenario compared with and without it); with no `filter` at all
@@ -334,10 +334,10 @@ fn safety_filter(
     if s.filter != Some(true) {
         return Ok(None);
     }
-    if guided {
+    if guidance.is_some() && order == shoal_consensus::Order::First {
         return Err(l.err(
             "safety.filter",
-            "the safety filter acts on point masses and force-controlled vessels (INFANTE, Fossen); for vehicles flown through guidance (REMUS 100) it is not built",
+            "on a vehicle flown through guidance (REMUS 100) the safety filter needs a second-order law (A, B or S): it steers the acceleration the guidance integrates, keeping the speed at least u_min",
         ));
     }
     let Some(distance) = config.safety.separation else {
@@ -355,6 +355,17 @@ fn safety_filter(
         )),
         None => f64::INFINITY,
     };
+    if let Some(g) = guidance {
+        if limit > g.a_max {
+            return Err(l.err(
+                "safety.limit",
+                format!(
+                    "is {limit} m/s², more than the guidance passes (vehicle.guidance.a_max = {} m/s²): the barrier would count on braking the vehicle cannot do",
+                    g.a_max
+                ),
+            ));
+        }
+    }
     let b = shoal_sim::Barrier {
         distance,
         rate: s.rate.unwrap_or_else(|| (1.0_f64).min(1.0 / config.h)),
@@ -371,6 +382,7 @@ fn safety_filter(
                 ))
             }
         },
+        min_speed: guidance.map_or(0.0, |g| g.u_min),
     };
     b.validate().map_err(|e| {
         let field = match e.setting {

@@ -89,6 +89,20 @@
 //! `4·d_s` of a neighbour even when no row binds: formations tighter than
 //! that fly a little differently with it.
 //!
+//! **Torpedoes** (`min_speed` > 0: REMUS 100, whose guidance integrates
+//! the acceleration command into a velocity it flies as speed and course,
+//! and which below `u_min` holds `u_min` and weaves about its course).
+//! Braking is not theirs to use: whenever the rows act, one more hard row
+//! keeps the command from slowing the vehicle's horizontal speed `|v|`
+//! below `u_min` within the period, `−v̂ᵀu ≤ (|v| − u_min)⁺/h`, so the QP
+//! finds its way by turning (and, in 3-D, by climbing or diving). The
+//! limit must be within what the guidance passes (its `a_max`). Measured
+//! (tests/safety_filter.rs, `remus/crossing-law-b`): five swapping sides at
+//! 1.5 m/s keep the safety distance. Not covered: a formation that asks
+//! its vehicles to slow below `u_min` near one another, where the weave
+//! the filter does not see takes them across each other's paths; the
+//! depth envelope (the filter may send a vehicle up or down).
+//!
 //! **The limit** clamps every command (an actuator limit assumed by the
 //! braking barrier); [`Filtered::changed`] counts only what the barrier rows
 //! change beyond that clamp.
@@ -141,6 +155,10 @@ pub struct Barrier {
     pub order: Order,
     /// How a vehicle gives way in a crowd (none by default).
     pub crowd: Crowd,
+    /// The least horizontal speed the vehicle flies at (m/s; 0 for
+    /// vehicles that can stop): below it a torpedo's fins lose authority,
+    /// so the filter never asks it to slow further and avoids by turning.
+    pub min_speed: f64,
 }
 
 /// How a vehicle gives way to the neighbours ahead of it, before the
@@ -383,6 +401,18 @@ impl Barrier {
             }
             return out;
         }
+        if self.min_speed > 0.0 && self.order == Order::Second {
+            // The speed floor of a torpedo: slow by at most what is left
+            // above `u_min` this period, `−v̂ᵀu ≤ (|v| − u_min)⁺/h`
+            // (horizontal), a hard row: it avoids by turning.
+            let speed = (vi[0] * vi[0] + vi[1] * vi[1]).sqrt();
+            if speed > 1e-9 {
+                let mut a = [0.0; D];
+                a[0] = -vi[0] / speed;
+                a[1] = -vi[1] / speed;
+                rows.push(a, ((speed - self.min_speed) / self.h).max(0.0), false);
+            }
+        }
         if boxed {
             for c in 0..D {
                 let mut e = [0.0; D];
@@ -435,6 +465,7 @@ mod tests {
             h: 0.1,
             order: Order::First,
             crowd: Crowd::None,
+            min_speed: 0.0,
         }
     }
 
@@ -474,6 +505,7 @@ mod tests {
             h: 0.1,
             order: Order::Second,
             crowd: Crowd::None,
+            min_speed: 0.0,
         };
         // j closes on a resting i at 2 m/s from 3 m: both must brake.
         let p = [3.0, 0.0];

@@ -249,6 +249,7 @@ fn barrier(h: f64) -> Barrier {
         h,
         order: Order::Second,
         crowd: Crowd::None,
+        min_speed: 0.0,
     }
 }
 
