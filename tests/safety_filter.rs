@@ -393,6 +393,26 @@ fn infante_crossing_keeps_its_distance_with_the_filter() {
             least(&ring)
         ),
     );
+    // `check` says so before the run: on the ring, not on the shipped
+    // complete graph.
+    let mut args = vec!["check", "infante/crossing-law-b"];
+    for a in ["graph.kind=\"ring\"", "graph.weight=0.02"] {
+        args.extend(["--set", a]);
+    }
+    let said = text(&shoal(&args));
+    assert!(
+        said.contains("warning   the safety filter keeps apart only followers that hear each other: 5 of 10 pairs are not linked both ways on this graph (the first: followers 1 and 3)"),
+        "{said}"
+    );
+    args.push("--json");
+    let o = shoal(&args);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        j["filter_warning"].as_str().unwrap().contains("5 of 10"),
+        "{j}"
+    );
+    let said = text(&shoal(&["check", "infante/crossing-law-b"]));
+    assert!(!said.contains("hear each other"), "{said}");
 
     for page in [file, "docs/theory.md"] {
         docs_state(

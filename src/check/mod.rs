@@ -36,6 +36,9 @@ pub struct Check {
     /// Vehicles flown through guidance and autopilots (REMUS 100): what the
     /// conditions are about.
     pub vehicle_note: Option<String>,
+    /// The safety filter on a fixed graph where some pairs do not hear
+    /// each other both ways: it cannot keep those apart (one sentence).
+    pub filter_warning: Option<String>,
     /// The run's wall time from a pilot ([`crate::estimate`]), when
     /// asked for (`shoal check` asks; the copy in `summary.json` does not,
     /// so that a run's outputs do not hold a timing).
@@ -100,6 +103,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
     Ok(Check {
         current,
         vehicle_note: sc.vehicle.note(),
+        filter_warning: filter_warning(sc),
         report,
         phi_v: b.phi_v,
         phi_a: b.phi_a,
@@ -108,6 +112,40 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         hold_warnings,
         run_time: None,
     })
+}
+
+/// The safety filter makes a barrier row only for a neighbour a follower
+/// hears (docs/theory.md §14): on a fixed graph, the follower pairs that
+/// are not linked both ways, which it cannot keep apart.
+fn filter_warning(sc: &Scenario) -> Option<String> {
+    sc.filter.as_ref()?;
+    let shoal_sim::TopologySpec::Fixed(g) = &sc.topology else {
+        return None;
+    };
+    let n = g.n();
+    let both = |i: usize, j: usize| g.weight(i, j) > 0.0 && g.weight(j, i) > 0.0;
+    // Pairs linked both ways, counted from the rows (O(edges)).
+    let mutual: u64 = (0..n)
+        .map(|i| {
+            g.row_neighbours(i)
+                .iter()
+                .filter(|&&j| (j as usize) > i && both(j as usize, i))
+                .count() as u64
+        })
+        .sum();
+    let pairs = n as u64 * n.saturating_sub(1) as u64 / 2;
+    if mutual == pairs {
+        return None;
+    }
+    let first = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .find(|&(i, j)| !both(i, j))?;
+    Some(format!(
+        "the safety filter keeps apart only followers that hear each other: {} of {pairs} pairs are not linked both ways on this graph (the first: followers {} and {}), and may come closer than the safety distance with it on",
+        pairs - mutual,
+        first.0 + 1,
+        first.1 + 1
+    ))
 }
 
 /// The sampled sign band against `metrics.divergence_bound`: a sign
@@ -263,6 +301,9 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
     }
     if let Some(n) = &c.vehicle_note {
         v["vehicle_note"] = json!(n);
+    }
+    if let Some(w) = &c.filter_warning {
+        v["filter_warning"] = json!(w);
     }
     if let Some(e) = &c.run_time {
         v["run_time_estimate"] = estimate::json(e);
@@ -440,6 +481,9 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
         let _ = writeln!(s, "current   {line}");
     }
     if let Some(w) = &c.current.1 {
+        let _ = writeln!(s, "warning   {w}");
+    }
+    if let Some(w) = &c.filter_warning {
         let _ = writeln!(s, "warning   {w}");
     }
     if !c.settle_warnings.is_empty() || !r.all_hold() {

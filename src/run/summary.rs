@@ -182,14 +182,6 @@ fn stopped_short(f: &shoal_sim::FilterStats, s: &Summary) -> Vec<usize> {
         .collect()
 }
 
-/// The `[safety] crowd` name of a crowd rule.
-fn crowd_name(c: shoal_sim::Crowd) -> &'static str {
-    match c {
-        shoal_sim::Crowd::None => "none",
-        shoal_sim::Crowd::RightHand => "right_hand",
-    }
-}
-
 /// `summary.json`'s `filter`: the safety filter's settings and what it did.
 fn filter_json(b: &shoal_sim::Barrier, f: &shoal_sim::FilterStats, s: &Summary) -> Value {
     json!({
@@ -199,7 +191,7 @@ fn filter_json(b: &shoal_sim::Barrier, f: &shoal_sim::FilterStats, s: &Summary) 
         "limit": b.limit.is_finite().then_some(b.limit),
         "braking": (b.order == shoal_consensus::Order::Second).then(|| b.braking()),
         "margin": b.margin(),
-        "crowd": crowd_name(b.crowd),
+        "crowd": b.crowd.name(),
         "commands": f.commands,
         "changed": f.changed,
         "changed_fraction": f.changed_fraction(),

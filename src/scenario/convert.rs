@@ -372,15 +372,15 @@ fn safety_filter(
         limit,
         h: config.h,
         order,
-        crowd: match s.crowd.as_deref().unwrap_or("none") {
-            "none" => shoal_sim::Crowd::None,
-            "right_hand" => shoal_sim::Crowd::RightHand,
-            other => {
-                return Err(l.err(
+        crowd: match s.crowd.as_deref() {
+            None => shoal_sim::Crowd::None,
+            Some(name) => shoal_sim::Crowd::from_name(name).ok_or_else(|| {
+                let names: Vec<&str> = shoal_sim::Crowd::ALL.iter().map(|(_, n)| *n).collect();
+                l.err(
                     "safety.crowd",
-                    format!("`{other}` is not one of: none, right_hand"),
-                ))
-            }
+                    format!("`{name}` is not one of: {}", names.join(", ")),
+                )
+            })?,
         },
         min_speed: guidance.map_or(0.0, |g| g.u_min),
     };
@@ -388,6 +388,7 @@ fn safety_filter(
         let field = match e.setting {
             "distance" => "safety.distance",
             "rate" => "safety.rate",
+            "min_speed" => "vehicle.guidance.u_min",
             _ => "safety.limit",
         };
         l.err(field, e.why)

@@ -109,8 +109,8 @@
 //!
 //! **Not guaranteed**: the barrier keeps pairs apart, not the formation:
 //! vehicles whose goals lie across each other's paths can stop short of
-//! them (a deadlock), with or without the right-hand rule; the split assumes the neighbour runs the same filter
-//! on the same broadcasts.
+//! them (a deadlock), with or without the right-hand rule; the split
+//! assumes the neighbour runs the same filter on the same broadcasts.
 
 use crate::filter::{CommandFilter, FilterInput, Filtered};
 use crate::projection::{Row, Rows, MAX_ROWS};
@@ -176,11 +176,30 @@ pub enum Crowd {
     RightHand,
 }
 
+impl Crowd {
+    /// Every rule with its name in files (`[safety] crowd`).
+    pub const ALL: [(Crowd, &'static str); 2] =
+        [(Crowd::None, "none"), (Crowd::RightHand, "right_hand")];
+
+    /// The rule's name in files.
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(c, _)| *c == self)
+            .map_or("none", |(_, n)| n)
+    }
+
+    /// The rule a file names, if any.
+    pub fn from_name(name: &str) -> Option<Crowd> {
+        Self::ALL.iter().find(|(_, n)| *n == name).map(|(c, _)| *c)
+    }
+}
+
 /// Why a [`Barrier`] cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("safety filter `{setting}` {why}")]
 pub struct BarrierError {
-    /// The setting at fault (`distance`, `rate`, `limit`).
+    /// The setting at fault (`distance`, `rate`, `limit`, `min_speed`).
     pub setting: &'static str,
     /// What is wrong with it.
     pub why: String,
@@ -208,6 +227,12 @@ impl Barrier {
                     self.rate,
                     1.0 / self.h
                 ),
+            );
+        }
+        if !(self.min_speed.is_finite() && self.min_speed >= 0.0) {
+            return bad(
+                "min_speed",
+                format!("must be finite and >= 0, got {}", self.min_speed),
             );
         }
         let needs_finite = self.order == Order::Second;
@@ -481,6 +506,10 @@ mod tests {
         b.limit = 1.0;
         assert!(b.validate().is_ok());
         assert_eq!(b.margin(), 1.0 * 0.1 * 0.1);
+        b.min_speed = -0.5;
+        assert_eq!(b.validate().unwrap_err().setting, "min_speed");
+        b.min_speed = 0.5;
+        assert!(b.validate().is_ok());
         b.distance = f64::NAN;
         assert_eq!(b.validate().unwrap_err().setting, "distance");
     }
