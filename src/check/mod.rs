@@ -119,9 +119,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
 /// are not linked both ways, which it cannot keep apart.
 fn filter_warning(sc: &Scenario) -> Option<String> {
     sc.filter.as_ref()?;
-    let shoal_sim::TopologySpec::Fixed(g) = &sc.topology else {
-        return None;
-    };
+    let g = crate::neighbourhoods::of(sc.topology.rule()).fixed_graph(&sc.topology)?;
     let n = g.n();
     let both = |i: usize, j: usize| g.weight(i, j) > 0.0 && g.weight(j, i) > 0.0;
     // Pairs linked both ways, counted from the rows (O(edges)).

@@ -35,4 +35,11 @@ impl Rule for Fixed {
     fn panel(&self) -> Option<Panel> {
         None
     }
+
+    fn fixed_graph<'a>(&self, t: &'a TopologySpec) -> Option<&'a Graph> {
+        match t {
+            TopologySpec::Fixed(g) => Some(g),
+            _ => None,
+        }
+    }
 }

@@ -72,6 +72,10 @@ pub(crate) trait Rule: Sync {
     fn weights(&self, t: &TopologySpec) -> Option<(f64, f64)>;
     /// The connectivity panel, if the rule has a margin to show.
     fn panel(&self) -> Option<Panel>;
+    /// The graph, when the rule keeps one fixed for the whole run.
+    fn fixed_graph<'a>(&self, _t: &'a TopologySpec) -> Option<&'a Graph> {
+        None
+    }
 }
 
 /// Refuses a `[graph]` table for a rule that builds its own graph.
