@@ -273,7 +273,9 @@ impl Barrier {
         if r < 1e-9 {
             return None;
         }
-        let n: [f64; D] = p.map(|x| x / r);
+        // One division per row (the rows are the filter's largest cost).
+        let inv_r = 1.0 / r;
+        let n: [f64; D] = p.map(|x| x * inv_r);
         let v: [f64; D] = std::array::from_fn(|c| vi[c] - vj[c]);
         let nv: f64 = (0..D).map(|c| n[c] * v[c]).sum();
         let gap = r - (self.distance + self.margin()) - (-nv).max(0.0) * self.h;
@@ -286,15 +288,17 @@ impl Barrier {
                 let ab = self.braking();
                 // `√(2a_b g)` continued as `−√(2a_b|g|)` inside the gap, so
                 // a pair already too close is pushed apart, not only slowed;
-                // its slope `a_b/√(2a_b|g|)` is capped 1 mm from the edge.
-                let s = (2.0 * ab * gap.abs().max(GAP_FLOOR)).sqrt();
-                let root = if gap >= 0.0 {
-                    (2.0 * ab * gap).sqrt()
+                // its slope `a_b/√(2a_b|g|)` is capped 1 mm from the edge
+                // (`s`, the same root wherever the gap is wider).
+                let root = (2.0 * ab * gap.abs()).sqrt();
+                let s = if gap.abs() >= GAP_FLOOR {
+                    root
                 } else {
-                    -(2.0 * ab * -gap).sqrt()
+                    (2.0 * ab * GAP_FLOOR).sqrt()
                 };
+                let root = if gap >= 0.0 { root } else { -root };
                 let pull = ab * nv / s;
-                self.rate * (root + nv) + pull + (vv - nv * nv).max(0.0) / r
+                self.rate * (root + nv) + pull + (vv - nv * nv).max(0.0) * inv_r
             }
         };
         // Room is shared evenly; a deficit (the pair must brake) falls on
