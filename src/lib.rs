@@ -70,7 +70,7 @@ pub fn load(name: &str, overrides: &[String]) -> Result<Scenario, InputError> {
 /// series are `timeseries.csv`'s numbers bit for bit, the summary its
 /// `summary.json` (timing fields aside).
 pub fn record(sc: &Scenario) -> anyhow::Result<Recorded> {
-    record_in::<registry::Builtin>(sc)
+    record_in::<registry::Builtin>(sc, None)
 }
 
 /// Writes `replay.html` into the run directory `dir` (from its

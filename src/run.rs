@@ -259,11 +259,19 @@ pub struct Recorded {
     pub json: Value,
     /// `timeseries.csv`'s numbers.
     pub series: Series,
+    /// Whether the caller's stop flag ended the run early (the series
+    /// then end where it stopped).
+    pub stopped: bool,
 }
 
 /// Runs `sc` (read with registry `R`) and keeps what `shoal run` would
-/// write, in memory (no files, no plots, no progress bar).
-pub fn record_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Recorded> {
+/// write, in memory (no files, no plots, no progress bar). A `stop` flag
+/// set from another thread ends the run within
+/// [`shoal_sim::STOP_LATENCY`] ([`Recorded::stopped`]).
+pub fn record_in<R: Registry>(
+    sc: &Scenario,
+    stop: Option<&AtomicBool>,
+) -> anyhow::Result<Recorded> {
     let started = Instant::now();
     let checked = check::check(sc)?;
     let conditions = check::to_json(sc, &checked);
@@ -272,7 +280,8 @@ pub fn record_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Recorded> {
         water: Columns::of(sc),
         ..Recorder::none()
     };
-    let summary = dispatch::<R>(sc, &mut rec, true, &Watch::run(None, None))?;
+    let summary = dispatch::<R>(sc, &mut rec, true, &Watch::run(stop, None))?;
+    let stopped = stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed));
     let mut json = summary_json(sc, &summary, &conditions);
     json["per_agent"] = summary
         .per_agent
@@ -286,6 +295,7 @@ pub fn record_in<R: Registry>(sc: &Scenario) -> anyhow::Result<Recorded> {
         summary,
         json,
         series: rec.series.take().expect("recorded"),
+        stopped,
     })
 }
 

@@ -1,0 +1,259 @@
+"""shoal from Python: the CLI's scenarios, errors, ``check`` and ``run``,
+with the time series as numpy arrays over the Rust buffers (docs/python.md).
+
+>>> import shoal
+>>> r = shoal.run("paper/fig5")
+>>> r.positions.shape            # (time, agent, component); agent 0 the leader
+(1001, 6, 2)
+>>> r.summary["outcome"]["status"]
+'completed'
+
+Scenarios come from a path or a bundled name (``load``), TOML text
+(``loads``) or a dict of the file's tables (``load``), each with
+``--set``-style overrides (``set={"law.beta": 3}``). A mistake in any of
+them raises :class:`ScenarioError` with the file, line, column and field the
+CLI names.
+"""
+
+from __future__ import annotations
+
+import json as _json
+import os as _os
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Union
+
+import numpy as _np
+
+__all__ = [
+    "ScenarioError",
+    "Scenario",
+    "Result",
+    "load",
+    "loads",
+    "check",
+    "run",
+    "bundled",
+    "bundled_dir",
+]
+
+
+class ScenarioError(ValueError):
+    """A mistake in a scenario: what ``shoal`` on the command line reports
+    with exit code 2.
+
+    Attributes: ``file`` (the path, or the name given for text and dicts),
+    ``line`` and ``column`` (1-based, ``None`` when the mistake is about the
+    file as a whole), ``field`` (dotted, e.g. ``"time.dt"``, or ``None``) and
+    ``message``. ``str(err)`` is the CLI's line after ``error:``.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        file: str,
+        line: Optional[int] = None,
+        column: Optional[int] = None,
+        field: Optional[str] = None,
+    ) -> None:
+        self.message = message
+        self.file = file
+        self.line = line
+        self.column = column
+        self.field = field
+        where = file if line is None else f"{file}:{line}:{column}"
+        what = message if field is None else f"field `{field}`: {message}"
+        super().__init__(f"{where}: {what}")
+
+
+from . import _shoal  # noqa: E402  (ScenarioError must exist first: Rust raises it)
+
+Overrides = Union[Mapping[str, Any], Iterable[str], None]
+
+
+def _overrides(set: Overrides) -> List[str]:
+    """``{"law.beta": 3}`` or ``["law.beta=3"]`` as the CLI's ``--set`` strings."""
+    if set is None:
+        return []
+    if isinstance(set, Mapping):
+        return [f"{k}={_toml_value(v)}" for k, v in set.items()]
+    if isinstance(set, str):
+        return [set]
+    return [str(s) for s in set]
+
+
+def _toml_value(v: Any) -> str:
+    """A Python value as a TOML value (what ``--set key=value`` reads)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return _json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, _np.generic):
+        return _toml_value(v.item())
+    raise TypeError(f"override value {v!r} is not a TOML number, string, boolean or array")
+
+
+class Scenario:
+    """A validated scenario (read by the same code as ``shoal run``)."""
+
+    __slots__ = ("_raw",)
+
+    def __init__(self, raw: "_shoal.RawScenario") -> None:
+        self._raw = raw
+
+    @property
+    def path(self) -> str:
+        """The file it was read from (or the name given for text)."""
+        return self._raw.path
+
+    def check(self, pilot: bool = False) -> Dict[str, Any]:
+        """``shoal check --json`` as a dict, plus ``"exit_code"`` (what the
+        CLI would exit with: 0 every condition holds, 1 not). With ``pilot``
+        the wall-time estimate of a short pilot run is included, as the CLI
+        does unless ``--no-pilot``."""
+        text, code = self._raw.check(pilot)
+        report = _json.loads(text)
+        report["exit_code"] = code
+        return report
+
+    def check_text(self) -> str:
+        """``shoal check``'s text report."""
+        return self._raw.check_text()
+
+    def run(self) -> "Result":
+        """Runs the scenario in memory (no files). The interpreter lock is
+        released while it runs; Ctrl-C stops it and raises
+        ``KeyboardInterrupt``."""
+        t, values, columns, summary = self._raw.run()
+        return Result(t, values, list(columns), _json.loads(summary))
+
+    def __repr__(self) -> str:
+        return f"shoal.Scenario({self.path!r})"
+
+
+# Column groups of the time series, by the vehicle's coordinates: the
+# names as `timeseries.csv`'s header has them.
+_GROUPS = {
+    "positions": (("x", "y", "z"), ("x", "y", "psi"), ("x", "y")),
+    "velocities": (("vx", "vy", "vz"), ("vx", "vy", "r"), ("vx", "vy")),
+    "errors": (("ex", "ey", "ez"), ("ex", "ey", "epsi"), ("ex", "ey")),
+    "velocity_errors": (("evx", "evy", "evz"), ("evx", "evy", "er"), ("evx", "evy")),
+    "commands": (("ux", "uy", "uz"), ("ux", "uy", "upsi"), ("ux", "uy")),
+    "forces": (("fu", "fv", "fr"),),
+    "fins": (("delta_r", "delta_s", "rpm"),),
+    "attitude": (("phi", "theta", "psi"),),
+    "body_velocities": (("u", "v", "w", "p", "q", "r"),),
+    "actuators": (("delta_r_actual", "delta_s_actual", "rpm_actual"),),
+    "currents": (("cx", "cy"),),
+    "current_estimates": (("cx_est", "cy_est"),),
+}
+
+
+class Result:
+    """A run's time series and summary.
+
+    ``data`` has shape ``(time, agent, column)`` (agent 0 the leader, then
+    the followers in order; ``columns`` the CSV's after ``t`` and
+    ``agent``) and lives in the Rust buffer the run filled: no copy was
+    made. ``r["ex"]`` is one column, shape ``(time, agent)``; the named
+    groups (``positions``, ``velocities``, ``errors``, ``velocity_errors``,
+    ``commands`` and, where the vehicle has them, ``forces``, ``fins``,
+    ``attitude``, ``body_velocities``, ``actuators``, ``currents``,
+    ``current_estimates``) are slices ``(time, agent, component)`` of the
+    same memory. ``summary`` is ``summary.json`` as a dict.
+    """
+
+    def __init__(self, t: _np.ndarray, data: _np.ndarray, columns: List[str], summary: Dict[str, Any]) -> None:
+        self.t = t
+        self.data = data
+        self.columns = columns
+        self.summary = summary
+        for a in (t, data):
+            a.flags.writeable = False
+
+    def __getitem__(self, name: str) -> _np.ndarray:
+        try:
+            c = self.columns.index(name)
+        except ValueError:
+            raise KeyError(f"no column {name!r}; columns: {', '.join(self.columns)}") from None
+        return self.data[:, :, c]
+
+    def _group(self, name: str) -> Optional[_np.ndarray]:
+        for names in _GROUPS[name]:
+            if names[0] in self.columns:
+                first = self.columns.index(names[0])
+                k = len(names)
+                if tuple(self.columns[first : first + k]) == names:
+                    return self.data[:, :, first : first + k]
+        return None
+
+    def __getattr__(self, name: str) -> Optional[_np.ndarray]:
+        if name in _GROUPS:
+            return self._group(name)
+        raise AttributeError(name)
+
+    @property
+    def followers(self) -> int:
+        """Followers in the run (agents less the leader)."""
+        return self.data.shape[1] - 1
+
+    def __repr__(self) -> str:
+        f, a, c = self.data.shape
+        status = self.summary.get("outcome", {}).get("status")
+        return f"shoal.Result({f} frames, {a} agents, {c} columns, outcome {status!r})"
+
+
+def load(source: Union[str, "_os.PathLike[str]", Mapping[str, Any]], set: Overrides = None) -> Scenario:
+    """Reads a scenario: a path, a bundled name (``"paper/fig5"``) or a dict
+    of the file's tables (``{"time": {"duration": 60.0}, ...}``), with
+    overrides applied first."""
+    if isinstance(source, Mapping):
+        return Scenario(_shoal.RawScenario.from_json(_json.dumps(source), "<dict>", _overrides(set)))
+    return Scenario(_shoal.RawScenario.load(_os.fspath(source), _overrides(set)))
+
+
+def loads(text: str, name: str = "<string>", set: Overrides = None) -> Scenario:
+    """Reads a scenario from TOML text; ``name`` stands for its file in
+    errors."""
+    return Scenario(_shoal.RawScenario.parse(text, name, _overrides(set)))
+
+
+def _scenario(source: Union[Scenario, str, "_os.PathLike[str]", Mapping[str, Any]], set: Overrides) -> Scenario:
+    if isinstance(source, Scenario):
+        if set:
+            raise TypeError("overrides go to shoal.load; this scenario is already read")
+        return source
+    return load(source, set)
+
+
+def check(source: Union[Scenario, str, Mapping[str, Any]], set: Overrides = None, pilot: bool = False) -> Dict[str, Any]:
+    """``shoal check --json`` as a dict (see :meth:`Scenario.check`)."""
+    return _scenario(source, set).check(pilot)
+
+
+def run(source: Union[Scenario, str, Mapping[str, Any]], set: Overrides = None) -> Result:
+    """Runs a scenario in memory (see :meth:`Scenario.run`)."""
+    return _scenario(source, set).run()
+
+
+def bundled_dir() -> str:
+    """Where bundled scenario names are looked up."""
+    return _shoal.bundled_dir()
+
+
+def bundled() -> List[str]:
+    """The bundled scenario names (``paper/fig5``, ...), sweeps left out."""
+    root = bundled_dir()
+    names = []
+    for dirpath, _, files in _os.walk(root):
+        for f in files:
+            if f.endswith(".toml"):
+                rel = _os.path.relpath(_os.path.join(dirpath, f), root)[: -len(".toml")]
+                if not rel.startswith("sweeps"):
+                    names.append(rel.replace(_os.sep, "/"))
+    return sorted(names)
+
+
+__version__ = _shoal.__version__
