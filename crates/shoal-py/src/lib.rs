@@ -228,6 +228,86 @@ impl RawScenario {
     }
 }
 
+/// A request the runner refused (a bad budget, bounds, objective):
+/// `ValueError`, as the CLI's exit code 2; a scenario mistake:
+/// `ScenarioError`; anything else: `RuntimeError`.
+fn request_error(py: Python<'_>, e: &anyhow::Error) -> PyErr {
+    if e.downcast_ref::<shoal::sweep::BadRequest>().is_some() {
+        return pyo3::exceptions::PyValueError::new_err(format!("{e:#}"));
+    }
+    runner_error(py, e)
+}
+
+/// Runs the sweep file `name` (a path or a bundled name such as
+/// `sweeps/beta-h-fig5`) into `out` as `shoal sweep` does (`jobs` runs in
+/// parallel); returns the number of runs that diverged. The Python layer
+/// reads `results.csv` back.
+#[pyfunction]
+#[pyo3(signature = (name, out, jobs=None))]
+fn sweep(py: Python<'_>, name: &str, out: &str, jobs: Option<usize>) -> PyResult<usize> {
+    let sw =
+        shoal::sweep::Sweep::load(&shoal::resolve(name)).map_err(|e| scenario_error(py, &e))?;
+    let opts = shoal::sweep::SweepOptions {
+        out: out.into(),
+        jobs: jobs.unwrap_or_else(shoal::sweep::default_jobs).max(1),
+        resume: false,
+        shard: None,
+        quiet: true,
+        plots: false,
+    };
+    let stop = AtomicBool::new(false);
+    without_lock(py, &stop, || shoal::sweep::run(&sw, &opts, &stop))?
+        .map_err(|e| request_error(py, &e))
+}
+
+/// Tunes the gains of scenario `name` into `out` as `shoal tune` does
+/// (`tune.json`, `history.csv`, `tuned.toml`; no plot); returns whether a
+/// tuned file was written. The Python layer reads them back.
+#[pyfunction]
+#[pyo3(signature = (name, out, objective, budget, seeds, seed, gains, bounds, jobs=None))]
+#[allow(clippy::too_many_arguments)]
+fn tune(
+    py: Python<'_>,
+    name: &str,
+    out: &str,
+    objective: &str,
+    budget: usize,
+    seeds: usize,
+    seed: u64,
+    gains: Option<Vec<String>>,
+    bounds: Vec<String>,
+    jobs: Option<usize>,
+) -> PyResult<bool> {
+    let bad = |what: String| pyo3::exceptions::PyValueError::new_err(what);
+    let bounds = bounds
+        .iter()
+        .map(|b| {
+            b.parse::<shoal::tune::Bound>()
+                .map_err(|m| bad(format!("bounds {b}: {m}")))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let objective =
+        shoal::tune::Objective::parse(objective).map_err(|m| bad(format!("objective: {m}")))?;
+    let sc = RawScenario::load(py, name, Vec::new())?;
+    let opts = shoal::tune::TuneOptions {
+        objective,
+        budget,
+        seeds,
+        jobs: jobs.unwrap_or_else(shoal::sweep::default_jobs).max(1),
+        out: out.into(),
+        seed,
+        gains,
+        bounds,
+        quiet: true,
+        plots: false,
+    };
+    let stop = AtomicBool::new(false);
+    let path = &sc.inner.path;
+    let tuned = without_lock(py, &stop, || shoal::tune::tune(path, &opts, &stop))?
+        .map_err(|e| request_error(py, &e))?;
+    Ok(tuned.after.is_some())
+}
+
 /// Where the bundled scenarios are read from.
 #[pyfunction]
 fn bundled_dir() -> String {
@@ -239,6 +319,8 @@ fn bundled_dir() -> String {
 fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<RawScenario>()?;
     m.add_function(wrap_pyfunction!(bundled_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(tune, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -33,6 +33,8 @@ __all__ = [
     "run",
     "bundled",
     "bundled_dir",
+    "sweep",
+    "tune",
 ]
 
 
@@ -236,6 +238,101 @@ def check(source: Union[Scenario, str, Mapping[str, Any]], set: Overrides = None
 def run(source: Union[Scenario, str, Mapping[str, Any]], set: Overrides = None) -> Result:
     """Runs a scenario in memory (see :meth:`Scenario.run`)."""
     return _scenario(source, set).run()
+
+
+def _columns(path: str) -> Dict[str, _np.ndarray]:
+    """A CSV file's columns: float arrays where every cell is a number (an
+    empty cell is NaN), string arrays otherwise."""
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {}
+    header, body = rows[0], rows[1:]
+    out: Dict[str, _np.ndarray] = {}
+    for k, name in enumerate(header):
+        cells = [r[k] if k < len(r) else "" for r in body]
+        try:
+            out[name] = _np.array([float(c) if c != "" else _np.nan for c in cells], dtype=_np.float64)
+        except ValueError:
+            out[name] = _np.array(cells, dtype=str)
+    return out
+
+
+def _in_dir(out: Optional[str], work):
+    """Calls ``work(dir)`` in ``out``, or in a scratch directory removed
+    afterwards when ``out`` is None."""
+    import tempfile
+
+    if out is not None:
+        _os.makedirs(out, exist_ok=True)
+        return work(_os.fspath(out))
+    with tempfile.TemporaryDirectory(prefix="shoal-") as d:
+        return work(d)
+
+
+def sweep(source: Union[str, "_os.PathLike[str]"], out: Optional[str] = None, jobs: Optional[int] = None) -> Dict[str, Any]:
+    """Runs a sweep file (a path or a bundled name such as
+    ``"sweeps/beta-h-fig5"``) as ``shoal sweep`` does, ``jobs`` runs in
+    parallel inside Rust. Returns ``{"results": {column: array}, "summary":
+    {column: array}, "sweep": sweep.json as a dict, "diverged": int,
+    "out": out}``; without ``out`` the files go to a scratch directory that
+    is removed (``out`` is then None)."""
+
+    def work(d: str) -> Dict[str, Any]:
+        diverged = _shoal.sweep(_os.fspath(source), d, jobs)
+        with open(_os.path.join(d, "sweep.json")) as f:
+            manifest = _json.load(f)
+        return {
+            "results": _columns(_os.path.join(d, "results.csv")),
+            "summary": _columns(_os.path.join(d, "summary.csv")),
+            "sweep": manifest,
+            "diverged": diverged,
+            "out": out,
+        }
+
+    return _in_dir(out, work)
+
+
+def tune(
+    source: Union[str, "_os.PathLike[str]"],
+    budget: int = 300,
+    objective: str = "rms_error",
+    seeds: int = 1,
+    seed: int = 0,
+    gains: Optional[Iterable[str]] = None,
+    bounds: Union[Mapping[str, Any], Iterable[str], None] = None,
+    jobs: Optional[int] = None,
+    out: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Tunes a scenario's gains as ``shoal tune`` does (CMA-ES subject to
+    every ``check`` condition; candidates evaluated in parallel inside
+    Rust). ``bounds`` as ``{"b": (0.1, 10)}`` or ``["b=0.1:10"]``. Returns
+    ``tune.json`` as a dict plus ``"history"`` (``history.csv``'s columns as
+    arrays), ``"tuned"`` (``tuned.toml``'s text, None when no candidate
+    met the conditions) and ``"out"``."""
+    if isinstance(bounds, Mapping):
+        bound_list = [f"{k}={lo}:{hi}" for k, (lo, hi) in bounds.items()]
+    else:
+        bound_list = [str(b) for b in (bounds or [])]
+    gain_list = None if gains is None else [str(g) for g in gains]
+
+    def work(d: str) -> Dict[str, Any]:
+        wrote = _shoal.tune(_os.fspath(source), d, objective, budget, seeds, seed, gain_list, bound_list, jobs)
+        with open(_os.path.join(d, "tune.json")) as f:
+            result = _json.load(f)
+        result["history"] = _columns(_os.path.join(d, "history.csv"))
+        tuned = _os.path.join(d, "tuned.toml")
+        if wrote and _os.path.exists(tuned):
+            with open(tuned) as f:
+                result["tuned"] = f.read()
+        else:
+            result["tuned"] = None
+        result["out"] = out
+        return result
+
+    return _in_dir(out, work)
 
 
 def bundled_dir() -> str:

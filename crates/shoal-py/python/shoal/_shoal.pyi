@@ -1,7 +1,7 @@
 """Type stubs of the extension module (crates/shoal-py/src/lib.rs); use the
 `shoal` package's functions, which wrap these."""
 
-from typing import List, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -24,3 +24,15 @@ class RawScenario:
     ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], List[str], str]: ...
 
 def bundled_dir() -> str: ...
+def sweep(name: str, out: str, jobs: Optional[int] = None) -> int: ...
+def tune(
+    name: str,
+    out: str,
+    objective: str,
+    budget: int,
+    seeds: int,
+    seed: int,
+    gains: Optional[List[str]],
+    bounds: List[str],
+    jobs: Optional[int] = None,
+) -> bool: ...
