@@ -89,8 +89,11 @@ fn the_python_package_passes_its_tests() {
     std::fs::create_dir(&pkg).expect("package dir");
     for entry in std::fs::read_dir(root.join("crates/shoal-py/python/shoal")).expect("layer") {
         let p = entry.expect("entry").path();
-        if p.extension().is_some_and(|e| e == "so") {
-            continue; // one `maturin develop` left: this test's own goes in below
+        if !p.is_file() || p.extension().is_some_and(|e| e == "so") {
+            // The `scenarios` link (the wheel's copy; here the source
+            // tree's are read), or a `maturin develop` module: this test's
+            // own goes in below.
+            continue;
         }
         std::fs::copy(&p, pkg.join(p.file_name().expect("name"))).expect("copy");
     }

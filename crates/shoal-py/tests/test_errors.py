@@ -1,5 +1,6 @@
 """Scenario mistakes raise `shoal.ScenarioError` with what the CLI names."""
 
+import os
 import re
 
 import pytest
@@ -73,3 +74,16 @@ def test_str_is_the_cli_line(cli):
 def test_bad_override_values_are_refused_in_python():
     with pytest.raises(TypeError, match="not a TOML"):
         shoal.load("paper/fig5", set={"law.beta": object()})
+
+
+def test_an_installed_wheel_reads_bundled_names_from_its_own_copy(tmp_path, monkeypatch):
+    if not os.path.isdir(shoal._PACKAGED):
+        pytest.skip("the source layer has no scenarios copy (only the wheel does)")
+    # Neither ./scenarios nor the source tree the wheel was built from.
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(shoal._shoal, "bundled_dir", lambda: str(tmp_path / "gone"))
+    sc = shoal.load("paper/fig5")
+    assert sc.path.startswith(shoal._PACKAGED), sc.path
+    assert shoal.bundled_dir() == shoal._PACKAGED
+    assert "remus/survey" in shoal.bundled()
+    assert sc.check()["exit_code"] == 0

@@ -207,13 +207,30 @@ class Result:
         return f"shoal.Result({f} frames, {a} agents, {c} columns, outcome {status!r})"
 
 
+# The wheel's copy of the bundled scenarios (a link to the source tree's
+# `scenarios/` in the repository; maturin packs the files it points to).
+_PACKAGED = _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), "scenarios")
+
+
+def _resolve(name: str) -> str:
+    """A bundled name as the CLI reads it (``./scenarios``, then the source
+    tree the package was built from), else the wheel's copy."""
+    if _os.path.exists(name) or _os.path.isdir("scenarios"):
+        return name
+    rel = name if name.endswith(".toml") else name + ".toml"
+    packaged = _os.path.join(_PACKAGED, rel)
+    if not _os.path.isfile(_os.path.join(_shoal.bundled_dir(), rel)) and _os.path.isfile(packaged):
+        return packaged
+    return name
+
+
 def load(source: Union[str, "_os.PathLike[str]", Mapping[str, Any]], set: Overrides = None) -> Scenario:
     """Reads a scenario: a path, a bundled name (``"paper/fig5"``) or a dict
     of the file's tables (``{"time": {"duration": 60.0}, ...}``), with
     overrides applied first."""
     if isinstance(source, Mapping):
         return Scenario(_shoal.RawScenario.from_json(_json.dumps(source), "<dict>", _overrides(set)))
-    return Scenario(_shoal.RawScenario.load(_os.fspath(source), _overrides(set)))
+    return Scenario(_shoal.RawScenario.load(_resolve(_os.fspath(source)), _overrides(set)))
 
 
 def loads(text: str, name: str = "<string>", set: Overrides = None) -> Scenario:
@@ -281,7 +298,7 @@ def sweep(source: Union[str, "_os.PathLike[str]"], out: Optional[str] = None, jo
     is removed (``out`` is then None)."""
 
     def work(d: str) -> Dict[str, Any]:
-        diverged = _shoal.sweep(_os.fspath(source), d, jobs)
+        diverged = _shoal.sweep(_resolve(_os.fspath(source)), d, jobs)
         with open(_os.path.join(d, "sweep.json")) as f:
             manifest = _json.load(f)
         return {
@@ -319,7 +336,7 @@ def tune(
     gain_list = None if gains is None else [str(g) for g in gains]
 
     def work(d: str) -> Dict[str, Any]:
-        wrote = _shoal.tune(_os.fspath(source), d, objective, budget, seeds, seed, gain_list, bound_list, jobs)
+        wrote = _shoal.tune(_resolve(_os.fspath(source)), d, objective, budget, seeds, seed, gain_list, bound_list, jobs)
         with open(_os.path.join(d, "tune.json")) as f:
             result = _json.load(f)
         result["history"] = _columns(_os.path.join(d, "history.csv"))
@@ -336,8 +353,13 @@ def tune(
 
 
 def bundled_dir() -> str:
-    """Where bundled scenario names are looked up."""
-    return _shoal.bundled_dir()
+    """Where bundled scenario names are looked up: ``./scenarios`` when the
+    current directory has one, else the source tree the package was built
+    from, else the wheel's own copy."""
+    built = _shoal.bundled_dir()
+    if _os.path.isdir(built) or not _os.path.isdir(_PACKAGED):
+        return built
+    return _PACKAGED
 
 
 def bundled() -> List[str]:
