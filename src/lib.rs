@@ -14,6 +14,7 @@
 //! | design gains | [`tune::tune`] |
 //! | sweep parameters and seeds | [`sweep::run`] |
 //! | see a run in 3-D (`replay.html`, one self-contained page) | [`replay()`], or [`RunOptions::html`] |
+//! | step it yourself, flying chosen followers | [`Fleet`] |
 //!
 //! Every scenario mistake is an [`InputError`] naming the file, line and
 //! field. A program that adds laws, vehicle models, current fields or
@@ -29,6 +30,7 @@
 
 mod check;
 pub mod currents;
+pub mod fleet;
 pub mod input;
 pub mod laws;
 mod limits;
@@ -46,6 +48,7 @@ pub mod tune;
 pub mod vehicles;
 
 pub use check::{check, Check, Verdict};
+pub use fleet::Fleet;
 pub use input::InputError;
 pub use limits::{
     LoopEstimate, RunEstimate, DEFAULT_MAX_OUTPUT_BYTES, DEFAULT_MAX_WALL_S, PILOT,

@@ -199,10 +199,10 @@ struct Fly<'a, L> {
 
 impl<L: RunnerLaw> UsePlant for Fly<'_, L> {
     type Out = anyhow::Result<Summary>;
-    fn with2<Pl: Plant<2>>(self, plant: Pl) -> Self::Out {
+    fn with2<Pl: Plant<2> + 'static>(self, plant: Pl) -> Self::Out {
         go(self.sc, self.law, plant, self.rec, self.quiet, self.watch)
     }
-    fn with3<Pl: Plant<3>>(self, plant: Pl) -> Self::Out {
+    fn with3<Pl: Plant<3> + 'static>(self, plant: Pl) -> Self::Out {
         go(self.sc, self.law, plant, self.rec, self.quiet, self.watch)
     }
 }

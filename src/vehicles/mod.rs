@@ -213,9 +213,9 @@ pub trait UsePlant {
     /// What the use returns.
     type Out;
     /// A plant in 2 coordinates.
-    fn with2<Pl: Plant<2>>(self, plant: Pl) -> Self::Out;
+    fn with2<Pl: Plant<2> + 'static>(self, plant: Pl) -> Self::Out;
     /// A plant in 3 coordinates.
-    fn with3<Pl: Plant<3>>(self, plant: Pl) -> Self::Out;
+    fn with3<Pl: Plant<3> + 'static>(self, plant: Pl) -> Self::Out;
 }
 
 /// `Any` for trait objects of [`AnyVehicle`].

@@ -228,6 +228,121 @@ impl RawScenario {
     }
 }
 
+/// A scenario's fleet stepped from Python (`shoal.Fleet` wraps it): the
+/// engine of `shoal run`, advanced a few control samples per call. Holds
+/// the interpreter lock while it steps (calls are short; a long `step`
+/// looks for Ctrl-C between chunks of samples), and stays on the thread
+/// that made it.
+#[pyclass(module = "shoal._shoal", unsendable)]
+struct RawFleet {
+    inner: shoal::Fleet,
+    buffer: Vec<f64>,
+}
+
+/// Control samples per chunk of a long `step` between looks for signals.
+const SAMPLES_PER_CHUNK: u64 = 256;
+
+#[pymethods]
+impl RawFleet {
+    #[new]
+    fn new(py: Python<'_>, scenario: &RawScenario) -> PyResult<Self> {
+        let inner =
+            shoal::Fleet::new::<Builtin>(&scenario.inner).map_err(|e| runner_error(py, &e))?;
+        Ok(Self {
+            inner,
+            buffer: Vec::new(),
+        })
+    }
+
+    /// Advances `samples` control periods; `False` once the run has ended.
+    fn step(&mut self, py: Python<'_>, samples: u64) -> PyResult<bool> {
+        let mut left = samples;
+        while left > 0 {
+            let k = left.min(SAMPLES_PER_CHUNK);
+            if !self.inner.step(k) {
+                return Ok(false);
+            }
+            left -= k;
+            if left > 0 {
+                py.check_signals()?;
+            }
+        }
+        Ok(true)
+    }
+
+    /// The state now, shape `(1 + followers, 5, width)` (leader first;
+    /// position, velocity, error, velocity error, command), a new array.
+    fn state<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray3<f64>>> {
+        self.inner.state(&mut self.buffer);
+        let shape = [
+            1 + self.inner.followers(),
+            shoal::fleet::STATE.len(),
+            self.inner.width(),
+        ];
+        numpy::PyArray1::from_slice(py, &self.buffer).reshape(shape)
+    }
+
+    /// Flies the 0-based followers `followers` by `commands` (one row of
+    /// `width` each).
+    fn command(&self, followers: Vec<usize>, commands: Vec<Vec<f64>>) -> PyResult<()> {
+        if followers.len() != commands.len() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "{} followers but {} commands",
+                followers.len(),
+                commands.len()
+            )));
+        }
+        for (i, c) in followers.iter().zip(&commands) {
+            self.inner.command(*i, c).ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "follower index {i} (0-based) with a command of {} coordinates: the fleet has {} followers of {} coordinates",
+                    c.len(),
+                    self.inner.followers(),
+                    self.inner.width()
+                ))
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Gives the 0-based followers back to their law.
+    fn release(&self, followers: Vec<usize>) {
+        for i in followers {
+            self.inner.release(i);
+        }
+    }
+
+    /// Simulated time (s).
+    #[getter]
+    fn t(&self) -> f64 {
+        self.inner.t()
+    }
+
+    /// Control samples taken.
+    #[getter]
+    fn samples(&self) -> u64 {
+        self.inner.samples()
+    }
+
+    /// The number of followers.
+    #[getter]
+    fn followers(&self) -> usize {
+        self.inner.followers()
+    }
+
+    /// Coordinates per quantity.
+    #[getter]
+    fn width(&self) -> usize {
+        self.inner.width()
+    }
+
+    /// Whether the run has diverged (a state no longer finite).
+    #[getter]
+    fn diverged(&self) -> bool {
+        self.inner.diverged()
+    }
+}
+
 /// A request the runner refused (a bad budget, bounds, objective):
 /// `ValueError`, as the CLI's exit code 2; a scenario mistake:
 /// `ScenarioError`; anything else: `RuntimeError`.
@@ -318,6 +433,7 @@ fn bundled_dir() -> String {
 #[pymodule]
 fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<RawScenario>()?;
+    m.add_class::<RawFleet>()?;
     m.add_function(wrap_pyfunction!(bundled_dir, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(tune, m)?)?;

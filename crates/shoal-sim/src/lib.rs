@@ -31,6 +31,7 @@ pub mod actuators;
 pub mod barrier;
 pub mod channel;
 pub mod engine;
+pub mod external;
 pub mod feasibility;
 pub mod filter;
 pub mod metrics;
@@ -45,6 +46,7 @@ pub use engine::{
     AgentRecord, Body, Engine, Frame, Observer, SimConfig, TopologySpec, TopologyState, World,
     STOP_LATENCY,
 };
+pub use external::{External, ExternalCommands};
 pub use filter::{CommandFilter, FilterInput, FilterStats, Filtered, RateLimit};
 pub use metrics::{Break, Connectivity, ErrorStats, Outcome, Summary, Tracking};
 pub use plant::{

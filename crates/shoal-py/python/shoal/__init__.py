@@ -35,6 +35,7 @@ __all__ = [
     "bundled_dir",
     "sweep",
     "tune",
+    "Fleet",
 ]
 
 
@@ -350,6 +351,130 @@ def tune(
         return result
 
     return _in_dir(out, work)
+
+
+class Fleet:
+    """A scenario's fleet stepped from Python: the engine of ``shoal run``,
+    advanced ``k`` control periods per :meth:`step`, looked at between
+    steps, with chosen followers flown by commands set from Python while
+    the others keep their law.
+
+    ``state`` is a read-only array of shape ``(1 + followers, 5, width)``:
+    agent 0 the leader, then the followers; along the second axis
+    ``position``, ``velocity``, ``error``, ``velocity_error``, ``command``
+    (the leader's last three are zero); ``width`` is 2, or 3 with a heading
+    or depth. Followers are numbered from 1 as in the CLI's outputs.
+
+    A follower given a command by :meth:`command` takes it at every sample
+    from the next on, instead of its law's (law output and formation
+    feed-forward both replaced): an acceleration for second-order laws, a
+    velocity for first-order ones; the scenario's safety filter, if any,
+    still filters it. :meth:`release` gives it back to its law.
+
+    Stepping to the end without commands gives the run's own states, bit
+    for bit (``tests/test_fleet.py``).
+    """
+
+    def __init__(self, source: Union[Scenario, str, Mapping[str, Any]], set: Overrides = None, seed: Optional[int] = None) -> None:
+        if isinstance(source, Scenario):
+            if set or seed is not None:
+                raise TypeError("overrides and seeds go with a scenario's name, path or dict")
+            self._source: Any = None
+            self._scenario = source
+        else:
+            self._source = source
+            self._set = _overrides(set)
+            self._scenario = self._read(seed)
+        self._raw = _shoal.RawFleet(self._scenario._raw)
+
+    def _read(self, seed: Optional[int]) -> Scenario:
+        extra = [] if seed is None else [f"seed={int(seed)}"]
+        return load(self._source, self._set + extra)
+
+    def reset(self, seed: Optional[int] = None) -> None:
+        """Back to ``t = 0``; with ``seed``, the scenario's ``seed`` (every
+        random draw: layouts, graphs, losses, noise) set to it."""
+        if seed is not None:
+            if self._source is None:
+                raise TypeError("a Fleet made from a Scenario cannot change its seed; make it from a name, path or dict")
+            self._scenario = self._read(seed)
+        self._raw = _shoal.RawFleet(self._scenario._raw)
+
+    def step(self, k: int = 1) -> bool:
+        """Advances ``k`` control periods; ``False`` once the run has ended
+        (its duration reached, or diverged)."""
+        if k < 0:
+            raise ValueError(f"k must be >= 0, got {k}")
+        return self._raw.step(int(k))
+
+    @property
+    def state(self) -> _np.ndarray:
+        s = self._raw.state()
+        s.flags.writeable = False
+        return s
+
+    @property
+    def positions(self) -> _np.ndarray:
+        return self.state[:, 0, :]
+
+    @property
+    def velocities(self) -> _np.ndarray:
+        return self.state[:, 1, :]
+
+    @property
+    def errors(self) -> _np.ndarray:
+        return self.state[:, 2, :]
+
+    def command(self, followers: Union[int, Iterable[int]], commands: Any) -> None:
+        """Flies ``followers`` (numbered from 1) by ``commands``, one row of
+        ``width`` per follower (a single row for a single follower)."""
+        ids = [followers] if isinstance(followers, (int, _np.integer)) else list(followers)
+        rows = _np.asarray(commands, dtype=_np.float64).reshape(len(ids), -1)
+        for i in ids:
+            if not 1 <= int(i) <= self.followers:
+                raise ValueError(f"follower {i}: followers are numbered 1 to {self.followers}")
+        if not _np.all(_np.isfinite(rows)):
+            raise ValueError("commands must be finite")
+        self._raw.command([int(i) - 1 for i in ids], rows.tolist())
+
+    def release(self, followers: Union[int, Iterable[int], None] = None) -> None:
+        """Gives ``followers`` (numbered from 1; all when None) back to their law."""
+        if followers is None:
+            ids = range(1, self.followers + 1)
+        elif isinstance(followers, (int, _np.integer)):
+            ids = [followers]
+        else:
+            ids = list(followers)
+        self._raw.release([int(i) - 1 for i in ids])
+
+    @property
+    def t(self) -> float:
+        """Simulated time (s)."""
+        return self._raw.t
+
+    @property
+    def samples(self) -> int:
+        """Control samples taken."""
+        return self._raw.samples
+
+    @property
+    def followers(self) -> int:
+        return self._raw.followers
+
+    @property
+    def width(self) -> int:
+        return self._raw.width
+
+    @property
+    def diverged(self) -> bool:
+        return self._raw.diverged
+
+    @property
+    def scenario(self) -> Scenario:
+        return self._scenario
+
+    def __repr__(self) -> str:
+        return f"shoal.Fleet({self._scenario.path!r}, t={self.t}, {self.followers} followers)"
 
 
 def bundled_dir() -> str:

@@ -6,14 +6,65 @@
 //! apart from the loop's, and it never changes a result.
 
 use super::frame::{AgentRecord, Frame, Observer};
-use super::world::World;
+use super::world::{Slot, World};
 use super::Engine;
 use crate::filter::CommandFilter;
 use crate::plant::Plant;
-use shoal_consensus::{tracking_error, Law};
+use shoal_consensus::{tracking_error, FormationAt, Law};
 use std::time::Instant;
 
 impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
+    /// Follower `i`'s record against the leader at `lp`, `lv` and the
+    /// formation `form` (what a frame holds of it).
+    fn agent_record(
+        &self,
+        i: usize,
+        slot: &Slot<Pl::State, P>,
+        lp: &[f64; P],
+        lv: &[f64; P],
+        form: &FormationAt<'_>,
+        water: &shoal_hydro::Water<'_>,
+    ) -> AgentRecord<P> {
+        let (pos, vel) = self.plant.pose(&slot.state);
+        let (d, dd, _) = self.offset(i, form);
+        let err = tracking_error(&pos, lp, &d, Pl::THIRD);
+        let verr: [f64; P] = std::array::from_fn(|c| vel[c] - lv[c] - dd[c]);
+        AgentRecord {
+            pos,
+            vel,
+            err,
+            verr,
+            cmd: slot.held,
+            force: self.plant.force(&slot.state),
+            current: water.at(pos[0], pos[1], 0.0),
+            estimate: self.plant.current_estimate(&slot.state),
+            body: self.plant.body(&slot.state),
+        }
+    }
+
+    /// The world as it stands, as a frame would record it, without
+    /// recording (no observer, no metric touched): the leader's pose and
+    /// velocity, and one record per follower into `out`. For callers that
+    /// step the engine themselves and look between steps.
+    pub fn snapshot(
+        &self,
+        w: &World<Pl::State, P>,
+        out: &mut Vec<AgentRecord<P>>,
+    ) -> ([f64; P], [f64; P]) {
+        let leader = self.trajectory.state(w.clock.t);
+        let (lp, lv, _) = leader.coords::<P>(Pl::THIRD);
+        let form = self.formation.at(&leader);
+        let water = shoal_hydro::Water::of(&self.config.current, w.clock.t, self.config.depth);
+        out.clear();
+        out.extend(
+            w.fleet
+                .iter()
+                .enumerate()
+                .map(|(i, slot)| self.agent_record(i, slot, &lp, &lv, &form, &water)),
+        );
+        (lp, lv)
+    }
+
     /// Records the world as it stands (once per step at most).
     pub(super) fn record<O: Observer<P>>(&self, w: &mut World<Pl::State, P>, obs: &mut O) {
         let rec = &mut w.recording;
@@ -29,22 +80,9 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         let mut sq = 0.0;
         rec.points.clear();
         for (i, (slot, r)) in w.fleet.iter().zip(rec.records.iter_mut()).enumerate() {
-            let (pos, vel) = self.plant.pose(&slot.state);
-            let (d, dd, _) = self.offset(i, &form);
-            let err = tracking_error(&pos, &lp, &d, Pl::THIRD);
-            let verr: [f64; P] = std::array::from_fn(|c| vel[c] - lv[c] - dd[c]);
+            *r = self.agent_record(i, slot, &lp, &lv, &form, &water);
+            let (pos, err, verr) = (r.pos, r.err, r.verr);
             sq += err.iter().chain(&verr).map(|x| x * x).sum::<f64>();
-            *r = AgentRecord {
-                pos,
-                vel,
-                err,
-                verr,
-                cmd: slot.held,
-                force: self.plant.force(&slot.state),
-                current: water.at(pos[0], pos[1], 0.0),
-                estimate: self.plant.current_estimate(&slot.state),
-                body: self.plant.body(&slot.state),
-            };
             rec.points.push([pos[0], pos[1]]);
         }
         // Watched at every sample instead when a safety distance is set.
