@@ -273,9 +273,7 @@ impl Barrier {
         if r < 1e-9 {
             return None;
         }
-        // One division per row (the rows are the filter's largest cost).
-        let inv_r = 1.0 / r;
-        let n: [f64; D] = p.map(|x| x * inv_r);
+        let n: [f64; D] = p.map(|x| x / r);
         let v: [f64; D] = std::array::from_fn(|c| vi[c] - vj[c]);
         let nv: f64 = (0..D).map(|c| n[c] * v[c]).sum();
         let gap = r - (self.distance + self.margin()) - (-nv).max(0.0) * self.h;
@@ -298,7 +296,7 @@ impl Barrier {
                 };
                 let root = if gap >= 0.0 { root } else { -root };
                 let pull = ab * nv / s;
-                self.rate * (root + nv) + pull + (vv - nv * nv).max(0.0) * inv_r
+                self.rate * (root + nv) + pull + (vv - nv * nv).max(0.0) / r
             }
         };
         // Room is shared evenly; a deficit (the pair must brake) falls on
