@@ -18,8 +18,11 @@
 //!   flag within `shoal_sim::STOP_LATENCY`) and raises
 //!   `KeyboardInterrupt`.
 //!
-//! Not here: anything the CLI does not do (the Python layer only reshapes
-//! what this returns into named views).
+//! `RawFleet` steps the runner's [`shoal::Fleet`] (the one thing the CLI
+//! does not do) and holds the lock while it steps: its calls are short.
+//! Not here: any result of its own (the Python layer only reshapes what
+//! this returns into named views, and builds the PettingZoo environment on
+//! `Fleet`).
 
 // pyo3's macros expand to `unsafe` blocks (FFI glue); this crate writes
 // none of its own.
