@@ -59,6 +59,8 @@ def test_commands_for_many_followers_at_once_and_mistakes():
         fleet.command(1, [0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="finite"):
         fleet.command(1, [np.nan, 0.0])
+    with pytest.raises(ValueError, match="numbered 1 to"):
+        fleet.release(0)
 
 
 def test_reset_with_a_seed_repeats_exactly():

@@ -428,24 +428,24 @@ class Fleet:
     def command(self, followers: Union[int, Iterable[int]], commands: Any) -> None:
         """Flies ``followers`` (numbered from 1) by ``commands``, one row of
         ``width`` per follower (a single row for a single follower)."""
-        ids = [followers] if isinstance(followers, (int, _np.integer)) else list(followers)
+        ids = self._ids(followers)
         rows = _np.asarray(commands, dtype=_np.float64).reshape(len(ids), -1)
-        for i in ids:
-            if not 1 <= int(i) <= self.followers:
-                raise ValueError(f"follower {i}: followers are numbered 1 to {self.followers}")
         if not _np.all(_np.isfinite(rows)):
             raise ValueError("commands must be finite")
         self._raw.command([int(i) - 1 for i in ids], rows.tolist())
 
     def release(self, followers: Union[int, Iterable[int], None] = None) -> None:
         """Gives ``followers`` (numbered from 1; all when None) back to their law."""
-        if followers is None:
-            ids = range(1, self.followers + 1)
-        elif isinstance(followers, (int, _np.integer)):
-            ids = [followers]
-        else:
-            ids = list(followers)
+        ids = range(1, self.followers + 1) if followers is None else self._ids(followers)
         self._raw.release([int(i) - 1 for i in ids])
+
+    def _ids(self, followers: Union[int, Iterable[int]]) -> List[int]:
+        """Follower numbers (from 1), checked."""
+        ids = [followers] if isinstance(followers, (int, _np.integer)) else list(followers)
+        for i in ids:
+            if not 1 <= int(i) <= self.followers:
+                raise ValueError(f"follower {i}: followers are numbered 1 to {self.followers}")
+        return [int(i) for i in ids]
 
     @property
     def t(self) -> float:
