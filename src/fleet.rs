@@ -9,14 +9,15 @@
 //! `crates/shoal-py/tests/test_fleet.py` compares the last state with the
 //! run's last frame, bit for bit, for a point-mass and an INFANTE fleet.
 //!
-//! Not here: the channel's view of the fleet (what each vehicle heard) —
-//! a snapshot is the true state.
+//! [`Fleet::state`] is the true state; [`Fleet::heard`] is the channel's
+//! view of it (what each vehicle held of its neighbours at the last
+//! sample, stale or missing where packets were delayed or lost).
 
 use crate::laws::{LawSet, RunnerLaw, UseLaw};
 use crate::registry::Registry;
 use crate::vehicles::{UsePlant, VehicleSet};
 use crate::Scenario;
-use shoal_consensus::Law;
+use shoal_consensus::{rel, Law, LEADER};
 use shoal_sim::{
     AgentRecord, Barrier, Engine, External, ExternalCommands, Outcome, Plant, Summary, World,
 };
@@ -30,6 +31,7 @@ trait Stepped {
     fn samples(&self) -> u64;
     fn outcome(&self) -> Outcome;
     fn write(&mut self, out: &mut Vec<f64>);
+    fn heard(&self, out: &mut Vec<f64>);
     fn summary(&self) -> Summary;
 }
 
@@ -76,10 +78,34 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>> Stepped for On<P, L, Pl> {
             );
         }
     }
+    fn heard(&self, out: &mut Vec<f64>) {
+        out.clear();
+        for i in 0..self.world.states().count() {
+            let Some(own) = self.engine.sent(&self.world, i) else {
+                return;
+            };
+            self.engine.heard(&self.world, i, |h, age| {
+                let sender = if h.from == LEADER {
+                    0.0
+                } else {
+                    h.from as f64 + 1.0
+                };
+                out.extend([i as f64 + 1.0, sender, age]);
+                out.extend(rel(&h.pos, &own.pos, Pl::THIRD));
+                out.extend(rel(&h.vel, &own.vel, Pl::THIRD));
+                out.extend([h.raw[0] - own.raw[0], h.raw[1] - own.raw[1]]);
+            });
+        }
+    }
     fn summary(&self) -> Summary {
         self.engine.summary(&self.world, 0.0)
     }
 }
+
+/// The columns of [`Fleet::heard`]'s rows before the relative states:
+/// then `width` coordinates of `ξ_j − ξ_i`, `width` of `ξ̇_j − ξ̇_i`, and
+/// the planar offset `(x_j − x_i, y_j − y_i)` (m).
+pub const HEARD: [&str; 3] = ["receiver", "sender", "age"];
 
 /// A scenario's fleet, stepped by its caller (see the module docs).
 pub struct Fleet {
@@ -161,6 +187,26 @@ impl Fleet {
     /// zeros for the rest), then each follower's [`STATE`].
     pub fn state(&mut self, out: &mut Vec<f64>) {
         self.stepped.write(out);
+    }
+
+    /// What every follower held of its neighbours at the last control
+    /// sample (the copies its law used), into `out`: one row per held copy,
+    /// receivers in order, [`Fleet::heard_width`] values each — the
+    /// receiver (numbered from 1), the sender (0 for the leader), the
+    /// copy's age then (s), and the sender's state relative to the
+    /// receiver's own broadcast of that sample: formation-shifted position
+    /// `ξ_j − ξ_i` (a heading difference wrapped to (−π, π]), velocity
+    /// `ξ̇_j − ξ̇_i`, and planar offset. Through a lossy or delayed
+    /// channel the copies are stale or missing; with a perfect one they
+    /// are every neighbour's broadcast (age 0). Empty before the first
+    /// sample.
+    pub fn heard(&self, out: &mut Vec<f64>) {
+        self.stepped.heard(out);
+    }
+
+    /// Values per row of [`Fleet::heard`].
+    pub fn heard_width(&self) -> usize {
+        HEARD.len() + 2 * self.width + 2
     }
 
     /// Flies follower `i` (0-based) by `command` from the next sample on

@@ -285,6 +285,15 @@ impl RawFleet {
         numpy::PyArray1::from_slice(py, &self.buffer).reshape(shape)
     }
 
+    /// What each follower held of its neighbours at the last sample, shape
+    /// `(copies, 3 + 2·width + 2)`: receiver, sender (0: the leader), age,
+    /// then `ξ_j − ξ_i`, `ξ̇_j − ξ̇_i` and the planar offset (a new array).
+    fn heard<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        self.inner.heard(&mut self.buffer);
+        let w = self.inner.heard_width();
+        numpy::PyArray1::from_slice(py, &self.buffer).reshape([self.buffer.len() / w, w])
+    }
+
     /// Flies the 0-based followers `followers` by `commands` (one row of
     /// `width` each).
     fn command(&self, followers: Vec<usize>, commands: Vec<Vec<f64>>) -> PyResult<()> {

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json as _json
 import os as _os
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Union
+from typing import Any, Dict, Iterable, List, Mapping, NamedTuple, Optional, Union
 
 import numpy as _np
 
@@ -36,6 +36,7 @@ __all__ = [
     "sweep",
     "tune",
     "Fleet",
+    "Heard",
 ]
 
 
@@ -353,6 +354,25 @@ def tune(
     return _in_dir(out, work)
 
 
+class Heard(NamedTuple):
+    """What every follower held of its neighbours at the last control
+    sample (:attr:`Fleet.heard`): one entry per held copy, receivers in
+    order. ``receiver`` and ``sender`` are numbered from 1 (``sender`` 0 is
+    the leader); ``age`` is the copy's age at that sample (s); the rest is
+    the sender's state relative to the receiver's own broadcast of that
+    sample: ``position`` ``ξ_j − ξ_i`` (formation-shifted, so 0 where the
+    pair holds its formation; a heading difference wrapped to (−π, π]),
+    ``velocity`` ``ξ̇_j − ξ̇_i``, and ``offset`` the planar ``(x_j − x_i,
+    y_j − y_i)`` in metres."""
+
+    receiver: _np.ndarray
+    sender: _np.ndarray
+    age: _np.ndarray
+    position: _np.ndarray
+    velocity: _np.ndarray
+    offset: _np.ndarray
+
+
 class Fleet:
     """A scenario's fleet stepped from Python: the engine of ``shoal run``,
     advanced ``k`` control periods per :meth:`step`, looked at between
@@ -412,6 +432,25 @@ class Fleet:
         s = self._raw.state()
         s.flags.writeable = False
         return s
+
+    @property
+    def heard(self) -> Heard:
+        """What each follower's law used of its neighbours at the last
+        control sample, through the scenario's channel: stale copies where
+        packets were delayed, none from a neighbour never heard; with a
+        perfect channel every neighbour's broadcast, age 0 (see
+        :class:`Heard`). Empty before the first step."""
+        h = self._raw.heard()
+        h.flags.writeable = False
+        w = self._raw.width
+        return Heard(
+            h[:, 0].astype(_np.int64),
+            h[:, 1].astype(_np.int64),
+            h[:, 2],
+            h[:, 3 : 3 + w],
+            h[:, 3 + w : 3 + 2 * w],
+            h[:, 3 + 2 * w : 5 + 2 * w],
+        )
 
     @property
     def positions(self) -> _np.ndarray:

@@ -5,8 +5,8 @@ formation (docs/python.md, "A multi-agent environment"). Needs
 >>> from shoal.env import FormationEnv
 >>> env = FormationEnv("paper/fig5")
 >>> obs, infos = env.reset(seed=1)
->>> obs["follower_1"].shape      # own errors, then 4 nearest neighbours
-(20,)
+>>> obs["follower_1"].shape      # own errors, then 4 heard neighbours
+(36,)
 
 * **Agents**: the chosen followers (all by default), named
   ``follower_<i>`` with ``i`` numbered from 1 as in the CLI's outputs; the
@@ -17,11 +17,18 @@ formation (docs/python.md, "A multi-agent environment"). Needs
   scenario's safety filter, if any, still filters it. An agent without an
   action in a step keeps its previous command.
 * **Observations** (float64): the agent's own tracking error and velocity
-  error (``2·w``: ``w`` = 2, or 3 with a heading or depth), then, for its
-  ``neighbours`` nearest other followers (by horizontal distance, nearest
-  first), their position and velocity relative to its own (``2·w`` each),
-  zeros where the fleet has fewer. These are the true states: what the
-  channel delivered (losses, delays) is not in them.
+  error now (``2·w``: ``w`` = 2, or 3 with a heading or depth), then up to
+  ``neighbours`` of the neighbours it *heard* at the last control sample
+  (:attr:`shoal.Fleet.heard`: through the scenario's channel, so lost
+  packets leave a neighbour out and delayed ones are stale), nearest
+  first by heard planar distance, the leader among them where the graph
+  links it; each as ``2·w + 4`` values: 1 (present), the copy's age (s),
+  the neighbour's formation-shifted position and velocity relative to the
+  agent's own broadcast (0 where the pair holds its formation), and the
+  planar offset to it (m); all zeros for a slot left empty. With the
+  ideal channel the copies are of the last sample (age 0); the action
+  taken on them acts at the next sample, so an agent always decides one
+  control period behind the law it replaces.
 * **Reward**: minus the agent's horizontal position error, ``−‖(e_x,
   e_y)‖`` in metres, after the step: a formation held exactly scores 0.
 * **Episode**: ends at the scenario's duration (truncation for every
@@ -69,11 +76,11 @@ class FormationEnv(ParallelEnv):
         self._index = {f"follower_{i}": i for i in ids}
         self.possible_agents = list(self._index)
         self.agents: list = []
-        self._k = max(0, min(int(neighbours), n - 1))
         self._pad = max(0, int(neighbours))
         w = self._fleet.width
         self._w = w
-        self._obs_space = spaces.Box(-np.inf, np.inf, shape=(2 * w + self._pad * 2 * w,), dtype=np.float64)
+        self._entry = 2 * w + 4
+        self._obs_space = spaces.Box(-np.inf, np.inf, shape=(2 * w + self._pad * self._entry,), dtype=np.float64)
         self._act_space = spaces.Box(-action_limit, action_limit, shape=(w,), dtype=np.float64)
         self._limit = float(action_limit)
         self._max_steps = max_steps
@@ -87,20 +94,20 @@ class FormationEnv(ParallelEnv):
 
     def _observe(self) -> Dict[str, np.ndarray]:
         s = self._fleet.state  # (1 + n, 5, w): leader first
-        pos, vel = s[1:, 0, :], s[1:, 1, :]
         own = np.concatenate([s[1:, 2, :], s[1:, 3, :]], axis=1)  # errors, (n, 2w)
+        h = self._fleet.heard
+        rows = np.concatenate([np.ones((h.age.size, 1)), h.age[:, None], h.position, h.velocity, h.offset], axis=1)
+        dist = np.hypot(h.offset[:, 0], h.offset[:, 1])
         out: Dict[str, np.ndarray] = {}
-        w = self._w
+        w, e = self._w, self._entry
         for name in self.agents:
-            i = self._index[name] - 1
-            o = np.zeros(2 * w + self._pad * 2 * w)
-            o[: 2 * w] = own[i]
-            if self._k:
-                d = np.hypot(pos[:, 0] - pos[i, 0], pos[:, 1] - pos[i, 1])
-                d[i] = np.inf
-                near = np.argsort(d, kind="stable")[: self._k]
-                rel = np.concatenate([pos[near] - pos[i], vel[near] - vel[i]], axis=1)
-                o[2 * w : 2 * w + rel.size] = rel.ravel()
+            i = self._index[name]
+            o = np.zeros(2 * w + self._pad * e)
+            o[: 2 * w] = own[i - 1]
+            if self._pad:
+                lo, hi = np.searchsorted(h.receiver, [i, i + 1])
+                near = lo + np.argsort(dist[lo:hi], kind="stable")[: self._pad]
+                o[2 * w : 2 * w + near.size * e] = rows[near].ravel()
             out[name] = o
         return out
 

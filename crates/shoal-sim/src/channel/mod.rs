@@ -384,6 +384,17 @@ impl<const P: usize> ChannelState<P> {
         });
     }
 
+    /// Receiver `i`'s held copies after the delivery of sample `k`, each
+    /// with its age then (s).
+    pub(crate) fn for_each_held(&self, i: usize, k: u64, mut f: impl FnMut(&Heard<P>, f64)) {
+        for l in &self.receivers[i].links {
+            f(
+                &l.msg.heard(l.from, l.weight),
+                (k as i64 - l.stamp) as f64 * self.h,
+            );
+        }
+    }
+
     /// All receivers' counters combined.
     pub(crate) fn stats(&self) -> PacketStats {
         let mut s = PacketStats::default();

@@ -6,11 +6,12 @@
 //! apart from the loop's, and it never changes a result.
 
 use super::frame::{AgentRecord, Frame, Observer};
+use super::world::TopologyState;
 use super::world::{Slot, World};
 use super::Engine;
 use crate::filter::CommandFilter;
 use crate::plant::Plant;
-use shoal_consensus::{tracking_error, FormationAt, Law};
+use shoal_consensus::{tracking_error, FormationAt, Heard, Law, Link, Message, Topology, LEADER};
 use std::time::Instant;
 
 impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, Pl, F> {
@@ -63,6 +64,43 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                 .map(|(i, slot)| self.agent_record(i, slot, &lp, &lv, &form, &water)),
         );
         (lp, lv)
+    }
+
+    /// What follower `i` (0-based) held of its neighbours at the last
+    /// control sample — the copies its law used then — each with its age
+    /// at that sample (s): through the channel, the copies its stages let
+    /// through (none from a link never heard); with a perfect channel,
+    /// every neighbour's broadcast of that sample (age 0). Nothing before
+    /// the first sample. Observation only, like [`Engine::snapshot`].
+    pub fn heard(&self, w: &World<Pl::State, P>, i: usize, mut f: impl FnMut(&Heard<P>, f64)) {
+        let Some(k) = w.clock.samples.checked_sub(1) else {
+            return;
+        };
+        let mb = &w.mailbox;
+        if let Some(ch) = &mb.channel {
+            ch.for_each_held(i, k, f);
+            return;
+        }
+        let mut each = |l: Link| {
+            let m = if l.from == LEADER {
+                &mb.leader
+            } else {
+                &mb.msgs[l.from as usize]
+            };
+            f(&m.heard(l.from, l.weight), 0.0);
+        };
+        match &w.links.topology {
+            TopologyState::Fixed(g) => g.for_each_link(i, &mut each),
+            TopologyState::Radius(r) => r.for_each_link(i, &mut each),
+            TopologyState::Maintained(m) => m.for_each_link(i, &mut each),
+        }
+    }
+
+    /// Follower `i`'s own broadcast at the last control sample (what its
+    /// neighbours were sent; the reference of [`Engine::heard`]'s copies),
+    /// `None` before the first sample.
+    pub fn sent<'w>(&self, w: &'w World<Pl::State, P>, i: usize) -> Option<&'w Message<P>> {
+        (w.clock.samples > 0).then(|| &w.mailbox.msgs[i])
     }
 
     /// Records the world as it stands (once per step at most).

@@ -142,6 +142,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
         };
         // 1. Broadcast.
         self.broadcast(w, &leader);
+        w.mailbox.leader = leader_msg;
         let switching = !matches!(w.links.topology, TopologyState::Fixed(_));
         if switching {
             let mb = &mut w.mailbox;

@@ -53,6 +53,9 @@ pub(crate) struct Mailbox<const P: usize> {
     pub(crate) signs: Vec<[f64; P]>,
     /// The channel, when any effect is on.
     pub(crate) channel: Option<ChannelState<P>>,
+    /// The leader's broadcast at the last sample (what a perfect channel
+    /// delivers of it; [`Engine::heard`]).
+    pub(crate) leader: Message<P>,
 }
 
 /// The live topology and the connectivity figures taken on it.
@@ -253,6 +256,7 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
                 raw,
                 signs: vec![[0.0; P]; n],
                 channel,
+                leader: Message::default(),
             },
             links: Links {
                 topology,
