@@ -27,6 +27,7 @@
 //! Delays longer than the history ring (sized at start from the largest
 //! link length expected) are clamped to it and counted.
 
+pub mod link_budget;
 pub mod stages;
 
 use rand_pcg::Pcg64;
