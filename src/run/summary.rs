@@ -114,8 +114,35 @@ pub fn summary_json(sc: &Scenario, s: &Summary, conditions: &Value) -> Value {
             "max_age_s": p.max_age_s,
             "delay_clamped": p.delay_clamped,
         });
+        if let Some(n) = &p.network {
+            out["network"] = network_json(sc, n);
+        }
     }
     out
+}
+
+/// The acoustic network's figures (frames on graph links unless said).
+fn network_json(sc: &Scenario, n: &shoal_sim::channel::NetworkStats) -> Value {
+    let net = sc.config.channel.network();
+    json!({
+        "access": "tdma",
+        "modem": net.map(|m| m.modem.name),
+        "leader": net.map(|m| m.leader.name()),
+        "slot_s": n.slot_s,
+        "cycle_s": n.cycle_s,
+        "airtime_s": net.map(|m| m.airtime()),
+        "prediction": net.map(|m| m.prediction.name()),
+        "transmitted": n.transmitted,
+        "out_of_range": n.out_of_range,
+        "lost_snr": n.lost_snr,
+        "lost_collision": n.lost_collision,
+        "lost_sending": n.lost_sending,
+        "lost_stages": n.lost_stages,
+        "mean_snr_db": n.mean_snr_db.is_finite().then_some(n.mean_snr_db),
+        "min_snr_db": n.min_snr_db.is_finite().then_some(n.min_snr_db),
+        "utilisation": n.utilisation,
+        "energy_j": n.energy_j,
+    })
 }
 
 /// A broken limit: its kind, where and when (followers 1-based), and the

@@ -103,6 +103,27 @@ pub(super) struct ChannelSpec {
     pub sound_speed: Option<f64>,
     pub noise_pos: Option<f64>,
     pub noise_vel: Option<f64>,
+    /// The acoustic network (`access = "tdma"`; `channel::network` reads
+    /// these and names the field of any mistake).
+    pub access: Option<String>,
+    pub modem: Option<String>,
+    pub prediction: Option<String>,
+    pub leader: Option<String>,
+    pub bit_rate: Option<f64>,
+    pub bandwidth: Option<f64>,
+    pub carrier: Option<f64>,
+    pub source_level: Option<f64>,
+    pub modulation: Option<String>,
+    pub frame_bytes: Option<u32>,
+    pub preamble: Option<f64>,
+    pub margin: Option<f64>,
+    pub fading: Option<bool>,
+    pub spreading: Option<f64>,
+    pub rated_range: Option<f64>,
+    pub max_range: Option<f64>,
+    pub guard: Option<f64>,
+    pub shipping: Option<f64>,
+    pub wind: Option<f64>,
     /// `[[channel.stages]]`: stages in order, after the ones the keys
     /// above turn on (read by `channel::channel`, which names the field of
     /// any mistake).

@@ -27,9 +27,13 @@
 //! Delays longer than the history ring (sized at start from the largest
 //! link length expected) are clamped to it and counted.
 
+mod frames;
 pub mod link_budget;
+pub mod modems;
+pub mod network;
 pub mod stages;
 
+use network::{Network, Prediction};
 use rand_pcg::Pcg64;
 use shoal_consensus::{Heard, Inbox, Link, Message, Third, Topology, LEADER};
 use stages::{
@@ -38,10 +42,13 @@ use stages::{
 };
 use std::sync::Arc;
 
-/// The channel: its stages, in the order they act.
+/// The channel: its stages, in the order they act, and the acoustic
+/// network its frames take, if any (without one, a packet per link per
+/// sample: `access = "ideal"`).
 #[derive(Debug, Clone, Default)]
 pub struct Channel {
     stages: Vec<Arc<dyn Erased>>,
+    network: Option<Network>,
 }
 
 impl Channel {
@@ -62,24 +69,45 @@ impl Channel {
         self
     }
 
+    /// This channel with its packets carried as frames over `network`
+    /// (`network.rs`); its stages' drops and perturbations then act on the
+    /// frames the network delivers, their delays not at all (the network
+    /// has its own).
+    pub fn with_network(mut self, network: Network) -> Self {
+        self.network = Some(network);
+        self
+    }
+
+    /// The network, if packets travel as frames.
+    pub fn network(&self) -> Option<&Network> {
+        self.network.as_ref()
+    }
+
     /// How many stages act.
     pub fn len(&self) -> usize {
         self.stages.len()
     }
 
-    /// Whether no stage acts (a perfect channel).
+    /// Whether no stage acts.
     pub fn is_empty(&self) -> bool {
         self.stages.is_empty()
     }
 
-    /// Whether no stage acts.
+    /// Whether no stage acts and there is no network (a perfect channel).
     pub fn is_perfect(&self) -> bool {
-        self.stages.is_empty()
+        self.stages.is_empty() && self.network.is_none()
     }
 
     /// Checks every stage's settings; the first stage that refuses its
     /// settings is named by its position.
     pub fn validate(&self) -> Result<(), ChannelError> {
+        if let Some(n) = &self.network {
+            n.validate().map_err(|error| ChannelError {
+                index: self.stages.len(),
+                stage: "Network".into(),
+                error,
+            })?;
+        }
         for (index, s) in self.stages.iter().enumerate() {
             s.validate().map_err(|error| ChannelError {
                 index,
@@ -169,8 +197,60 @@ pub struct PacketStats {
     pub max_age_s: f64,
     /// Packets whose delay exceeded the history ring and was clamped.
     pub delay_clamped: u64,
+    /// The network's figures, when packets travel as frames.
+    pub network: Option<NetworkStats>,
     age_sum: f64,
     age_count: u64,
+}
+
+/// What the acoustic network did (frames on graph links unless said).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NetworkStats {
+    /// Frames put on the water by all senders (s).
+    pub transmitted: u64,
+    /// Frames due at a receiver beyond the maximum range.
+    pub out_of_range: u64,
+    /// Frames lost to the link budget (SNR → frame error).
+    pub lost_snr: u64,
+    /// Frames lost to another frame overlapping at the receiver.
+    pub lost_collision: u64,
+    /// Frames lost because the receiver was sending (half-duplex).
+    pub lost_sending: u64,
+    /// Frames lost to the channel's stages after the network let them by.
+    pub lost_stages: u64,
+    /// Mean SNR of the frames within range (dB).
+    pub mean_snr_db: f64,
+    /// Lowest SNR of a frame within range (dB).
+    pub min_snr_db: f64,
+    /// Slot length (s).
+    pub slot_s: f64,
+    /// TDMA cycle (s).
+    pub cycle_s: f64,
+    /// Fraction of the time some frame is on the water.
+    pub utilisation: f64,
+    /// Acoustic energy radiated by all senders (J).
+    pub energy_j: f64,
+    snr_sum: f64,
+    snr_count: u64,
+}
+
+impl NetworkStats {
+    fn merge(&mut self, o: &NetworkStats) {
+        self.out_of_range += o.out_of_range;
+        self.lost_snr += o.lost_snr;
+        self.lost_collision += o.lost_collision;
+        self.lost_sending += o.lost_sending;
+        self.lost_stages += o.lost_stages;
+        self.snr_sum += o.snr_sum;
+        self.min_snr_db = if self.snr_count == 0 {
+            o.min_snr_db
+        } else if o.snr_count == 0 {
+            self.min_snr_db
+        } else {
+            self.min_snr_db.min(o.min_snr_db)
+        };
+        self.snr_count += o.snr_count;
+    }
 }
 
 impl PacketStats {
@@ -182,6 +262,9 @@ impl PacketStats {
         self.age_sum += o.age_sum;
         self.age_count += o.age_count;
         self.max_age_s = self.max_age_s.max(o.max_age_s);
+        if let Some(n) = &o.network {
+            self.network.get_or_insert_with(Default::default).merge(n);
+        }
     }
 }
 
@@ -192,6 +275,25 @@ struct LinkCopy<const P: usize> {
     msg: Message<P>,
     stamp: i64,
     sign_pending: bool,
+}
+
+impl<const P: usize> LinkCopy<P> {
+    /// The copy as the receiver uses it at sample `k`: held, or propagated
+    /// with its velocity over its age.
+    #[inline]
+    fn shown(&self, k: u64, h: f64, prediction: Prediction) -> Heard<P> {
+        let mut heard = self.msg.heard(self.from, self.weight);
+        if prediction == Prediction::ConstantVelocity {
+            let age = (k as i64 - self.stamp) as f64 * h;
+            for c in 0..P {
+                heard.pos[c] += heard.vel[c] * age;
+            }
+            for c in 0..2 {
+                heard.raw[c] += heard.vel[c] * age;
+            }
+        }
+        heard
+    }
 }
 
 /// One receiver's held copies, its stages' link states, RNG and counters.
@@ -213,6 +315,9 @@ pub(crate) struct ChannelState<const P: usize> {
     ring: Vec<Vec<Message<P>>>,
     leader_ring: Vec<Message<P>>,
     pub(crate) receivers: Vec<Receiver<P>>,
+    /// The last sample delivered (what copies' ages and predictions are
+    /// taken at).
+    last_k: u64,
 }
 
 fn key(from: u32) -> i64 {
@@ -233,6 +338,12 @@ impl<const P: usize> ChannelState<P> {
             range: max_range,
             sample: 0,
         });
+        // With a network, a frame carries its sender's broadcast of the
+        // last sample before it starts and is read at the first sample
+        // after it arrives: at most T_f + R_max/c later, plus two samples.
+        let max_delay = channel.network.as_ref().map_or(max_delay, |n| {
+            max_delay.max(n.airtime() + n.max_range / n.sound_speed + h)
+        });
         let len = ((max_delay / h).ceil() as usize + 1).clamp(1, 256);
         let state = (seed as u128) << 64 | 0x5851_f42d_4c95_7f2d;
         let receivers = (0..n)
@@ -250,6 +361,27 @@ impl<const P: usize> ChannelState<P> {
             ring: vec![vec![Message::default(); n]; len],
             leader_ring: vec![Message::default(); len],
             receivers,
+            last_k: 0,
+        }
+    }
+
+    /// The prediction receivers apply (none without a network).
+    fn prediction(&self) -> Prediction {
+        self.channel
+            .network
+            .as_ref()
+            .map_or(Prediction::None, |n| n.prediction)
+    }
+
+    /// The inbox the laws read at the last sample delivered.
+    pub(crate) fn inbox<'a>(&'a self, msgs: &'a [Message<P>], third: Third) -> ChannelInbox<'a, P> {
+        ChannelInbox {
+            receivers: &self.receivers,
+            msgs,
+            third,
+            k: self.last_k,
+            h: self.h,
+            prediction: self.prediction(),
         }
     }
 
@@ -289,6 +421,10 @@ impl<const P: usize> ChannelState<P> {
         leader: &Message<P>,
         parallel: bool,
     ) {
+        self.last_k = k;
+        if self.channel.network.is_some() {
+            return self.deliver_frames(k, topology, msgs, leader, parallel);
+        }
         let channel = &self.channel;
         let h = self.h;
         let len = self.ring.len();
@@ -388,9 +524,10 @@ impl<const P: usize> ChannelState<P> {
     /// Receiver `i`'s held copies after the delivery of sample `k`, each
     /// with its age then (s).
     pub(crate) fn for_each_held(&self, i: usize, k: u64, mut f: impl FnMut(&Heard<P>, f64)) {
+        let prediction = self.prediction();
         for l in &self.receivers[i].links {
             f(
-                &l.msg.heard(l.from, l.weight),
+                &l.shown(k, self.h, prediction),
                 (k as i64 - l.stamp) as f64 * self.h,
             );
         }
@@ -407,15 +544,22 @@ impl<const P: usize> ChannelState<P> {
         } else {
             0.0
         };
+        if let Some(net) = &self.channel.network {
+            let n = s.network.get_or_insert_with(Default::default);
+            self.network_totals(net, n);
+        }
         s
     }
 }
 
-/// The inbox seen through the channel.
+/// The inbox seen through the channel ([`ChannelState::inbox`]).
 pub(crate) struct ChannelInbox<'a, const P: usize> {
-    pub(crate) receivers: &'a [Receiver<P>],
-    pub(crate) msgs: &'a [Message<P>],
-    pub(crate) third: Third,
+    receivers: &'a [Receiver<P>],
+    msgs: &'a [Message<P>],
+    third: Third,
+    k: u64,
+    h: f64,
+    prediction: Prediction,
 }
 
 impl<const P: usize> Inbox<P> for ChannelInbox<'_, P> {
@@ -429,8 +573,14 @@ impl<const P: usize> Inbox<P> for ChannelInbox<'_, P> {
     }
     #[inline]
     fn for_each_heard<F: FnMut(&Heard<P>)>(&self, i: usize, mut f: F) {
-        for l in &self.receivers[i].links {
-            f(&l.msg.heard(l.from, l.weight));
+        if self.prediction == Prediction::None {
+            for l in &self.receivers[i].links {
+                f(&l.msg.heard(l.from, l.weight));
+            }
+        } else {
+            for l in &self.receivers[i].links {
+                f(&l.shown(self.k, self.h, self.prediction));
+            }
         }
     }
 }

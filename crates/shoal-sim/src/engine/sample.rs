@@ -15,7 +15,6 @@ use super::integrate::{PreStep, StepConsts};
 use super::world::{Mailbox, Slot, TopologyState, World};
 use super::Engine;
 use crate::actuators::ActuatorWatch;
-use crate::channel::ChannelInbox;
 use crate::filter::{CommandFilter, FilterInput};
 use crate::parallel::each_mut;
 use crate::plant::{Plant, PlantState};
@@ -232,21 +231,13 @@ impl<const P: usize, L: Law<P>, Pl: Plant<P>, F: CommandFilter<P>> Engine<P, L, 
             ch.deliver(k, topo, msgs, &leader_msg, par);
             if uses_signs {
                 {
-                    let inbox = ChannelInbox {
-                        receivers: &ch.receivers,
-                        msgs,
-                        third: Pl::THIRD,
-                    };
+                    let inbox = ch.inbox(msgs, Pl::THIRD);
                     each_mut(signs, par, |i, s| *s = self.law.sign(i, &inbox));
                 }
                 each_mut(msgs, par, |i, m| m.sign = signs[i]);
                 ch.store_signs(k, msgs, par);
             }
-            let inbox = ChannelInbox {
-                receivers: &ch.receivers,
-                msgs,
-                third: Pl::THIRD,
-            };
+            let inbox = ch.inbox(msgs, Pl::THIRD);
             self.commands(
                 &inbox,
                 fleet,

@@ -42,7 +42,10 @@ fn transmission_loss_spreads_and_absorbs() {
         1e-12
     ));
     // Within the first metre, the loss at 1 m (no gain from nearness).
-    assert_eq!(transmission_loss(0.0, 25.0, 1.5), transmission_loss(1.0, 25.0, 1.5));
+    assert_eq!(
+        transmission_loss(0.0, 25.0, 1.5),
+        transmission_loss(1.0, 25.0, 1.5)
+    );
 }
 
 #[test]
@@ -196,4 +199,38 @@ fn monte_carlo_frame_errors_match_the_formula() {
         "{rate} vs {fer} ± {}",
         2.576 * sd
     );
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(128))]
+
+    /// Whatever the modem and water, a frame is never likelier to arrive
+    /// from farther away.
+    #[test]
+    fn delivery_never_rises_with_range(
+        sl in 150.0f64..200.0,
+        fc in 1.0f64..40.0,
+        b in 500.0f64..20000.0,
+        r in 50.0f64..15000.0,
+        psk in proptest::bool::ANY,
+        fading in proptest::bool::ANY,
+        margin in 0.0f64..60.0,
+        d in 1.0f64..10000.0,
+        dd in 0.0f64..5000.0,
+    ) {
+        let budget = Budget {
+            source_level: sl,
+            carrier_khz: fc,
+            bandwidth_hz: b,
+            bit_rate: r,
+            modulation: if psk { Modulation::Psk } else { Modulation::Fsk },
+            spreading: 1.5,
+            margin_db: margin,
+            fading,
+            ambient: Ambient::default(),
+        };
+        let near = budget.frame_error(d, 32);
+        let far = budget.frame_error(d + dd, 32);
+        proptest::prop_assert!(far >= near, "{near} at {d} m, {far} at {} m", d + dd);
+    }
 }
