@@ -189,3 +189,86 @@ fn mistakes_in_the_network_keys_name_their_field() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("channel.propagation"), "{}", stderr(&o));
 }
+
+/// Five point masses on a ring of unit weights, leader links 1, law B
+/// with α = 1, receivers predicting, on a TDMA network whose slot the
+/// guard stretches.
+const HELD: &str = r#"
+description = "five point masses on TDMA: a cycle that resonates and one that does not"
+seed = 1
+[time]
+duration = 600.0
+dt = 0.05
+h = 0.1
+record_interval = 0.5
+[followers]
+positions = [[-10.0, 5.0], [-12.0, -6.0], [-25.0, 12.0], [-22.0, -14.0], [-35.0, 0.0]]
+[formation]
+frame = "earth"
+offsets = [[-10.0, 10.0], [-10.0, -10.0], [-20.0, 20.0], [-20.0, -20.0], [-30.0, 0.0]]
+[graph]
+kind = "ring"
+weight = 1.0
+leader_all = 1.0
+[law]
+kind = "B"
+alpha = 1.0
+beta = 0.01
+gamma = 0.01
+[leader]
+kind = "constant_velocity"
+start = [0.0, 0.0]
+velocity = [1.0, 0.0]
+[channel]
+access = "tdma"
+modem = "whoi-psk-5000"
+max_range = 50.0
+prediction = "constant_velocity"
+"#;
+
+#[test]
+fn check_says_which_cycle_the_gains_allow_and_the_runs_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("held.toml");
+    std::fs::write(&file, HELD).unwrap();
+    let f = file.to_str().unwrap();
+    // guard 1 s: a 7.92 s cycle, on which predicting over the copies' age
+    // overshoots the formation's modes; guard 3 s: 17.92 s, which decays.
+    let check = |guard: &str| {
+        let set = format!("channel.guard={guard}");
+        let o = shoal(&["check", f, "--set", &set]);
+        let j = shoal(&["check", f, "--set", &set, "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&j.stdout).unwrap();
+        (o, v)
+    };
+    let (o, v) = check("1.0");
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(
+        out.contains("NOT EXPECTED TO SETTLE") && out.contains("7.92 s TDMA cycle"),
+        "{out}"
+    );
+    assert_eq!(v["network"]["held_loop"]["decays"], false);
+    let g = v["network"]["held_loop"]["growth_per_cycle_with_prediction"]
+        .as_f64()
+        .unwrap();
+    assert!(g > 1.5, "{g}");
+    // Holding the copies instead would decay on the same cycle.
+    let g0 = v["network"]["held_loop"]["growth_per_cycle_without_prediction"]
+        .as_f64()
+        .unwrap();
+    assert!(g0 < 1.0, "{g0}");
+    let (o, v) = check("3.0");
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    assert!(!out.contains("NOT EXPECTED"), "{out}");
+    assert_eq!(v["network"]["held_loop"]["decays"], true);
+    assert!((v["network"]["cycle_s"].as_f64().unwrap() - 17.92).abs() < 0.01);
+    // The runs: the first grows to kilometres, the second settles.
+    let grows = run(f, &dir.path().join("g1"), &["channel.guard=1.0"]);
+    let settles = run(f, &dir.path().join("g3"), &["channel.guard=3.0"]);
+    assert!(grows["metrics"]["final_error"].as_f64().unwrap() > 1000.0);
+    assert_eq!(grows["outcome"]["settled"], false);
+    assert_eq!(settles["outcome"]["settled"], true);
+    assert!(settles["metrics"]["final_error"].as_f64().unwrap() < 0.1);
+}

@@ -6,6 +6,7 @@ use shoal_consensus::{num, CheckInput, InitialError, Report};
 use shoal_sim::feasibility::{Feasibility, AXES};
 
 mod estimate;
+mod network;
 mod practical;
 use practical::{
     current_condition, current_report, feasibility, feasibility_condition, guided_current_report,
@@ -39,6 +40,8 @@ pub struct Check {
     /// The safety filter on a fixed graph where some pairs do not hear
     /// each other both ways: it cannot keep those apart (one sentence).
     pub filter_warning: Option<String>,
+    /// The acoustic network's section, when the scenario has one.
+    pub network: Option<network::NetworkCheck>,
     /// The run's wall time from a pilot ([`crate::estimate`]), when
     /// asked for (`shoal check` asks; the copy in `summary.json` does not,
     /// so that a run's outputs do not hold a timing).
@@ -94,7 +97,11 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
             report.conditions.push(c);
         }
     }
-    let settle_warnings = settle_warnings(sc, &report, &eta, &vel);
+    let mut settle_warnings = settle_warnings(sc, &report, &eta, &vel);
+    let network = network::network(sc);
+    if let Some(w) = network.as_ref().and_then(|n| n.warning.clone()) {
+        settle_warnings.push(w);
+    }
     let hold_warnings = hold_warnings(sc);
     let current = match &feasibility {
         Some(f) => current_report(sc, f),
@@ -110,6 +117,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         feasibility,
         settle_warnings,
         hold_warnings,
+        network,
         run_time: None,
     })
 }
@@ -306,6 +314,9 @@ pub fn to_json(sc: &Scenario, c: &Check) -> Value {
     if let Some(e) = &c.run_time {
         v["run_time_estimate"] = estimate::json(e);
     }
+    if let Some(n) = &c.network {
+        v["network"] = n.json.clone();
+    }
     // Only where a current is set (the keys would be null everywhere else).
     if let (Some(line), warning) = &c.current {
         v["current"] = json!(line);
@@ -465,6 +476,11 @@ pub fn to_text(sc: &Scenario, c: &Check) -> String {
             sc.config.h,
             num(b.weight)
         );
+    }
+    if let Some(n) = &c.network {
+        for line in &n.lines {
+            let _ = writeln!(s, "network   {line}");
+        }
     }
     for w in &c.settle_warnings {
         let _ = writeln!(s, "estimate  NOT EXPECTED TO SETTLE: {w}");

@@ -20,6 +20,7 @@
 
 pub mod depth;
 pub mod formation;
+pub mod held;
 pub mod inbox;
 pub mod laws;
 pub mod sign;

@@ -254,5 +254,67 @@ impl Network {
     }
 }
 
+/// When each follower's frame is read on a [`Network`] (for
+/// `shoal_consensus::held`): `n` followers at period `h`, every frame
+/// travelling `range` metres; the leader's frames are not in it.
+#[derive(Debug, Clone, Copy)]
+pub struct Refreshes<'a> {
+    /// The network.
+    pub network: &'a Network,
+    /// Followers.
+    pub n: usize,
+    /// Control period (s).
+    pub h: f64,
+    /// Range every frame travels (m).
+    pub range: f64,
+}
+
+impl shoal_consensus::held::Schedule for Refreshes<'_> {
+    fn refreshed(&self, k: u64, out: &mut Vec<(usize, u64)>) {
+        let net = self.network;
+        let slots = net.slots(self.n);
+        let (t0, t1) = (
+            if k == 0 {
+                f64::NEG_INFINITY
+            } else {
+                (k - 1) as f64 * self.h
+            },
+            k as f64 * self.h,
+        );
+        for j in 0..self.n {
+            if let Some(a) = net.arrivals(net.slot_of(Some(j)), slots, self.range, t0, t1) {
+                let m = ((a.start / self.h + 1e-9).floor() as u64).min(k);
+                out.push((j, m));
+            }
+        }
+    }
+}
+
+impl Network {
+    /// The oldest content a frame carries when read, in samples at `h`.
+    pub fn max_lag(&self, h: f64) -> usize {
+        ((self.airtime() + self.max_range / self.sound_speed) / h).ceil() as usize + 1
+    }
+
+    /// The worst age of information a receiver holds in range (s): a
+    /// cycle, the frame's airtime and travel, and the sample it waits to
+    /// be read, plus the sample its content is older than its start.
+    pub fn worst_age(&self, n: usize, h: f64) -> f64 {
+        self.cycle(n) + self.airtime() + self.max_range / self.sound_speed + 2.0 * h
+    }
+
+    /// This network with its slots stretched to `slot` seconds (the guard
+    /// takes the difference; `None` below the shortest slot possible).
+    pub fn with_slot(&self, slot: f64) -> Option<Network> {
+        let guard = slot - self.airtime() - self.max_range / self.sound_speed;
+        (guard >= -1e-9 * slot).then(|| Network {
+            access: Access::Tdma {
+                guard: guard.max(0.0),
+            },
+            ..*self
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests;
