@@ -11,6 +11,11 @@ use std::path::Path;
 const FIRST_LEG: f64 = 400.0;
 
 fn run(scenario: &str, out: &Path, set: &[&str]) -> serde_json::Value {
+    run_ending(scenario, out, set, 0)
+}
+
+/// `run`, for a run whose outcome gives exit code `code` (1: a violation).
+fn run_ending(scenario: &str, out: &Path, set: &[&str], code: i32) -> serde_json::Value {
     let mut args = vec![
         "run",
         scenario,
@@ -23,7 +28,7 @@ fn run(scenario: &str, out: &Path, set: &[&str]) -> serde_json::Value {
         args.extend(["--set", s]);
     }
     let o = shoal(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(code), "{}", stderr(&o));
     json(&out.join("summary.json"))
 }
 
@@ -271,4 +276,52 @@ fn check_says_which_cycle_the_gains_allow_and_the_runs_agree() {
     assert_eq!(grows["outcome"]["settled"], false);
     assert_eq!(settles["outcome"]["settled"], true);
     assert!(settles["metrics"]["final_error"].as_f64().unwrap() < 0.1);
+}
+
+#[test]
+fn infante_survey_on_tdma_holds_looser_and_worse_without_prediction() {
+    let dir = tempfile::tempdir().unwrap();
+    let with = dir.path().join("with");
+    let s = run("infante/survey-tidal-tdma", &with, &[]);
+    assert_eq!(s["outcome"]["status"], "completed", "{}", s["outcome"]);
+    assert!((s["network"]["cycle_s"].as_f64().unwrap() - 15.56).abs() < 1e-9);
+    // The first leg ends at 330 s (600 m at up to 2.2 m/s, and the start).
+    let with_error = max_error_after(&with, 330.0);
+    assert!(with_error < 13.5, "{with_error}");
+    let without = dir.path().join("without");
+    let s0 = run_ending(
+        "infante/survey-tidal-tdma",
+        &without,
+        &["channel.prediction=\"none\""],
+        1,
+    );
+    let without_error = max_error_after(&without, 330.0);
+    assert!(without_error > 20.0, "{without_error}");
+    assert_eq!(s0["outcome"]["status"], "violated", "{}", s0["outcome"]);
+    docs_state(
+        "docs/scenarios.md",
+        &format!(
+            "within {:.1} m with prediction and {:.1} m without (2.6 m on the ideal channel)",
+            with_error, without_error
+        ),
+    );
+    // `check` sees it coming: copies up to 20.6 s old, predicted through
+    // turns of φ_a = 0.093 m/s², leave about 10 m, wider than the 5 m band.
+    let o = shoal(&["check", "infante/survey-tidal-tdma"]);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(
+        out.contains("NOT EXPECTED TO SETTLE: neighbours' copies"),
+        "{out}"
+    );
+    assert!(
+        out.contains("held copies") && out.contains("(decays)"),
+        "{out}"
+    );
+    assert_eq!(s["outcome"]["settled"], false);
+    // And on the REMUS survey, where the leader turns at 0.015 m/s², it
+    // expects what the run does (settled within its 5 m band).
+    let o = shoal(&["check", "remus/survey-acoustic"]);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(o.status.code(), Some(0), "{out}");
 }

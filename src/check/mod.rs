@@ -98,7 +98,7 @@ pub fn check(sc: &Scenario) -> anyhow::Result<Check> {
         }
     }
     let mut settle_warnings = settle_warnings(sc, &report, &eta, &vel);
-    let network = network::network(sc);
+    let network = network::network(sc, b.phi_v, b.phi_a);
     if let Some(w) = network.as_ref().and_then(|n| n.warning.clone()) {
         settle_warnings.push(w);
     }

@@ -68,8 +68,36 @@ fn growth(net: &Network, sc: &Scenario, law: &LawB, predict: bool, range: f64) -
     )
 }
 
-/// The network section of `check`, when the scenario has a network.
-pub fn network(sc: &Scenario) -> Option<NetworkCheck> {
+/// The error held copies leave (m): a follower pulled towards copies that
+/// are off by `δ` settles about `max_i deg_i/(deg_i + b_i)·δ` away (its
+/// neighbours' weight over all it listens to), with `δ` the copy's error
+/// at the worst age `A`: `φ_v·A` held (the leader moved on), `½·φ_a·A²`
+/// predicted (the leader turned or changed speed). A rough, conservative
+/// figure (the worst age, the leader's extreme speed or acceleration).
+fn copy_error(sc: &Scenario, net: &Network, phi_v: f64, phi_a: f64) -> f64 {
+    let age = net.worst_age(sc.n(), sc.config.h);
+    let delta = match net.prediction {
+        shoal_sim::channel::network::Prediction::None => phi_v * age,
+        shoal_sim::channel::network::Prediction::ConstantVelocity => 0.5 * phi_a * age * age,
+    };
+    let g = &sc.graph;
+    let share = (0..sc.n())
+        .map(|i| {
+            let deg = g.degree(i);
+            let total = deg + g.leader()[i];
+            if total > 0.0 {
+                deg / total
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max);
+    share * delta
+}
+
+/// The network section of `check`, when the scenario has a network (the
+/// leader's speed and acceleration bounds `phi_v`, `phi_a`).
+pub fn network(sc: &Scenario, phi_v: f64, phi_a: f64) -> Option<NetworkCheck> {
     let net = sc.config.channel.network()?;
     let n = sc.n();
     let h = sc.config.h;
@@ -112,6 +140,22 @@ pub fn network(sc: &Scenario) -> Option<NetworkCheck> {
     lines.push(format!(
         "worst age of information {worst_age:.2} s without losses (a lost frame adds a cycle)"
     ));
+    let held_error = copy_error(sc, net, phi_v, phi_a);
+    lines.push(format!(
+        "copies up to {worst_age:.1} s old ({}) leave an error of about {held_error:.2} m (settle band {} m)",
+        match net.prediction {
+            shoal_sim::channel::network::Prediction::None => "held: the leader moves on meanwhile",
+            shoal_sim::channel::network::Prediction::ConstantVelocity =>
+                "predicted: off where the leader turns or changes speed",
+        },
+        sc.config.settle_band
+    ));
+    let band_warning = (held_error > sc.config.settle_band).then(|| {
+        format!(
+            "neighbours' copies up to {worst_age:.1} s old on this network leave an error of about {held_error:.2} m, wider than the settling band ({} m)",
+            sc.config.settle_band
+        )
+    });
     let mut out = json!({
         "access": "tdma",
         "modem": net.modem.name,
@@ -119,6 +163,7 @@ pub fn network(sc: &Scenario) -> Option<NetworkCheck> {
         "slot_s": net.slot(),
         "cycle_s": net.cycle(n),
         "worst_age_s": worst_age,
+        "copy_error_m": held_error,
         "link_budget": table,
         "held_loop": Value::Null,
     });
@@ -130,7 +175,7 @@ pub fn network(sc: &Scenario) -> Option<NetworkCheck> {
         return Some(NetworkCheck {
             lines,
             json: out,
-            warning: None,
+            warning: band_warning,
         });
     };
     if n > MAX_FOLLOWERS {
@@ -140,7 +185,7 @@ pub fn network(sc: &Scenario) -> Option<NetworkCheck> {
         return Some(NetworkCheck {
             lines,
             json: out,
-            warning: None,
+            warning: band_warning,
         });
     }
     let range = ranges.map_or(0.0, |r| r.1);
@@ -219,13 +264,15 @@ pub fn network(sc: &Scenario) -> Option<NetworkCheck> {
             .map(|(c, g)| json!({"cycle_s": c, "growth_per_cycle": g.over(*c, h)}))
             .collect::<Vec<_>>(),
     });
-    let warning = (!own.decays()).then(|| {
-        format!(
-            "on the network's {cycle:.2} s TDMA cycle the loop with neighbours held between frames ({} prediction) grows ×{:.3} per cycle",
-            net.prediction.name(),
-            own.over(cycle, h)
-        )
-    });
+    let warning = (!own.decays())
+        .then(|| {
+            format!(
+                "on the network's {cycle:.2} s TDMA cycle the loop with neighbours held between frames ({} prediction) grows ×{:.3} per cycle",
+                net.prediction.name(),
+                own.over(cycle, h)
+            )
+        })
+        .or(band_warning);
     Some(NetworkCheck {
         lines,
         json: out,

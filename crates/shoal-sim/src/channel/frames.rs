@@ -30,14 +30,7 @@ impl<const P: usize> ChannelState<P> {
         let ring = &self.ring;
         let leader_ring = &self.leader_ring;
         let slots = net.slots(msgs.len());
-        let (t0, t1) = (
-            if k == 0 {
-                f64::NEG_INFINITY
-            } else {
-                (k - 1) as f64 * h
-            },
-            k as f64 * h,
-        );
+        let t = k as f64 * h;
         let budget = &net.modem.budget;
         let bytes = net.modem.frame_bytes;
         crate::parallel::each_mut(&mut self.receivers, parallel, |i, rx| {
@@ -47,6 +40,7 @@ impl<const P: usize> ChannelState<P> {
                 memory,
                 rng,
                 stats,
+                frames,
             } = rx;
             let ns = stats.network.get_or_insert_with(Default::default);
             next.clear();
@@ -77,7 +71,20 @@ impl<const P: usize> ChannelState<P> {
                     let d = ((me[0] - sender_now.raw[0]).powi(2)
                         + (me[1] - sender_now.raw[1]).powi(2))
                     .sqrt();
-                    if let Some(a) = net.arrivals(slot, slots, d, t0, t1) {
+                    let due = net.latest(slot, slots, d, t).filter(|f| {
+                        // Read each frame once: the first sample at which it
+                        // (or a newer one) has arrived.
+                        let at = frames.binary_search_by_key(&key(l.from), |e| e.0);
+                        let unread = at.map_or(0, |p| frames[p].1) <= f.index;
+                        if unread {
+                            match at {
+                                Ok(p) => frames[p].1 = f.index + 1,
+                                Err(p) => frames.insert(p, (key(l.from), f.index + 1)),
+                            }
+                        }
+                        unread
+                    });
+                    if let Some(a) = due {
                         stats.sent += 1;
                         let a0 = a.start + d / net.sound_speed;
                         let a1 = a0 + net.airtime();

@@ -305,6 +305,9 @@ pub(crate) struct Receiver<const P: usize> {
     memory: Vec<Option<Box<dyn Memory>>>,
     rng: Pcg64,
     stats: PacketStats,
+    /// With a network: per sender heard (by key, sorted), the index of the
+    /// next frame not yet read.
+    frames: Vec<(i64, u64)>,
 }
 
 /// Per-run channel state: a ring of past broadcasts and every receiver.
@@ -353,6 +356,7 @@ impl<const P: usize> ChannelState<P> {
                 memory: channel.stages.iter().map(|s| s.memory()).collect(),
                 rng: Pcg64::new(state, 2 * i as u128 + 1),
                 stats: PacketStats::default(),
+                frames: Vec::new(),
             })
             .collect();
         Self {
@@ -437,6 +441,7 @@ impl<const P: usize> ChannelState<P> {
                 memory,
                 rng,
                 stats,
+                ..
             } = rx;
             next.clear();
             let mut old = 0usize;

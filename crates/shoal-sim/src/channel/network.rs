@@ -107,13 +107,13 @@ pub struct Network {
     pub leader: LeaderLink,
 }
 
-/// The frames of one sender that end arriving in a window.
+/// A sender's frame: its index (0 for its first) and start time (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Arrivals {
-    /// The newest one's start time (s).
+pub(crate) struct Frame {
+    /// Index among the sender's frames.
+    pub(crate) index: u64,
+    /// Start time (s).
     pub(crate) start: f64,
-    /// How many.
-    pub(crate) count: u64,
 }
 
 impl Network {
@@ -219,28 +219,19 @@ impl Network {
         follower.map_or(0, |j| j + offset)
     }
 
-    /// The frames of the sender in `slot` (of `slots` per cycle) whose
-    /// arrival over range `d` ends in `(t0, t1]`, if any.
-    pub(crate) fn arrivals(
-        &self,
-        slot: usize,
-        slots: usize,
-        d: f64,
-        t0: f64,
-        t1: f64,
-    ) -> Option<Arrivals> {
+    /// The newest frame of the sender in `slot` (of `slots` per cycle)
+    /// whose arrival over range `d` has ended by `t`, if any. A receiver
+    /// reads a frame once, the first sample this returns it (or a newer
+    /// one): the range may change between samples, so a window of arrival
+    /// times would miss or repeat a frame whose end moves across it.
+    pub(crate) fn latest(&self, slot: usize, slots: usize, d: f64, t: f64) -> Option<Frame> {
         let cycle = slots as f64 * self.slot();
         let first_end = slot as f64 * self.slot() + self.airtime() + d / self.sound_speed;
         // Frame n ends at first_end + n·cycle.
-        let hi = ((t1 - first_end) / cycle).floor();
-        if hi < 0.0 {
-            return None;
-        }
-        let lo = ((t0 - first_end) / cycle).floor() + 1.0;
-        let lo = lo.max(0.0);
-        (hi >= lo).then(|| Arrivals {
-            start: (hi * slots as f64 + slot as f64) * self.slot(),
-            count: (hi - lo) as u64 + 1,
+        let n = ((t - first_end) / cycle).floor();
+        (n >= 0.0).then(|| Frame {
+            index: n as u64,
+            start: (n * slots as f64 + slot as f64) * self.slot(),
         })
     }
 
@@ -273,17 +264,17 @@ impl shoal_consensus::held::Schedule for Refreshes<'_> {
     fn refreshed(&self, k: u64, out: &mut Vec<(usize, u64)>) {
         let net = self.network;
         let slots = net.slots(self.n);
-        let (t0, t1) = (
-            if k == 0 {
-                f64::NEG_INFINITY
-            } else {
-                (k - 1) as f64 * self.h
-            },
-            k as f64 * self.h,
-        );
+        let at = |k: u64| k as f64 * self.h;
         for j in 0..self.n {
-            if let Some(a) = net.arrivals(net.slot_of(Some(j)), slots, self.range, t0, t1) {
-                let m = ((a.start / self.h + 1e-9).floor() as u64).min(k);
+            let slot = net.slot_of(Some(j));
+            let Some(f) = net.latest(slot, slots, self.range, at(k)) else {
+                continue;
+            };
+            let before = k
+                .checked_sub(1)
+                .and_then(|p| net.latest(slot, slots, self.range, at(p)));
+            if before.is_none_or(|b| b.index < f.index) {
+                let m = ((f.start / self.h + 1e-9).floor() as u64).min(k);
                 out.push((j, m));
             }
         }

@@ -24,44 +24,44 @@ fn slot_and_cycle() {
 }
 
 #[test]
-fn every_frame_arrives_in_exactly_one_window() {
+fn every_frame_is_read_once_even_as_the_range_changes() {
+    // A receiver reads a frame the first sample `latest` returns it: with
+    // the range moving by up to 30 m a sample (20 ms of travel), no frame
+    // is skipped and none is read twice.
     let n = net();
     let h = 0.1;
     let slots = 5;
     for slot in 0..slots {
-        for d in [0.0, 100.0, 1234.5, 2999.0] {
-            let mut total = 0;
-            let mut last_start = -1.0;
-            for k in 1..=2000u64 {
-                let (t0, t1) = ((k - 1) as f64 * h, k as f64 * h);
-                if let Some(a) = n.arrivals(slot, slots, d, t0, t1) {
-                    assert_eq!(a.count, 1);
-                    // Its arrival ends in the window; it started in its slot.
-                    let end = a.start + n.airtime() + d / n.sound_speed;
-                    assert!(end > t0 && end <= t1 + 1e-9, "{end} in ({t0}, {t1}]");
-                    let phase = (a.start / n.slot()).round() as usize % slots;
+        let mut next = 0u64;
+        let mut read = Vec::new();
+        for k in 0..=3000u64 {
+            let d = 1500.0 + 1400.0 * (k as f64 * 0.37).sin();
+            if let Some(f) = n.latest(slot, slots, d, k as f64 * h) {
+                if f.index >= next {
+                    // The frame started in its own slot, and has arrived.
+                    let phase = (f.start / n.slot()).round() as usize % slots;
                     assert_eq!(phase, slot);
-                    assert!(a.start > last_start);
-                    last_start = a.start;
-                    total += 1;
+                    assert!(f.start + n.airtime() + d / n.sound_speed <= k as f64 * h + 1e-9);
+                    read.push(f.index);
+                    next = f.index + 1;
                 }
             }
-            // 200 s: the frames whose arrival ended by then.
-            let first_end = slot as f64 * n.slot() + n.airtime() + d / n.sound_speed;
-            let expected = ((200.0 - first_end) / n.cycle(slots)).floor() as u64 + 1;
-            assert_eq!(total, expected, "slot {slot}, d {d}");
         }
+        // 300 s: one frame per cycle, every index once, in order.
+        let expected: Vec<u64> = (0..read.len() as u64).collect();
+        assert_eq!(read, expected, "slot {slot}");
+        let last_end = 300.0 - n.airtime() - 2900.0 / n.sound_speed;
+        assert!(read.len() as f64 >= (last_end - slot as f64 * n.slot()) / n.cycle(slots));
     }
 }
 
 #[test]
-fn a_window_longer_than_the_cycle_counts_every_frame_and_keeps_the_newest() {
+fn latest_is_the_newest_frame_when_the_cycle_is_shorter_than_the_window() {
     let n = net();
-    let a = n.arrivals(2, 3, 10.0, 0.0, 100.0).unwrap();
+    let f = n.latest(2, 3, 10.0, 100.0).unwrap();
     let c = n.cycle(3);
-    let first_end = 2.0 * n.slot() + n.airtime() + 10.0 / 1500.0;
-    assert_eq!(a.count, ((100.0 - first_end) / c).floor() as u64 + 1);
-    assert!(a.start + n.airtime() <= 100.0 && a.start + c + n.airtime() > 100.0);
+    assert!(f.start + n.airtime() <= 100.0 && f.start + c + n.airtime() > 100.0);
+    assert!(n.latest(2, 3, 10.0, 2.0 * n.slot()).is_none());
 }
 
 #[test]
