@@ -7,8 +7,7 @@
 
 use crate::scenario::Scenario;
 use serde_json::{json, Value};
-use shoal_consensus::held::{Growth, HeldLoop};
-use shoal_consensus::laws::LawB;
+use shoal_consensus::held::{Growth, HeldLoop, LinearPart};
 use shoal_sim::channel::network::{LeaderLink, Network, Refreshes};
 
 /// Followers above which the held-copy test is not run (its cost grows
@@ -46,7 +45,7 @@ fn link_ranges(sc: &Scenario) -> Option<(f64, f64)> {
     lo.is_finite().then_some((lo, hi))
 }
 
-fn growth(net: &Network, sc: &Scenario, law: &LawB, predict: bool, range: f64) -> Growth {
+fn growth(net: &Network, sc: &Scenario, law: LinearPart, predict: bool, range: f64) -> Growth {
     let h = sc.config.h;
     let n = sc.n();
     let samples = ((40.0 * net.cycle(n) / h).ceil() as u64).clamp(4000, 100_000);
@@ -167,9 +166,9 @@ pub fn network(sc: &Scenario, phi_v: f64, phi_a: f64) -> Option<NetworkCheck> {
         "link_budget": table,
         "held_loop": Value::Null,
     });
-    let Some(law) = sc.law.get::<LawB>() else {
+    let Some(law) = sc.law.linear_part() else {
         lines.push(format!(
-            "the held-copy sampled-data test is for law B's linear part; not evaluated for law {}",
+            "the held-copy sampled-data test is for laws whose linear part is u = -E xi - alpha E v (law B); not evaluated for law {}",
             sc.law.kind
         ));
         return Some(NetworkCheck {

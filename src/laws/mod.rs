@@ -111,6 +111,8 @@ pub trait AnyLaw: Debug + Send + Sync {
     fn neighbourhood(&self) -> Neighbourhood;
     /// [`Theorem::check`].
     fn check(&self, input: &shoal_consensus::CheckInput<'_>) -> Result<Report, SpectrumError>;
+    /// [`Theorem::linear_part`].
+    fn linear_part(&self) -> Option<shoal_consensus::held::LinearPart>;
     /// The law itself, for [`LawSet::with`]'s downcast.
     fn as_any(&self) -> &dyn Any;
 }
@@ -127,6 +129,9 @@ impl<L: RunnerLaw> AnyLaw for L {
     }
     fn check(&self, input: &shoal_consensus::CheckInput<'_>) -> Result<Report, SpectrumError> {
         Theorem::check(self, input)
+    }
+    fn linear_part(&self) -> Option<shoal_consensus::held::LinearPart> {
+        Theorem::linear_part(self)
     }
     fn as_any(&self) -> &dyn Any {
         self
@@ -181,6 +186,12 @@ impl ChosenLaw {
     /// The law's theorem ([`Theorem::check`]).
     pub fn check(&self, input: &shoal_consensus::CheckInput<'_>) -> Result<Report, SpectrumError> {
         self.law.check(input)
+    }
+
+    /// The law's linear part for the held-copy test
+    /// ([`Theorem::linear_part`]; `None` unless it has that form).
+    pub fn linear_part(&self) -> Option<shoal_consensus::held::LinearPart> {
+        self.law.linear_part()
     }
 
     /// The gains as files name them.

@@ -49,6 +49,15 @@ impl<F: Fn(u64, &mut Vec<(usize, u64)>)> Schedule for F {
     }
 }
 
+/// A law whose linear part is `u = −Eξ − αEv` (law B's, eq. 22, without
+/// its sign term): what [`HeldLoop`] needs of it
+/// (`Theorem::linear_part`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearPart {
+    /// The velocity gain α.
+    pub alpha: f64,
+}
+
 /// The law and its sampling.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeldLoop<'a> {

@@ -58,6 +58,14 @@ pub trait Theorem {
     /// computed eigenvalues (or at the interval ends `input.ends` names).
     fn analyse(&self, input: &CheckInput<'_>) -> Result<Report, SpectrumError>;
 
+    /// The law's linear part in the form the held-copy test measures
+    /// (`crate::held`: `u = −Eξ − αEv`, neighbours heard now and then), if
+    /// it has that form; `None` (the default) leaves a network's
+    /// sampled-data test out of `check`.
+    fn linear_part(&self) -> Option<crate::held::LinearPart> {
+        None
+    }
+
     /// [`Theorem::analyse`], honest about the eigenvalues' accuracy: the
     /// analysis is repeated with `λ_min` and `λ_max` at each pair of ends
     /// of their intervals, and a condition whose verdict is not the same

@@ -66,6 +66,11 @@ impl<const P: usize> Law<P> for LawB {
 }
 
 impl Theorem for LawB {
+    /// Law B's linear part is the held-copy test's form, with its α.
+    fn linear_part(&self) -> Option<crate::held::LinearPart> {
+        Some(crate::held::LinearPart { alpha: self.alpha })
+    }
+
     /// `M > 0`, `β > φ_a`, `α > 0`, `0 < γ < γ_max` (P > 0 and Q > 0, from
     /// the per-eigenvalue formulas and, for small graphs, from dense `P`,
     /// `Q`), ZOH stability, and `k₁`, `k₂`.
